@@ -1,0 +1,86 @@
+"""``graspds demo``: the main job on the bundled LASA data.
+
+Fits SEDS on a handful of LASA shapes with the dsopt split (see
+:mod:`graspds.bench.lasa`), saves and reloads each model, prints a results table, and
+writes streamline plots and a Markdown report; with the ``sim`` extra installed it also
+renders a simulated reach-and-grasp episode.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from ..io import load, save
+from .lasa import load_lasa, plot_overview, run_shape, split_dsopt
+
+DEMO_SHAPES = ("Angle", "CShape", "GShape", "Sshape", "WShape", "Worm")
+
+
+def _sim_available() -> bool:
+    return all(importlib.util.find_spec(m) is not None for m in ("mujoco", "robosuite"))
+
+
+def run_demo(out: Path, console: Console) -> Path:
+    """Run the demo, writing everything into ``out``; returns the report path."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "models").mkdir(exist_ok=True)
+    rows = []
+    with console.status("fitting SEDS on LASA shapes...") as status:
+        for name in DEMO_SHAPES:
+            status.update(f"fitting SEDS on {name}...")
+            row = run_shape(name, "seds", repeats=1, plots_dir=out)
+            path = save(row["_model"], out / "models" / f"{name}_seds.npz")
+            reloaded = load(path)
+            train, test = split_dsopt(load_lasa(name))
+            X = test.positions()
+            row["reload_max_diff"] = float(np.abs(reloaded.velocity(X) - row["_model"].velocity(X)).max())
+            rows.append(row)
+    plot_overview(out / "overview_seds.png", rows, "seds")
+
+    table = Table(title="SEDS on LASA (dsopt split: train demos 1-4, test demos 5-7)")
+    for col in ("shape", "K", "fit [s]", "test vRMSE [mm/s]", "e-dot", "DTWD", "converged", "query [us]"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(r["shape"], str(r["n_components"]), f"{r['train_s']:.2f}", f"{r['vrmse_test']:.2f}",
+                      f"{r['edot_test']:.3f}", f"{r['dtwd_test']:.0f}", f"{r['converged_test']:.0%}",
+                      f"{r['query_us']:.2f}")
+    console.print(table)
+
+    lines = [
+        "# graspds demo",
+        "",
+        "SEDS (stable estimator of dynamical systems) fitted on LASA Handwriting shapes with the",
+        "dsopt split: demos 1-4 (sub-sampled x2) for training, demos 5-7 for testing; rollouts",
+        "from each test demo's 20th sample, dt = 0.01 s, Euler, at most 3000 steps.",
+        "",
+        "| shape | K | fit [s] | test vRMSE [mm/s] | e-dot | DTWD | converged | query [us] | reload diff |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['shape']} | {r['n_components']} | {r['train_s']:.2f} | {r['vrmse_test']:.2f} | "
+                     f"{r['edot_test']:.3f} | {r['dtwd_test']:.0f} | {r['converged_test']:.0%} | "
+                     f"{r['query_us']:.2f} | {r['reload_max_diff']:.1e} |")
+    lines += ["", "![overview](overview_seds.png)", ""]
+    lines += [f"- `{r['shape']}_seds.png`: streamlines, demos and reproductions" for r in rows]
+    lines += [f"- `models/{r['shape']}_seds.npz`: the fitted model (`graspds.load`)" for r in rows]
+
+    if _sim_available():
+        from .sim import render_demo_episode
+
+        with console.status("simulating a reach-and-grasp episode (MuJoCo)..."):
+            media = render_demo_episode(out / "sim")
+        lines += ["", "## Simulated reach-and-grasp", ""]
+        lines += [f"- `{p.relative_to(out)}`" for p in media]
+        console.print(f"simulated reach-and-grasp: {', '.join(str(p) for p in media)}")
+    else:
+        lines += ["", "(Install the `sim` extra to also render a simulated reach-and-grasp episode.)"]
+
+    report = out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    console.print(f"wrote plots, models and {report}")
+    return report

@@ -1,0 +1,248 @@
+"""The ``graspds`` command line: demo, fit, rollout, plot, info and the benches.
+
+User errors (bad files, unknown names, invalid numbers) print one line and exit with
+status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import click
+import numpy as np
+import typer
+from rich.console import Console
+
+from .errors import GraspdsError, ParameterError
+
+app = typer.Typer(
+    help="graspds: robot motions learned from demonstrations as time-invariant dynamical systems.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+bench_app = typer.Typer(help="Benchmarks: write JSON reports (and PNGs with --plots).", no_args_is_help=True)
+app.add_typer(bench_app, name="bench")
+console = Console()
+
+
+class FitMethod(str, Enum):
+    seds = "seds"
+    gmr = "gmr"
+
+
+def _load_demos(spec: str):
+    from .data import load_csv, load_lasa, load_npz
+
+    if spec.startswith("lasa:"):
+        return load_lasa(spec[len("lasa:"):])
+    path = Path(spec)
+    if not path.exists():
+        raise ParameterError(f"--data {spec}: no such file (use a .npz/.csv file or lasa:NAME)")
+    if path.suffix.lower() == ".npz":
+        return load_npz(path)
+    if path.suffix.lower() == ".csv":
+        return load_csv(path)
+    raise ParameterError(f"--data {spec}: unsupported file type {path.suffix!r} (use .npz or .csv)")
+
+
+def _parse_point(text: str, dim: int) -> np.ndarray:
+    try:
+        x = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise ParameterError(f"--from {text!r}: expected {dim} comma-separated numbers") from None
+    if x.shape != (dim,):
+        raise ParameterError(f"--from {text!r}: the model is {dim}-D, got {x.size} numbers")
+    return x
+
+
+@app.command()
+def demo(out: Annotated[Path, typer.Option(help="Folder for the plots and the report.")] = Path("demo-out")) -> None:
+    """Fit SEDS on a handful of LASA shapes, print a results table, write plots and a report."""
+    from .bench.demo import run_demo
+
+    run_demo(out, console)
+
+
+@app.command()
+def fit(
+    data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file or lasa:NAME.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Model file to write (.npz).")],
+    method: Annotated[FitMethod, typer.Option(help="Model to fit.")] = FitMethod.seds,
+    n_components: Annotated[int | None, typer.Option(help="Gaussians K (default: chosen by BIC).")] = None,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+) -> None:
+    """Fit a dynamical system to demonstrations and save it."""
+    import time
+
+    from .ds import GMRDS, SEDS
+    from .io import save
+
+    demos = _load_demos(data)
+    model = (SEDS if method is FitMethod.seds else GMRDS)(n_components=n_components, random_state=seed)
+    t0 = time.perf_counter()
+    with console.status(f"fitting {method.value} on {len(demos)} demos..."):
+        model.fit(demos)
+    save(model, output)
+    console.print(f"fitted {type(model).__name__} (K={model.n_components_}) on {data} "
+                  f"in {time.perf_counter() - t0:.2f} s -> {output}")
+
+
+@app.command()
+def rollout(
+    model_path: Annotated[Path, typer.Argument(metavar="MODEL", help="Model file.")],
+    start: Annotated[str, typer.Option("--from", help="Initial state, comma-separated (e.g. -100,50).")],
+    dt: Annotated[float, typer.Option(help="Integration step [s].")] = 0.01,
+    max_steps: Annotated[int, typer.Option(help="Step limit.")] = 3000,
+    tol: Annotated[float, typer.Option(help="Stop within this distance of the attractor.")] = 0.1,
+    method: Annotated[str, typer.Option(help="euler or rk4.")] = "euler",
+    plot: Annotated[Path | None, typer.Option(help="Write a PNG of the rollout on the field (2-D).")] = None,
+    csv: Annotated[Path | None, typer.Option(help="Write the rollout as CSV (t, x..., xdot...).")] = None,
+) -> None:
+    """Integrate a saved model from a start state."""
+    from .io import load
+
+    model = load(model_path)
+    tr = model.rollout(_parse_point(start, model.dim), dt=dt, max_steps=max_steps, tol=tol, method=method)
+    end = ", ".join(f"{v:.4g}" for v in tr.x[-1])
+    state = "converged" if tr.converged else "did NOT converge"
+    console.print(f"{state} after {tr.n_steps} steps ({tr.t[-1]:.2f} s); final state ({end})")
+    if csv is not None:
+        header = ["t"] + [f"x{i}" for i in range(model.dim)] + [f"xdot{i}" for i in range(model.dim)]
+        np.savetxt(csv, np.column_stack([tr.t, tr.x, tr.xdot]), delimiter=",", header=",".join(header), comments="")
+        console.print(f"wrote {csv}")
+    if plot is not None:
+        _require_2d(model)
+        from .bench.plots import plot_field
+
+        plot_field(plot, model, title=f"{model_path.name}: rollout", rollouts=[tr.x])
+        console.print(f"wrote {plot}")
+
+
+def _require_2d(model) -> None:
+    if model.dim != 2:
+        raise ParameterError(f"plots show 2-D systems; this model is {model.dim}-D")
+
+
+@app.command()
+def plot(
+    model_path: Annotated[Path, typer.Argument(metavar="MODEL", help="Model file.")],
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="PNG to write (default MODEL.png).")] = None,
+    data: Annotated[str | None, typer.Option(help="Also draw these demonstrations (.npz/.csv or lasa:NAME).")] = None,
+) -> None:
+    """Streamlines of a saved 2-D model over its training region (optionally with demonstrations)."""
+    from .bench.plots import plot_field
+    from .io import load
+
+    model = load(model_path)
+    _require_2d(model)
+    demos = [d.x for d in _load_demos(data)] if data else []
+    region = getattr(model, "training_box_", None)
+    corners = [np.asarray(region)] if region is not None else [model.attractor[None, :] + [[-1, -1], [1, 1]]]
+    out = output or model_path.with_suffix(".png")
+    title = model_path.name + (f" with {data}" if data else "")
+    plot_field(out, model, title=title, train=demos, frame=corners)
+    console.print(f"wrote {out}")
+
+
+@app.command()
+def info(model_path: Annotated[Path, typer.Argument(metavar="MODEL", help="Model file.")]) -> None:
+    """Show what a model file holds (class, parameters, dimension)."""
+    from .io import load
+
+    model = load(model_path)
+    console.print(f"{model_path}: {type(model).__name__}, {model.dim}-D, attractor {np.round(model.attractor, 4).tolist()}")
+    for k, v in model.get_params(deep=False).items():
+        console.print(f"  {k} = {v!r}")
+
+
+@bench_app.command("lasa")
+def bench_lasa(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    methods: Annotated[str, typer.Option(help="Comma-separated: gmr, seds, seds-mse, seds-likelihood.")] = "gmr,seds",
+    shapes: Annotated[str, typer.Option(help="'all' or comma-separated LASA shape names.")] = "all",
+    protocol: Annotated[str, typer.Option(help="Evaluation protocol.")] = "dsopt",
+    repeats: Annotated[int, typer.Option(help="Fits per shape and method (seeds 0..N-1).")] = 1,
+    quick: Annotated[bool, typer.Option(help="Four shapes only (when --shapes is 'all').")] = False,
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+) -> None:
+    """LASA Handwriting benchmark (dsopt protocol)."""
+    from .bench import lasa
+
+    shape_list = None if shapes == "all" else [s.strip() for s in shapes.split(",") if s.strip()]
+    report = lasa.run(json_path, plots, methods=[m.strip() for m in methods.split(",")],
+                      shapes=shape_list, protocol=protocol, repeats=repeats, quick=quick)
+    _print_summary(report, json_path)
+
+
+@bench_app.command("sim")
+def bench_sim(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    quick: Annotated[bool, typer.Option(help="Shorter runs.")] = False,
+) -> None:
+    """Simulation layer: model load, mj_step, IK, collision checks, real-time factor."""
+    from .bench import sim
+
+    _print_summary(sim.run(json_path, plots, quick=quick), json_path)
+
+
+@bench_app.command("gsvm")
+def bench_gsvm(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    quick: Annotated[bool, typer.Option(help="Smaller problems.")] = False,
+) -> None:
+    """Gradient-constrained SVM: sine, implicit cup surface, two basins, scaling."""
+    from .bench import gsvm
+
+    _print_summary(gsvm.run(json_path, plots, quick=quick), json_path)
+
+
+def _print_summary(report: dict, json_path: Path) -> None:
+    from rich.table import Table
+
+    summary = report["summary"]
+    nested = {k: v for k, v in summary.items() if isinstance(v, dict) and k != "protocol"}
+    if nested:
+        keys = list(dict.fromkeys(k for v in nested.values() for k in v))
+        table = Table(title=f"{report['suite']} summary")
+        table.add_column("metric")
+        for name in nested:
+            table.add_column(name, justify="right")
+        for k in keys:
+            table.add_row(k, *[_fmt(nested[m].get(k)) for m in nested])
+    else:
+        table = Table(title=f"{report['suite']} summary")
+        table.add_column("metric")
+        table.add_column("value", justify="right")
+        for k, v in summary.items():
+            table.add_row(k, _fmt(v))
+    console.print(table)
+    console.print(f"wrote {json_path}")
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "" if v is None else str(v)
+
+
+def main() -> None:
+    """Console-script entry point: run the app, turning user errors into one line."""
+    try:
+        app(standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        console.print("aborted")
+        sys.exit(130)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except (GraspdsError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        console.print(f"[red]error:[/red] {exc}", highlight=False)
+        sys.exit(2)

@@ -1,0 +1,86 @@
+"""The command line: help, end-to-end fit/rollout/plot/info, one-line user errors."""
+
+import sys
+
+import numpy as np
+import pytest
+
+import graspds
+from graspds.cli import main
+
+
+def run(argv, capsys, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["graspds", *argv])
+    monkeypatch.setenv("COLUMNS", "200")
+    code = 0
+    try:
+        main()
+    except SystemExit as exc:
+        code = exc.code or 0
+    out = capsys.readouterr()
+    return code, out.out + out.err
+
+
+@pytest.mark.parametrize("command", [[], ["demo"], ["fit"], ["rollout"], ["plot"], ["info"],
+                                     ["bench"], ["bench", "lasa"], ["bench", "sim"], ["bench", "gsvm"]])
+def test_every_command_has_help(command, capsys, monkeypatch):
+    code, text = run([*command, "--help"], capsys, monkeypatch)
+    assert code == 0
+    assert "Usage" in text
+
+
+def test_fit_rollout_plot_info_end_to_end(tmp_path, capsys, monkeypatch):
+    model = tmp_path / "angle.npz"
+    code, text = run(["fit", "--method", "gmr", "--data", "lasa:Angle", "-o", str(model),
+                      "--n-components", "4"], capsys, monkeypatch)
+    assert code == 0, text
+    assert isinstance(graspds.load(model), graspds.ds.GMRDS)
+
+    png, csv = tmp_path / "r.png", tmp_path / "r.csv"
+    code, text = run(["rollout", str(model), "--from", "-150,20", "--plot", str(png), "--csv", str(csv)],
+                     capsys, monkeypatch)
+    assert code == 0, text
+    assert "steps" in text and png.stat().st_size > 10_000
+    table = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert table.shape[1] == 5
+    np.testing.assert_allclose(table[0, 1:3], [-150.0, 20.0])
+
+    field = tmp_path / "field.png"
+    code, text = run(["plot", str(model), "--data", "lasa:Angle", "-o", str(field)], capsys, monkeypatch)
+    assert code == 0, text
+    assert field.stat().st_size > 10_000
+
+    code, text = run(["info", str(model)], capsys, monkeypatch)
+    assert code == 0 and "GMRDS" in text and "2-D" in text
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["fit", "--data", "lasa:NoSuchShape", "-o", "m.npz"], "NoSuchShape"),
+    (["fit", "--data", "missing.npz", "-o", "m.npz"], "no such file"),
+    (["fit", "--data", "demos.txt", "-o", "m.npz"], "no such file"),
+    (["rollout", "missing.npz", "--from", "1,2"], "no such model file"),
+    (["info", "foreign.npz"], "not a graspds model file"),
+    (["bench", "lasa", "--json", "x.json", "--methods", "magic"], "unknown methods"),
+    (["bench", "lasa", "--json", "x.json", "--shapes", "Multi_Models_1"], "multi-pattern"),
+])
+def test_user_errors_print_one_line_and_exit_2(argv, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    np.savez(tmp_path / "foreign.npz", a=np.arange(3))
+    code, text = run(argv, capsys, monkeypatch)
+    assert code == 2, text
+    assert message in text
+    assert "Traceback" not in text
+    assert len(text.strip().splitlines()) == 1
+
+
+def test_rollout_rejects_wrong_dimension(tmp_path, capsys, monkeypatch):
+    model = graspds.save(graspds.ds.LinearDS(x_star=[0.0, 0.0]), tmp_path / "lin.npz")
+    code, text = run(["rollout", str(model), "--from", "1,2,3"], capsys, monkeypatch)
+    assert code == 2 and "2-D" in text
+    code, text = run(["rollout", str(model), "--from", "a,b"], capsys, monkeypatch)
+    assert code == 2 and "comma-separated" in text
+
+
+def test_bad_option_value_is_a_usage_error(capsys, monkeypatch):
+    code, text = run(["fit", "--data", "lasa:Angle", "-o", "x.npz", "--method", "dmp"], capsys, monkeypatch)
+    assert code == 2 and "Traceback" not in text

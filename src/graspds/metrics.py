@@ -1,0 +1,378 @@
+"""Accuracy metrics for learned dynamical systems and their reproductions.
+
+Notation: ``v`` are demonstrated and ``v_hat`` predicted velocities at the same
+``N`` points, ``a`` (n, d) and ``b`` (m, d) two curves (a demonstration and a
+rollout), ``x*`` the attractor. All functions take plain arrays and return floats;
+inputs are checked and a malformed argument raises
+:class:`graspds.errors.ParameterError`.
+
+These are the measures of the LASA benchmark literature (Khansari-Zadeh & Billard
+2011, "SEDS"; Figueroa & Billard 2018, "LPV-DS" / ``ds-opt``): velocity RMSE,
+cosine error e-dot, DTW distance (DTWD), swept error area (SEA), plus the final-point
+error and time to converge used as success criteria.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike
+
+from .errors import ParameterError
+
+__all__ = [
+    "cosine_error",
+    "dtw_distance",
+    "dtw_distance_mean",
+    "final_point_error",
+    "swept_error_area",
+    "time_to_converge",
+    "velocity_rmse",
+]
+
+
+def _points(value: ArrayLike, name: str, min_rows: int = 1) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise ParameterError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] < 1:
+        raise ParameterError(f"{name} must have shape (n, d), got {arr.shape}")
+    if arr.shape[0] < min_rows:
+        raise ParameterError(f"{name} needs at least {min_rows} rows, got {arr.shape[0]}")
+    if not np.all(np.isfinite(arr)):
+        row = int(np.argwhere(~np.isfinite(arr))[0, 0])
+        raise ParameterError(f"{name} contains NaN or inf (first at row {row})")
+    return arr
+
+
+def _same_shape(v_true: ArrayLike, v_pred: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    a = _points(v_true, "v_true")
+    b = _points(v_pred, "v_pred")
+    if a.shape != b.shape:
+        raise ParameterError(
+            f"v_true has shape {a.shape} but v_pred has shape {b.shape}; "
+            "they must be velocities at the same points"
+        )
+    return a, b
+
+
+def _same_dim(a: ArrayLike, b: ArrayLike, min_rows: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    a_arr = _points(a, "a", min_rows)
+    b_arr = _points(b, "b", min_rows)
+    if a_arr.shape[1] != b_arr.shape[1]:
+        raise ParameterError(
+            f"a has dimension {a_arr.shape[1]} but b has {b_arr.shape[1]}; "
+            "curves must live in the same space"
+        )
+    return a_arr, b_arr
+
+
+def velocity_rmse(v_true: ArrayLike, v_pred: ArrayLike) -> float:
+    r"""Velocity RMSE: mean over points of the per-point RMS error over dimensions.
+
+    .. math::
+        \mathrm{RMSE} = \frac{1}{N} \sum_{i=1}^{N}
+            \sqrt{\frac{1}{d} \sum_{j=1}^{d} (\hat v_{ij} - v_{ij})^2}
+
+    Parameters
+    ----------
+    v_true, v_pred : array_like, shape (N, d)
+        Demonstrated and predicted velocities at the same ``N`` points.
+
+    Returns
+    -------
+    float
+        In the velocities' units (mm/s for LASA).
+    """
+    a, b = _same_shape(v_true, v_pred)
+    return float(np.mean(np.sqrt(np.mean((b - a) ** 2, axis=1))))
+
+
+def cosine_error(v_true: ArrayLike, v_pred: ArrayLike, zero_tol: float = 1e-12) -> float:
+    r"""Cosine error e-dot: mean over points of :math:`|1 - \cos\theta_i|`.
+
+    .. math::
+        \dot e = \frac{1}{N} \sum_{i=1}^{N}
+            \left| 1 - \frac{v_i^\top \hat v_i}{\|v_i\| \, \|\hat v_i\|} \right|
+
+    A point where either velocity has norm below ``zero_tol`` contributes 0 (and still
+    counts in ``N``). The value lies in [0, 2]: 0 for aligned directions, 1 for
+    orthogonal, 2 for opposite ones.
+
+    Parameters
+    ----------
+    v_true, v_pred : array_like, shape (N, d)
+        Demonstrated and predicted velocities at the same ``N`` points.
+    zero_tol : float, default 1e-12
+        Norm below which a velocity counts as zero (absolute, velocity units).
+
+    Returns
+    -------
+    float
+    """
+    a, b = _same_shape(v_true, v_pred)
+    na = np.linalg.norm(a, axis=1)
+    nb = np.linalg.norm(b, axis=1)
+    valid = (na >= zero_tol) & (nb >= zero_tol)
+    cos = np.zeros(a.shape[0])
+    cos[valid] = np.einsum("ij,ij->i", a[valid], b[valid]) / (na[valid] * nb[valid])
+    err = np.where(valid, np.abs(1.0 - np.clip(cos, -1.0, 1.0)), 0.0)
+    return float(np.mean(err))
+
+
+@njit(cache=True)
+def _dtw_kernel(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:  # pragma: no cover - compiled
+    n, d = a.shape
+    m = b.shape[0]
+    prev = np.full(m + 1, np.inf)
+    cur = np.full(m + 1, np.inf)
+    prev_len = np.zeros(m + 1, dtype=np.int64)
+    cur_len = np.zeros(m + 1, dtype=np.int64)
+    prev[0] = 0.0
+    for i in range(1, n + 1):
+        cur[0] = np.inf
+        for j in range(1, m + 1):
+            s = 0.0
+            for k in range(d):
+                diff = a[i - 1, k] - b[j - 1, k]
+                s += diff * diff
+            best = prev[j - 1]
+            best_len = prev_len[j - 1]
+            if prev[j] < best or (prev[j] == best and prev_len[j] < best_len):
+                best = prev[j]
+                best_len = prev_len[j]
+            if cur[j - 1] < best or (cur[j - 1] == best and cur_len[j - 1] < best_len):
+                best = cur[j - 1]
+                best_len = cur_len[j - 1]
+            cur[j] = math.sqrt(s) + best
+            cur_len[j] = best_len + 1
+        prev, cur = cur, prev
+        prev_len, cur_len = cur_len, prev_len
+    return prev[m], prev_len[m]
+
+
+def _dtw(a: ArrayLike, b: ArrayLike) -> tuple[float, int]:
+    a_arr, b_arr = _same_dim(a, b)
+    cost, length = _dtw_kernel(a_arr, b_arr)
+    return float(cost), int(length)
+
+
+def dtw_distance(a: ArrayLike, b: ArrayLike) -> float:
+    r"""Dynamic-time-warping distance: unnormalised sum along the optimal warping path.
+
+    .. math::
+        \mathrm{DTWD}(a, b) = \min_{P} \sum_{(i, j) \in P} \|a_i - b_j\|_2
+
+    over monotone warping paths ``P`` from ``(1, 1)`` to ``(n, m)`` with steps
+    ``(1, 0)``, ``(0, 1)`` and ``(1, 1)`` (as MATLAB's ``dtw`` with the Euclidean
+    metric, which the published LASA figures use). Computed by the classic dynamic
+    programme in O(n m d) time and O(m) memory, compiled with numba.
+
+    Parameters
+    ----------
+    a : array_like, shape (n, d)
+    b : array_like, shape (m, d)
+
+    Returns
+    -------
+    float
+        In position units (mm for LASA). Symmetric; 0 iff the curves match after
+        warping (e.g. ``a`` equals ``b``).
+    """
+    return _dtw(a, b)[0]
+
+
+def dtw_distance_mean(a: ArrayLike, b: ArrayLike) -> float:
+    r"""DTW distance per matched pair: :func:`dtw_distance` divided by the path length.
+
+    .. math::
+        \overline{\mathrm{DTWD}}(a, b) = \frac{1}{|P^*|} \sum_{(i, j) \in P^*} \|a_i - b_j\|_2
+
+    where ``|P*|`` is the number of index pairs on the optimal path
+    (``max(n, m) <= |P*| <= n + m - 1``). Among equally cheap optimal paths the
+    shortest is taken, so the value is well defined.
+
+    Parameters
+    ----------
+    a : array_like, shape (n, d)
+    b : array_like, shape (m, d)
+
+    Returns
+    -------
+    float
+        Mean distance between matched points, in position units.
+    """
+    cost, length = _dtw(a, b)
+    return cost / length
+
+
+def _resample_by_arc_length(x: np.ndarray, n_points: int) -> np.ndarray:
+    """``n_points`` points equally spaced in arc length along the polyline ``x``."""
+    seg = np.linalg.norm(np.diff(x, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] == 0.0:
+        return np.repeat(x[:1], n_points, axis=0)
+    grid = np.linspace(0.0, s[-1], n_points)
+    idx = np.clip(np.searchsorted(s, grid, side="right") - 1, 0, len(s) - 2)
+    frac = (grid - s[idx]) / np.where(seg[idx] > 0, seg[idx], 1.0)
+    frac = np.clip(frac, 0.0, 1.0)[:, None]
+    return x[idx] * (1.0 - frac) + x[idx + 1] * frac
+
+
+def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _triangle_area(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    u, v = q - p, r - p
+    uu = np.einsum("ij,ij->i", u, u)
+    vv = np.einsum("ij,ij->i", v, v)
+    uv = np.einsum("ij,ij->i", u, v)
+    return 0.5 * np.sqrt(np.maximum(uu * vv - uv * uv, 0.0))
+
+
+def _segment_crossing(p, p2, q, q2):
+    """Where segments p-p2 and q-q2 cross in their interiors: (mask, point)."""
+    r, s = p2 - p, q2 - q
+    denom = _cross2(r, s)
+    safe = np.where(denom != 0.0, denom, 1.0)
+    u = _cross2(q - p, s) / safe
+    v = _cross2(q - p, r) / safe
+    mask = (denom != 0.0) & (u > 0.0) & (u < 1.0) & (v > 0.0) & (v < 1.0)
+    return mask, p + u[:, None] * r
+
+
+def _quad_areas_2d(p0, p1, p2, p3) -> np.ndarray:
+    """Areas of the planar quadrilaterals p0-p1-p2-p3, bow-ties split at their crossing."""
+    shoelace = 0.5 * np.abs(
+        _cross2(p0, p1) + _cross2(p1, p2) + _cross2(p2, p3) + _cross2(p3, p0)
+    )
+    sides_cross, xs = _segment_crossing(p0, p1, p3, p2)
+    rungs_cross, xr = _segment_crossing(p1, p2, p3, p0)
+    sides = _triangle_area(p0, xs, p3) + _triangle_area(xs, p1, p2)
+    rungs = _triangle_area(p0, p1, xr) + _triangle_area(xr, p2, p3)
+    return np.where(sides_cross, sides, np.where(rungs_cross, rungs, shoelace))
+
+
+def swept_error_area(a: ArrayLike, b: ArrayLike, n_points: int | None = None) -> float:
+    r"""Swept error area (SEA) between two curves after arc-length resampling.
+
+    Both curves are resampled to ``n_points`` points equally spaced in arc length
+    (linear interpolation, both end points kept), giving ``a'`` and ``b'``. The SEA
+    sums the areas of the quadrilaterals between corresponding segments:
+
+    .. math::
+        \mathrm{SEA} = \sum_{i=1}^{n-1} \mathcal{A}(a'_i, a'_{i+1}, b'_{i+1}, b'_i)
+
+    In 2-D, :math:`\mathcal{A}` is the exact polygon area (shoelace formula); where the
+    two curves (or the two connecting rungs) cross inside a quadrilateral, it is split at
+    the crossing into two triangles whose areas are added, so crossing curves do not
+    cancel out. For ``d > 2`` the quadrilateral is in general not planar:
+    :math:`\mathcal{A}` is the mean of its two triangulations (along either diagonal),
+    which equals the area for a planar convex quadrilateral.
+
+    Parameters
+    ----------
+    a : array_like, shape (n, d)
+    b : array_like, shape (m, d)
+        Curves with ``d >= 2`` and at least 2 points each.
+    n_points : int, optional
+        Number of resampled points per curve, ``>= 2``. Default ``max(n, m)``.
+
+    Returns
+    -------
+    float
+        Area in squared position units (mm^2 for LASA). Symmetric in ``a`` and ``b``.
+    """
+    a_arr, b_arr = _same_dim(a, b, min_rows=2)
+    if a_arr.shape[1] < 2:
+        raise ParameterError("swept_error_area needs curves of dimension d >= 2")
+    if n_points is None:
+        n_points = max(a_arr.shape[0], b_arr.shape[0])
+    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or n_points < 2:
+        raise ParameterError(f"n_points must be an int >= 2, got {n_points!r}")
+    ra = _resample_by_arc_length(a_arr, int(n_points))
+    rb = _resample_by_arc_length(b_arr, int(n_points))
+    p0, p1, p2, p3 = ra[:-1], ra[1:], rb[1:], rb[:-1]
+    if a_arr.shape[1] == 2:
+        areas = _quad_areas_2d(p0, p1, p2, p3)
+    else:
+        diag02 = _triangle_area(p0, p1, p2) + _triangle_area(p0, p2, p3)
+        diag13 = _triangle_area(p0, p1, p3) + _triangle_area(p1, p2, p3)
+        areas = 0.5 * (diag02 + diag13)
+    return float(np.sum(areas))
+
+
+def _target(attractor: ArrayLike, dim: int) -> np.ndarray:
+    target = np.asarray(attractor, dtype=np.float64)
+    if target.shape != (dim,) or not np.all(np.isfinite(target)):
+        raise ParameterError(
+            f"attractor must be a finite array of shape ({dim},), got {np.asarray(attractor)!r}"
+        )
+    return target
+
+
+def final_point_error(x: ArrayLike, attractor: ArrayLike) -> float:
+    r"""Distance of a trajectory's last point from the attractor.
+
+    .. math::
+        e_T = \| x_T - x^* \|_2
+
+    Parameters
+    ----------
+    x : array_like, shape (T, d) or (d,)
+        A trajectory (its last row is used) or a single final point.
+    attractor : array_like, shape (d,)
+
+    Returns
+    -------
+    float
+        In position units.
+    """
+    arr = np.asarray(x)
+    pts = _points(arr[None, :] if arr.ndim == 1 else arr, "x")
+    return float(np.linalg.norm(pts[-1] - _target(attractor, pts.shape[1])))
+
+
+def time_to_converge(t: ArrayLike, x: ArrayLike, attractor: ArrayLike, tol: float) -> float:
+    r"""Time after which a trajectory stays within ``tol`` of the attractor.
+
+    .. math::
+        t_c = t_k - t_0, \qquad
+        k = \min \{ k : \|x_j - x^*\|_2 \le \mathrm{tol} \ \ \forall j \ge k \}
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Time stamps in seconds, non-decreasing.
+    x : array_like, shape (T, d)
+        Positions.
+    attractor : array_like, shape (d,)
+    tol : float
+        Radius of the convergence ball, in position units, ``> 0``.
+
+    Returns
+    -------
+    float
+        Seconds from ``t[0]``; ``0.0`` if the trajectory starts (and stays) inside the
+        ball, ``math.inf`` if its last sample is outside (it never converged).
+    """
+    pts = _points(x, "x")
+    times = np.asarray(t, dtype=np.float64)
+    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
+        raise ParameterError(
+            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
+        )
+    if np.any(np.diff(times) < 0):
+        raise ParameterError("t must be non-decreasing")
+    if not tol > 0:
+        raise ParameterError(f"tol must be > 0, got {tol!r}")
+    outside = np.linalg.norm(pts - _target(attractor, pts.shape[1]), axis=1) > tol
+    if outside[-1]:
+        return math.inf
+    last_out = np.flatnonzero(outside)
+    k = 0 if last_out.size == 0 else int(last_out[-1]) + 1
+    return float(times[k] - times[0])

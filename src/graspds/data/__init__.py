@@ -1,12 +1,17 @@
-"""Demonstrations: :class:`Demo`, :class:`DemoSet`, loaders and preprocessing.
+"""Demonstrations: :class:`Demo`, :class:`DemoSet`, loaders, files and preprocessing.
 
->>> from graspds.data import load_lasa
+>>> from graspds.data import load_lasa, subsample
 >>> demos = load_lasa("Angle")
 >>> len(demos), demos.dim, demos[0].x.shape
 (7, 2, (1000, 2))
+>>> subsample(demos[:4], 2)[0].n_samples
+500
+
+File schema (NPZ and CSV): :mod:`graspds.data.schema`.
 """
 
 from ..errors import DemoError
+from .csvfile import load_csv, save_csv
 from .demo import MIN_SAMPLES, Demo, check_demo_arrays, finite_difference
 from .demoset import DEFAULT_END_TOL, DemoSet
 from .lasa import (
@@ -17,6 +22,15 @@ from .lasa import (
     lasa_data_dir,
     lasa_names,
     load_lasa,
+)
+from .npz import load_npz, save_npz
+from .preprocessing import (
+    finite_difference_velocities,
+    resample,
+    savgol_smooth,
+    shift_to_attractor,
+    subsample,
+    trim_still,
 )
 
 __all__ = [
@@ -31,7 +45,17 @@ __all__ = [
     "DemoSet",
     "check_demo_arrays",
     "finite_difference",
+    "finite_difference_velocities",
     "lasa_data_dir",
     "lasa_names",
+    "load_csv",
     "load_lasa",
+    "load_npz",
+    "resample",
+    "save_csv",
+    "save_npz",
+    "savgol_smooth",
+    "shift_to_attractor",
+    "subsample",
+    "trim_still",
 ]

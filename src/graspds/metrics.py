@@ -25,7 +25,6 @@ from .errors import ParameterError
 __all__ = [
     "cosine_error",
     "dtw_distance",
-    "dtw_distance_mean",
     "final_point_error",
     "swept_error_area",
     "time_to_converge",
@@ -154,59 +153,45 @@ def _dtw_kernel(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:  # pragma: n
     return prev[m], prev_len[m]
 
 
-def _dtw(a: ArrayLike, b: ArrayLike) -> tuple[float, int]:
-    a_arr, b_arr = _same_dim(a, b)
-    cost, length = _dtw_kernel(a_arr, b_arr)
-    return float(cost), int(length)
+def dtw_distance(a: ArrayLike, b: ArrayLike, normalize: bool = False) -> float:
+    r"""Dynamic-time-warping distance between two curves (DTWD).
 
-
-def dtw_distance(a: ArrayLike, b: ArrayLike) -> float:
-    r"""Dynamic-time-warping distance: unnormalised sum along the optimal warping path.
+    Unnormalised (default), the sum of distances along the optimal warping path:
 
     .. math::
         \mathrm{DTWD}(a, b) = \min_{P} \sum_{(i, j) \in P} \|a_i - b_j\|_2
 
     over monotone warping paths ``P`` from ``(1, 1)`` to ``(n, m)`` with steps
     ``(1, 0)``, ``(0, 1)`` and ``(1, 1)`` (as MATLAB's ``dtw`` with the Euclidean
-    metric, which the published LASA figures use). Computed by the classic dynamic
-    programme in O(n m d) time and O(m) memory, compiled with numba.
-
-    Parameters
-    ----------
-    a : array_like, shape (n, d)
-    b : array_like, shape (m, d)
-
-    Returns
-    -------
-    float
-        In position units (mm for LASA). Symmetric; 0 iff the curves match after
-        warping (e.g. ``a`` equals ``b``).
-    """
-    return _dtw(a, b)[0]
-
-
-def dtw_distance_mean(a: ArrayLike, b: ArrayLike) -> float:
-    r"""DTW distance per matched pair: :func:`dtw_distance` divided by the path length.
+    metric, which the published LASA figures use). With ``normalize=True``, the mean
+    distance per matched pair,
 
     .. math::
-        \overline{\mathrm{DTWD}}(a, b) = \frac{1}{|P^*|} \sum_{(i, j) \in P^*} \|a_i - b_j\|_2
+        \overline{\mathrm{DTWD}}(a, b) = \mathrm{DTWD}(a, b) / |P^*|,
 
     where ``|P*|`` is the number of index pairs on the optimal path
-    (``max(n, m) <= |P*| <= n + m - 1``). Among equally cheap optimal paths the
+    (``max(n, m) <= |P*| <= n + m - 1``); among equally cheap optimal paths the
     shortest is taken, so the value is well defined.
+
+    Computed by the classic dynamic programme in O(n m d) time and O(m) memory,
+    compiled with numba (about 2 ms for two 500-point planar curves).
 
     Parameters
     ----------
     a : array_like, shape (n, d)
     b : array_like, shape (m, d)
+    normalize : bool, default False
+        Divide by the optimal path's length.
 
     Returns
     -------
     float
-        Mean distance between matched points, in position units.
+        In position units (mm for LASA). Symmetric in ``a`` and ``b``; 0 when the
+        curves match after warping (e.g. ``a`` equals ``b``).
     """
-    cost, length = _dtw(a, b)
-    return cost / length
+    a_arr, b_arr = _same_dim(a, b)
+    cost, length = _dtw_kernel(a_arr, b_arr)
+    return float(cost) / int(length) if normalize else float(cost)
 
 
 def _resample_by_arc_length(x: np.ndarray, n_points: int) -> np.ndarray:

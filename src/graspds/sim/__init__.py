@@ -1,0 +1,56 @@
+"""Simulated robots (optional extra ``[sim]``): MuJoCo arm + hand scenes, task-space
+control, closed-loop episodes with perturbations, collision checking and rendering.
+
+Importing this package sets ``MUJOCO_GL=egl`` (unless already set) so that rendering
+works off-screen; the robot models come from the robosuite wheel's files
+(:mod:`graspds.sim.assets`), robosuite itself is never imported.
+"""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from .assets import RobotAssetsNotFound  # noqa: E402
+from .objects import (  # noqa: E402
+    BoltSlot,
+    Box,
+    Cylinder,
+    Pitcher,
+    SceneObject,
+    Sphere,
+    StaticBox,
+    Table,
+    ToolOnBoard,
+    WallWithWindow,
+)
+from .render import CameraView, SceneRenderer, default_view, save_clip, save_png  # noqa: E402
+from .robots import ARMS, FINGER_COMPONENTS, FINGER_DIM, HANDS, ArmSpec, GraspType, HandSpec  # noqa: E402
+from .scene import Scene, build_scene  # noqa: E402
+
+__all__ = [
+    "ARMS",
+    "FINGER_COMPONENTS",
+    "FINGER_DIM",
+    "HANDS",
+    "ArmSpec",
+    "BoltSlot",
+    "Box",
+    "CameraView",
+    "Cylinder",
+    "GraspType",
+    "HandSpec",
+    "Pitcher",
+    "RobotAssetsNotFound",
+    "Scene",
+    "SceneObject",
+    "SceneRenderer",
+    "Sphere",
+    "StaticBox",
+    "Table",
+    "ToolOnBoard",
+    "WallWithWindow",
+    "build_scene",
+    "default_view",
+    "save_clip",
+    "save_png",
+]

@@ -1,0 +1,383 @@
+"""Objects a scene is built from: a table, graspable objects and static obstacles.
+
+Every object is a small frozen dataclass whose pose is a parameter; :meth:`build` adds
+it to a :class:`mujoco.MjSpec`. Graspable objects are free bodies (a free joint) named
+after the object; ``held=True`` welds one to an invisible mocap anchor, so it floats
+until a :class:`graspds.sim.perturbations.DropObject` event releases it (free fall).
+Named sites ``"<object>/<part>"`` mark graspable parts and task frames (a pitcher's
+handle, a tool's grip, a window's centre, a slot's entry).
+
+Obstacles have real thickness (``>= MIN_THICKNESS``): MuJoCo's capsule-box test can miss
+a capsule that passes through a very thin box, so thin walls are refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..errors import ParameterError
+
+MIN_THICKNESS = 0.01  # m
+#: Geom group of object geoms (rendered; the robot's collision twins, group 0, are not).
+VISIBLE_GROUP = 2
+_BOX = mujoco.mjtGeom.mjGEOM_BOX
+_SPHERE = mujoco.mjtGeom.mjGEOM_SPHERE
+_CYLINDER = mujoco.mjtGeom.mjGEOM_CYLINDER
+_CAPSULE = mujoco.mjtGeom.mjGEOM_CAPSULE
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+
+def _yaw_quat(yaw: float) -> list[float]:
+    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
+
+
+def _check_positive(owner: str, **values: float) -> None:
+    for key, value in values.items():
+        if not np.all(np.asarray(value, float) > 0):
+            raise ParameterError(f"{owner}: {key}={value!r} must be > 0")
+
+
+def _check_thickness(owner: str, thickness: float) -> None:
+    if thickness < MIN_THICKNESS:
+        raise ParameterError(
+            f"{owner}: thickness={thickness} m is below {MIN_THICKNESS} m; thin boxes can be "
+            "tunnelled in collision checks, give the obstacle real thickness"
+        )
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """Base of every scene object: a unique ``name`` and a world ``position`` (m)."""
+
+    name: str
+    position: Vec3
+
+    #: True for objects with a free joint (graspable, movable).
+    free = False
+
+    @property
+    def held(self) -> bool:
+        """Whether the object starts welded in place (floating) until dropped."""
+        return False
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        """Add the object's bodies, geoms and sites to ``spec``."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class _FreeObject(SceneObject):
+    """A graspable rigid body with a free joint."""
+
+    quat: Quat = (1.0, 0.0, 0.0, 0.0)
+    mass: float = 0.1
+    rgba: tuple[float, float, float, float] = (0.85, 0.2, 0.15, 1.0)
+    friction: float = 1.0
+    hold: bool = False
+
+    free = True
+
+    @property
+    def held(self) -> bool:
+        return self.hold
+
+    def _body(self, spec: mujoco.MjSpec) -> mujoco.MjsBody:
+        _check_positive(self.name, mass=self.mass)
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
+                                       quat=list(self.quat))
+        body.add_freejoint(name=f"{self.name}/free")
+        return body
+
+    def _geom(self, body: mujoco.MjsBody, **kwargs) -> mujoco.MjsGeom:
+        kwargs.setdefault("rgba", list(self.rgba))
+        return body.add_geom(group=VISIBLE_GROUP, friction=[self.friction, 0.01, 0.001], condim=4, **kwargs)
+
+
+@dataclass(frozen=True)
+class Sphere(_FreeObject):
+    """A ball of ``radius`` (m) and ``mass`` (kg); site ``"<name>/center"``."""
+
+    radius: float = 0.035
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, radius=self.radius)
+        body = self._body(spec)
+        self._geom(body, name=f"{self.name}/geom", type=_SPHERE, size=[self.radius, 0, 0],
+                   mass=self.mass)
+        body.add_site(name=f"{self.name}/center", size=[0.005, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class Box(_FreeObject):
+    """A free box with half extents ``half_size`` (m); site ``"<name>/center"``."""
+
+    half_size: Vec3 = (0.03, 0.03, 0.03)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, half_size=self.half_size)
+        body = self._body(spec)
+        self._geom(body, name=f"{self.name}/geom", type=_BOX, size=list(self.half_size),
+                   mass=self.mass)
+        body.add_site(name=f"{self.name}/center", size=[0.005, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class Cylinder(_FreeObject):
+    """An upright free cylinder (``radius``, ``half_height`` in m), e.g. a glass or a
+    screwdriver handle; site ``"<name>/center"``."""
+
+    radius: float = 0.03
+    half_height: float = 0.06
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, radius=self.radius, half_height=self.half_height)
+        body = self._body(spec)
+        self._geom(body, name=f"{self.name}/geom", type=_CYLINDER,
+                   size=[self.radius, self.half_height, 0], mass=self.mass)
+        body.add_site(name=f"{self.name}/center", size=[0.005, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class Pitcher(_FreeObject):
+    """A pitcher/glass-like object with several graspable parts.
+
+    An upright cylindrical body (``radius``, ``half_height``) with a handle on its +x
+    side (rotate with ``quat``). Grasp sites (object frame): ``"<name>/body"`` on the
+    body's -x side, ``"<name>/handle"`` at the handle's grip bar and ``"<name>/rim"`` at
+    the centre of the top rim.
+    """
+
+    radius: float = 0.04
+    half_height: float = 0.08
+    mass: float = 0.25
+    rgba: tuple[float, float, float, float] = (0.2, 0.45, 0.85, 1.0)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, radius=self.radius, half_height=self.half_height)
+        body = self._body(spec)
+        r, h = self.radius, self.half_height
+        self._geom(body, name=f"{self.name}/body", type=_CYLINDER, size=[r, h, 0],
+                   mass=0.8 * self.mass)
+        reach, bar = 0.045, 0.008
+        handle = dict(type=_CAPSULE, mass=0.2 * self.mass / 3)
+        self._geom(body, name=f"{self.name}/handle_top", size=[bar, 0, 0],
+                   fromto=[r - 0.005, 0, 0.6 * h, r + reach, 0, 0.6 * h], **handle)
+        self._geom(body, name=f"{self.name}/handle_bottom", size=[bar, 0, 0],
+                   fromto=[r - 0.005, 0, -0.6 * h, r + reach, 0, -0.6 * h], **handle)
+        self._geom(body, name=f"{self.name}/handle_grip", size=[bar, 0, 0],
+                   fromto=[r + reach, 0, -0.6 * h, r + reach, 0, 0.6 * h], **handle)
+        body.add_site(name=f"{self.name}/body", pos=[-r, 0, 0], size=[0.006, 0, 0], group=3)
+        body.add_site(name=f"{self.name}/handle", pos=[r + reach, 0, 0], size=[0.006, 0, 0],
+                      group=3)
+        body.add_site(name=f"{self.name}/rim", pos=[0, 0, h], size=[0.006, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class ToolOnBoard(_FreeObject):
+    """A tool lying on a board (constraint paper, Fig. 4): a cylindrical handle along the
+    tool's x axis and a flat blade at its +x end, resting on a static board.
+
+    ``position`` is the board's top-centre; the tool lies on it at ``tool_offset`` (m,
+    board frame) with heading ``tool_yaw`` (rad). Sites: ``"<name>/grip"`` (handle centre),
+    ``"<name>/tip"`` (blade tip), ``"<name>_board/top"``.
+    """
+
+    board_half_size: Vec3 = (0.15, 0.1, 0.01)
+    tool_offset: Vec3 = (0.0, 0.0, 0.0)
+    tool_yaw: float = 0.0
+    handle_radius: float = 0.015
+    handle_half_length: float = 0.06
+    blade_half_size: Vec3 = (0.04, 0.012, 0.004)
+    mass: float = 0.15
+    rgba: tuple[float, float, float, float] = (0.95, 0.6, 0.1, 1.0)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, board_half_size=self.board_half_size,
+                        handle_radius=self.handle_radius,
+                        handle_half_length=self.handle_half_length,
+                        blade_half_size=self.blade_half_size)
+        _check_thickness(f"{self.name} board", 2 * self.board_half_size[2])
+        bx, by, bz = self.board_half_size
+        px, py, pz = self.position
+        board = spec.worldbody.add_body(name=f"{self.name}_board", pos=[px, py, pz - bz])
+        board.add_geom(name=f"{self.name}_board/geom", group=VISIBLE_GROUP, type=_BOX, size=[bx, by, bz],
+                       rgba=[0.55, 0.4, 0.25, 1])
+        board.add_site(name=f"{self.name}_board/top", pos=[0, 0, bz], size=[0.006, 0, 0],
+                       group=3)
+        ox, oy, oz = self.tool_offset
+        hr, hl = self.handle_radius, self.handle_half_length
+        body = spec.worldbody.add_body(name=self.name, pos=[px + ox, py + oy, pz + oz + hr],
+                                       quat=_yaw_quat(self.tool_yaw))
+        body.add_freejoint(name=f"{self.name}/free")
+        self._geom(body, name=f"{self.name}/handle", type=_CAPSULE, size=[hr, 0, 0],
+                   fromto=[-hl, 0, 0, hl, 0, 0], mass=0.6 * self.mass)
+        lx, ly, lz = self.blade_half_size
+        self._geom(body, name=f"{self.name}/blade", type=_BOX, size=[lx, ly, lz],
+                   pos=[hl + hr + lx, 0, -hr + lz], mass=0.4 * self.mass,
+                   rgba=[0.7, 0.7, 0.75, 1])
+        body.add_site(name=f"{self.name}/grip", size=[0.006, 0, 0], group=3)
+        body.add_site(name=f"{self.name}/tip", pos=[hl + hr + 2 * lx, 0, -hr + lz],
+                      size=[0.006, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class Table(SceneObject):
+    """A static table; ``position`` is the centre of its top surface (m)."""
+
+    name: str = "table"
+    position: Vec3 = (0.4, 0.0, 0.0)
+    half_size: tuple[float, float] = (0.65, 0.7)
+    thickness: float = 0.04
+    leg_height: float = 0.7
+    rgba: tuple[float, float, float, float] = (0.62, 0.5, 0.38, 1.0)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, half_size=self.half_size, leg_height=self.leg_height)
+        _check_thickness(self.name, self.thickness)
+        hx, hy = self.half_size
+        t = self.thickness / 2
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
+        body.add_geom(name=f"{self.name}/top", group=VISIBLE_GROUP, type=_BOX, size=[hx, hy, t], pos=[0, 0, -t],
+                      rgba=list(self.rgba))
+        leg = self.leg_height / 2
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                body.add_geom(type=_BOX, size=[0.025, 0.025, leg], contype=0, conaffinity=0,
+                              pos=[sx * (hx - 0.05), sy * (hy - 0.05), -2 * t - leg],
+                              rgba=list(self.rgba), group=1)
+
+
+@dataclass(frozen=True)
+class WallWithWindow(SceneObject):
+    """A static wall (normal along world x, rotated by ``yaw``) with a rectangular window.
+
+    ``position`` is the centre of the wall's bottom edge; the window centre is at
+    ``window_center`` = (lateral, height) (m) in the wall plane. The wall is four boxes
+    framing the window. Site ``"<name>/window"`` marks the window centre.
+    """
+
+    width: float = 0.9
+    height: float = 0.7
+    thickness: float = 0.04
+    window_center: tuple[float, float] = (0.0, 0.35)
+    window_size: tuple[float, float] = (0.3, 0.25)
+    yaw: float = 0.0
+    rgba: tuple[float, float, float, float] = (0.75, 0.75, 0.7, 1.0)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, width=self.width, height=self.height,
+                        window_size=self.window_size)
+        _check_thickness(self.name, self.thickness)
+        (cy, cz), (wy, wz) = self.window_center, self.window_size
+        y0, y1, z1 = -self.width / 2, self.width / 2, self.height
+        wy0, wy1, wz0, wz1 = cy - wy / 2, cy + wy / 2, cz - wz / 2, cz + wz / 2
+        if not (y0 < wy0 and wy1 < y1 and 0 < wz0 and wz1 < z1):
+            raise ParameterError(
+                f"{self.name}: window (centre {self.window_center}, size {self.window_size})"
+                f" must lie strictly inside the {self.width} x {self.height} m wall"
+            )
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
+                                       quat=_yaw_quat(self.yaw))
+        t = self.thickness / 2
+        panels = {  # name: (y range, z range)
+            "left": ((y0, wy0), (0.0, z1)),
+            "right": ((wy1, y1), (0.0, z1)),
+            "bottom": ((wy0, wy1), (0.0, wz0)),
+            "top": ((wy0, wy1), (wz1, z1)),
+        }
+        for part, ((ya, yb), (za, zb)) in panels.items():
+            body.add_geom(name=f"{self.name}/{part}", group=VISIBLE_GROUP, type=_BOX, rgba=list(self.rgba),
+                          size=[t, (yb - ya) / 2, (zb - za) / 2],
+                          pos=[0, (ya + yb) / 2, (za + zb) / 2])
+        body.add_site(name=f"{self.name}/window", pos=[0, cy, cz], size=[0.006, 0, 0],
+                      group=3)
+
+
+@dataclass(frozen=True)
+class BoltSlot(SceneObject):
+    """A slot lined with bolts (constraint paper, Fig. 4b): two rows of upright bolts
+    along a polyline, leaving a channel of width ``gap`` (m) for a tool.
+
+    ``path`` holds polyline vertices (x, y) relative to ``position`` (the base of the
+    bolts, m). Sites ``"<name>/entry"`` and ``"<name>/exit"`` mark the path ends at
+    ``site_height`` above the base.
+    """
+
+    path: tuple[tuple[float, float], ...] = ((0.0, -0.15), (0.0, 0.0), (0.1, 0.12))
+    gap: float = 0.05
+    bolt_radius: float = 0.006
+    bolt_height: float = 0.12
+    spacing: float = 0.035
+    site_height: float = 0.06
+    rgba: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
+
+    def bolt_positions(self) -> np.ndarray:
+        """Bolt axis positions (n, 2) in the slot frame (m)."""
+        pts = np.asarray(self.path, float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
+            raise ParameterError(f"{self.name}: path must hold >= 2 (x, y) vertices")
+        out = []
+        for a, b in zip(pts[:-1], pts[1:]):
+            seg = b - a
+            length = float(np.linalg.norm(seg))
+            if length == 0:
+                raise ParameterError(f"{self.name}: path has a repeated vertex {a.tolist()}")
+            tangent = seg / length
+            normal = np.array([-tangent[1], tangent[0]])
+            n = max(1, int(np.floor(length / self.spacing)))
+            for s in np.linspace(0.0, length, n, endpoint=False):
+                for side in (-1, 1):
+                    out.append(a + s * tangent + side * (self.gap / 2 + self.bolt_radius) * normal)
+        return np.array(out)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, gap=self.gap, bolt_radius=self.bolt_radius,
+                        bolt_height=self.bolt_height, spacing=self.spacing)
+        _check_thickness(f"{self.name} bolt", 2 * self.bolt_radius)
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
+        h = self.bolt_height / 2
+        for i, (x, y) in enumerate(self.bolt_positions()):
+            body.add_geom(name=f"{self.name}/bolt{i}", group=VISIBLE_GROUP, type=_CYLINDER, rgba=list(self.rgba),
+                          size=[self.bolt_radius, h, 0], pos=[x, y, h])
+        (x0, y0), (x1, y1) = self.path[0], self.path[-1]
+        body.add_site(name=f"{self.name}/entry", pos=[x0, y0, self.site_height],
+                      size=[0.006, 0, 0], group=3)
+        body.add_site(name=f"{self.name}/exit", pos=[x1, y1, self.site_height],
+                      size=[0.006, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
+class StaticBox(SceneObject):
+    """A static box obstacle (half extents ``half_size``, m) with heading ``yaw``."""
+
+    half_size: Vec3 = (0.05, 0.05, 0.05)
+    yaw: float = 0.0
+    rgba: tuple[float, float, float, float] = (0.5, 0.5, 0.55, 1.0)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, half_size=self.half_size)
+        _check_thickness(self.name, 2 * min(self.half_size))
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
+                                       quat=_yaw_quat(self.yaw))
+        body.add_geom(name=f"{self.name}/geom", group=VISIBLE_GROUP, type=_BOX,
+                      size=list(self.half_size), rgba=list(self.rgba))
+
+
+__all__ = [
+    "MIN_THICKNESS",
+    "BoltSlot",
+    "Box",
+    "Cylinder",
+    "Pitcher",
+    "SceneObject",
+    "Sphere",
+    "StaticBox",
+    "Table",
+    "ToolOnBoard",
+    "WallWithWindow",
+]

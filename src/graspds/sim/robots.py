@@ -1,0 +1,241 @@
+"""Arm and hand descriptions: which joints move, the home pose, how a hand is mounted and
+how the thesis' 6-D finger state drives its joints.
+
+The finger state (thesis Sec. 2.5.1) has six components, each a normalised curl in
+``[0, 1]`` (0 = joint at its lower limit, open; 1 = joint at its upper limit, closed):
+
+====  =========================================
+ 0    thumb curl
+ 1    index finger, proximal joint
+ 2    index finger, distal joint
+ 3    middle finger, proximal joint
+ 4    middle finger, distal joint
+ 5    ring + little finger curl (both fingers)
+====  =========================================
+
+Each actuated hand joint follows one component (``component[j]``) or, for joints the
+thesis state does not cover (the Inspire thumb's opposition), a fixed fraction set by
+the current grasp type. Components a hand lacks (the Jaco has three fingers, the Panda
+gripper two) are *virtual*: they are integrated from the command but move no joint, so
+a finger DS still sees the state it commands.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FINGER_COMPONENTS = (
+    "thumb_curl",
+    "index_proximal",
+    "index_distal",
+    "middle_proximal",
+    "middle_distal",
+    "ring_little_curl",
+)
+FINGER_DIM = len(FINGER_COMPONENTS)
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """One robot arm from the robosuite model files.
+
+    Attributes
+    ----------
+    name : str
+        Key of :data:`graspds.sim.assets.ARM_FILES`.
+    joints : tuple of str
+        The 7 arm joints, base to flange.
+    home : tuple of float
+        Home configuration (rad), inside the joint limits (q = 0 violates the Panda's
+        joint-4 limit).
+    flange : str
+        Body a hand is attached to.
+    wrist_links : tuple of str
+        Last links whose contacts with the mounted hand are excluded (the convex hulls of
+        the hand base overlap them by construction).
+    self_collision : bool
+        Turn on self-collision of the arm's collision geoms (robosuite's iiwa file
+        disables it with ``contype=0``).
+    """
+
+    name: str
+    joints: tuple[str, ...]
+    home: tuple[float, ...]
+    flange: str = "right_hand"
+    wrist_links: tuple[str, ...] = ()
+    self_collision: bool = False
+
+
+@dataclass(frozen=True)
+class GraspType:
+    """Posture of the joints a grasp type fixes.
+
+    Attributes
+    ----------
+    name : str
+        E.g. ``"power"`` or ``"pinch"``.
+    fixed : dict of str to float
+        Hand joint name -> normalised position in ``[0, 1]`` for joints that the 6-D
+        finger state does not drive (e.g. the Inspire thumb opposition).
+    """
+
+    name: str
+    fixed: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """One hand from the robosuite gripper files and its finger-state mapping.
+
+    Attributes
+    ----------
+    name : str
+        Key of :data:`graspds.sim.assets.HAND_FILES`.
+    root : str
+        Root body of the hand in its own file.
+    mount_quat : tuple of 4 float or None
+        Orientation (w, x, y, z) given to the root body relative to the arm flange;
+        ``None`` keeps the file's own orientation.
+    component : dict of str to int
+        Actuated joint -> finger-state component (index into :data:`FINGER_COMPONENTS`).
+    grasp_types : tuple of GraspType
+        Available grasp types; the first is the default.
+    fingers : dict of str to tuple of str
+        Finger name (``thumb``, ``index``, ...) -> its phalanx bodies, used to classify
+        contacts; ``"palm"`` lists the palm bodies.
+    grasp_site_pos, grasp_site_quat : tuple
+        Pose of the grasp frame in the root body frame: x along the fingers, z out of the
+        palm (the approach direction); its origin is where a grasped object's centre sits.
+    kp : float or None
+        Position gain (N m/rad or N/m) given to every finger actuator; ``None`` keeps the
+        file's gains.
+    open_at_upper : tuple of str
+        Actuated joints whose *open* position is the upper limit (curl 0 maps to the
+        upper limit, curl 1 to the lower one).
+    """
+
+    name: str
+    root: str
+    component: dict[str, int]
+    grasp_types: tuple[GraspType, ...]
+    fingers: dict[str, tuple[str, ...]]
+    grasp_site_pos: tuple[float, float, float]
+    grasp_site_quat: tuple[float, float, float, float]
+    mount_quat: tuple[float, float, float, float] | None = None
+    kp: float | None = None
+    open_at_upper: tuple[str, ...] = ()
+
+    def grasp_type(self, name: str) -> GraspType:
+        """The grasp type called ``name``; raises ``KeyError`` naming the choices."""
+        for grasp in self.grasp_types:
+            if grasp.name == name:
+                return grasp
+        raise KeyError(
+            f"hand {self.name!r} has no grasp type {name!r}; "
+            f"choose one of {[g.name for g in self.grasp_types]}"
+        )
+
+
+def _quat_from_axes(x: tuple[float, float, float], z: tuple[float, float, float]) -> tuple:
+    """Quaternion (w, x, y, z) of the frame with the given x and z axes (y = z cross x)."""
+    xa, za = np.asarray(x, float), np.asarray(z, float)
+    R = np.column_stack([xa, np.cross(za, xa), za])
+    w = np.sqrt(max(0.0, 1.0 + np.trace(R))) / 2.0
+    if w > 1e-6:
+        q = np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
+                      (R[1, 0] - R[0, 1]) / (4 * w)])
+    else:  # rotation by pi: pick the largest diagonal element
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = np.sqrt(max(0.0, 1.0 + R[i, i] - R[j, j] - R[k, k])) * 2.0
+        q = np.zeros(4)
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = s / 4.0
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    return tuple(float(v) for v in q / np.linalg.norm(q))
+
+
+ARMS: dict[str, ArmSpec] = {
+    "panda": ArmSpec(
+        name="panda",
+        joints=tuple(f"joint{i}" for i in range(1, 8)),
+        home=(0.0, -0.35, 0.0, -2.3, 0.0, 1.95, np.pi / 4),
+        wrist_links=("link6", "link7"),
+    ),
+    "iiwa": ArmSpec(
+        name="iiwa",
+        joints=tuple(f"joint_{i}" for i in range(1, 8)),
+        home=(0.0, 0.5, 0.0, -1.4, 0.0, 1.2, 0.0),
+        wrist_links=("link_6", "link_7"),
+        self_collision=True,
+    ),
+}
+
+_INSPIRE = "joint_r_"
+HANDS: dict[str, HandSpec] = {
+    "inspire": HandSpec(
+        name="inspire",
+        root="right_hand",
+        mount_quat=(-0.5, 0.5, 0.5, -0.5),
+        component={
+            _INSPIRE + "thumb_proximal_2": 0,
+            _INSPIRE + "thumb_middle": 0,
+            _INSPIRE + "thumb_distal": 0,
+            _INSPIRE + "index_proximal": 1,
+            _INSPIRE + "index_distal": 2,
+            _INSPIRE + "middle_proximal": 3,
+            _INSPIRE + "middle_distal": 4,
+            _INSPIRE + "ring_proximal": 5,
+            _INSPIRE + "ring_distal": 5,
+            _INSPIRE + "pinky_proximal": 5,
+            _INSPIRE + "pinky_distal": 5,
+        },
+        grasp_types=(
+            GraspType("power", {_INSPIRE + "thumb_proximal_1": 0.85}),
+            GraspType("pinch", {_INSPIRE + "thumb_proximal_1": 1.0}),
+        ),
+        fingers={
+            "palm": ("r_palm",),
+            "thumb": ("r_thumb_proximal_1", "r_thumb_proximal_2", "r_thumb_middle",
+                      "r_thumb_distal"),
+            "index": ("r_index_proximal", "r_index_distal"),
+            "middle": ("r_middle_proximal", "r_middle_distal"),
+            "ring": ("r_ring_proximal", "r_ring_distal"),
+            "little": ("r_pinky_proximal", "r_pinky_distal"),
+        },
+        grasp_site_pos=(-0.04, -0.12, -0.005),
+        grasp_site_quat=_quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
+        kp=10.0,
+    ),
+    "jaco3": HandSpec(
+        name="jaco3",
+        root="right_gripper",
+        component={"joint_thumb": 0, "joint_index": 1, "joint_pinky": 3},
+        grasp_types=(GraspType("power"), GraspType("pinch")),
+        fingers={
+            "palm": ("palm",),
+            "thumb": ("thumb_proximal", "thumb_distal"),
+            "index": ("index_proximal", "index_distal"),
+            "middle": ("pinky_proximal", "pinky_distal"),
+        },
+        grasp_site_pos=(0.0, 0.0, 0.16),
+        grasp_site_quat=_quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+    ),
+    "panda_gripper": HandSpec(
+        name="panda_gripper",
+        root="right_gripper",
+        component={"finger_joint1": 0, "finger_joint2": 1},
+        grasp_types=(GraspType("power"), GraspType("pinch")),
+        fingers={
+            "palm": ("right_gripper",),
+            "thumb": ("leftfinger", "finger_joint1_tip"),
+            "index": ("rightfinger", "finger_joint2_tip"),
+        },
+        grasp_site_pos=(0.0, 0.0, 0.1),
+        grasp_site_quat=_quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        open_at_upper=("finger_joint1",),
+    ),
+}

@@ -1,0 +1,84 @@
+"""The gsvm bench: the gradient-constrained SVM's applications of thesis Sec. 4.4, plus scaling.
+
+``graspds bench gsvm --json PATH [--plots DIR]`` runs :func:`run`:
+
+1. ``sine``: 10 sin(x) with and without gradient constraints, few-data and large-noise
+   cases, and the nu sweep of Table 4.1b (:mod:`.gsvm_sine`);
+2. ``surface``: implicit surface of a synthetic cup from 300 points and normals, with a
+   marching-cubes render (:mod:`.gsvm_surface`);
+3. ``energy``: a two-basin energy function / classifier from two sets of trajectories
+   (:mod:`.gsvm_energy`, Fig. 4.5);
+4. ``scaling``: training time against the number of constraints for SMO, the QP
+   backend and libsvm, and the single-point query cost (:mod:`.gsvm_scaling`).
+
+Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``, and
+each application gets its own child generator so their results do not depend on
+which others ran.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .report import write_report
+
+
+def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
+        quick: bool = False, seed: int = 0) -> dict[str, Any]:
+    """Run the four gsvm applications and write the report.
+
+    Parameters
+    ----------
+    json_path : path
+        Where the JSON report goes (parents created).
+    plots_dir : path, optional
+        Directory for ``gsvm_sine.png``, ``gsvm_cup.png``, ``gsvm_two_basin.png`` and
+        ``gsvm_scaling.png``; no plots when omitted.
+    quick : bool
+        Smaller problems and fewer draws (a smoke run of well under a minute).
+    seed : int
+        Seed of the generator all problems are drawn from.
+
+    Returns
+    -------
+    dict
+        The report (``suite``, ``version``, ``machine``, ``rows``, ``summary``).
+    """
+    from .gsvm_energy import run_energy
+    from .gsvm_scaling import QP_BUDGET_S, run_query_timing, run_scaling
+    from .gsvm_sine import run_sine, test_grid
+    from .gsvm_surface import run_surface
+
+    rng_sine, rng_surface, rng_energy, rng_scaling = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
+    rows: list[dict[str, Any]] = []
+    summary: dict[str, Any] = {"quick": quick, "seed": seed}
+    t0 = time.perf_counter()
+
+    sine_rows, sine_summary, sine_examples = run_sine(quick, rng_sine)
+    surface_rows, surface_summary, surface_plot = run_surface(quick, rng_surface)
+    energy_rows, energy_summary, energy_plot = run_energy(quick, rng_energy)
+    scaling_rows, scaling_summary = run_scaling(quick, rng_scaling)
+    query_summary = run_query_timing()
+    for part_rows, part_summary in ((sine_rows, sine_summary), (surface_rows, surface_summary),
+                                    (energy_rows, energy_summary),
+                                    (scaling_rows, scaling_summary), ([], query_summary)):
+        rows.extend(part_rows)
+        summary.update(part_summary)
+    summary["wall_s"] = time.perf_counter() - t0
+
+    if plots_dir is not None:
+        from .gsvm_plots import plot_scaling, plot_sine, plot_surface, plot_two_basin
+
+        out = Path(plots_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        plot_sine(sine_examples, test_grid(), out / "gsvm_sine.png")
+        plot_surface(*surface_plot, out / "gsvm_cup.png")
+        plot_two_basin(*energy_plot, out / "gsvm_two_basin.png")
+        plot_scaling(scaling_rows, QP_BUDGET_S, out / "gsvm_scaling.png")
+    return write_report("gsvm", rows, summary, json_path)

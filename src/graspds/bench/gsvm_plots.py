@@ -1,0 +1,170 @@
+"""PNG figures of the gsvm bench (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+from .gsvm_problems import sine_truth  # noqa: E402
+
+
+def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
+    """Value and slope panels for the few-data and large-noise cases (thesis Fig. 4.2).
+
+    ``examples[case] = (sample, {True: model_with_gradients, False: model_without})``.
+    """
+    titles = {"few": "few data (5 points, noise 1.0 / 1.0)",
+              "large_noise": "large noise (noise 10.0 / 5.0)"}
+    fig, axes = plt.subplots(2, len(examples), figsize=(6.5 * len(examples), 7.5),
+                             sharex=True, squeeze=False)
+    h, dh = sine_truth(grid)
+    for col, (case, (sample, fits)) in enumerate(examples.items()):
+        ax_v, ax_g = axes[0, col], axes[1, col]
+        ax_v.plot(grid, h, "k--", lw=1.5, label="true 10 sin(x)")
+        ax_g.plot(grid, dh, "k--", lw=1.5, label="true 10 cos(x)")
+        for with_gradient, color, label in ((True, "tab:blue", "with gradients"),
+                                            (False, "tab:orange", "values only")):
+            model = fits[with_gradient]
+            ax_v.plot(grid, model.decision_function(grid[:, None]), color=color, lw=2,
+                      label=label)
+            ax_g.plot(grid, model.gradient(grid[:, None])[:, 0], color=color, lw=2,
+                      label=label)
+        ax_v.plot(sample.x, sample.y, "k+", ms=10, mew=2, label="noisy values")
+        half = 0.08 * (grid[-1] - grid[0]) / max(4, np.sqrt(len(sample.x)))
+        for x, y, d in zip(sample.x, sample.y, sample.d):
+            ax_v.plot([x - half, x + half], [y - d * half, y + d * half], "r-", lw=1.5)
+        ax_v.plot([], [], "r-", label="noisy slopes")
+        ax_g.plot(sample.x, sample.d, "r.", ms=8, label="noisy slopes")
+        ax_v.set_title(titles.get(case, case))
+        ax_v.set_ylabel("h(x)")
+        ax_g.set_ylabel("dh/dx")
+        ax_g.set_xlabel("x")
+        lim = 2.2 * np.max(np.abs(h))
+        ax_v.set_ylim(-lim, lim)
+        ax_g.set_ylim(-lim, lim)
+        for ax in (ax_v, ax_g):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8, loc="lower left")
+    fig.suptitle("Gradient-constrained SVM on 10 sin(x) (thesis Sec. 4.4.1, first draw)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _shaded_mesh(ax, verts: np.ndarray, faces: np.ndarray, color) -> None:
+    tri = verts[faces]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    light = np.array([-0.4, -0.6, 0.7])
+    light /= np.linalg.norm(light)
+    shade = 0.35 + 0.65 * np.abs(n @ light)
+    colors = np.clip(np.asarray(matplotlib.colors.to_rgb(color))[None] * shade[:, None], 0, 1)
+    ax.add_collection3d(Poly3DCollection(tri, facecolors=colors, edgecolor="none"))
+
+
+def plot_surface(panels: list[tuple[str, np.ndarray, np.ndarray]], points: np.ndarray,
+                 normals: np.ndarray, bounds: np.ndarray, path: Path) -> None:
+    """Marching-cubes surfaces side by side (thesis Fig. 4.4).
+
+    ``panels``: ``(title, vertices (V, 3), faces (F, 3))``; ``bounds`` (2, 3) box shown.
+    The first panel also shows the training points and (sparse) normals.
+    """
+    fig = plt.figure(figsize=(6.0 * len(panels), 6.0))
+    for k, (title, verts, faces) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
+        if len(faces):
+            _shaded_mesh(ax, verts, faces, "tab:blue" if k == 0 else "tab:orange")
+        if k == 0:
+            ax.scatter(*points.T, s=4, c="k", depthshade=False, label="training points")
+            sub = slice(None, None, 4)
+            ax.quiver(*points[sub].T, *normals[sub].T, length=0.25, color="r", lw=0.6,
+                      label="normals (every 4th)")
+            ax.legend(loc="upper left", fontsize=8)
+        ax.set_xlim(bounds[0, 0], bounds[1, 0])
+        ax.set_ylim(bounds[0, 1], bounds[1, 1])
+        ax.set_zlim(bounds[0, 2], bounds[1, 2])
+        ax.set_box_aspect(bounds[1] - bounds[0])
+        ax.view_init(elev=22, azim=-62)
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+        ax.set_title(title, fontsize=10)
+    fig.suptitle("Implicit surface h(x) = 1 of a synthetic cup from 300 points (Sec. 4.4.2)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray,
+                   gy: np.ndarray, data, beta_points: np.ndarray, beta_dirs: np.ndarray,
+                   path: Path) -> None:
+    """Energy/classifier function of two basins with streamlines (thesis Fig. 4.5)."""
+    fig, ax = plt.subplots(figsize=(9, 6))
+    lim = np.max(np.abs(h))
+    cs = ax.contourf(xx, yy, h, levels=30, cmap="RdBu_r", vmin=-lim, vmax=lim)
+    fig.colorbar(cs, ax=ax, label="h(x)")
+    ax.contour(xx, yy, h, levels=[0.0], colors="k", linewidths=2.0)
+    ax.contour(xx, yy, h, levels=[-1.0, 1.0], colors="k", linewidths=0.8, linestyles="--")
+    # sign(h) grad h ascends |h|: the flow the energy function certifies in each basin.
+    flow_x, flow_y = np.sign(h) * gx, np.sign(h) * gy
+    ax.streamplot(xx, yy, flow_x, flow_y, color=(0.2, 0.2, 0.2, 0.5), density=1.1,
+                  linewidth=0.6, arrowsize=0.8)
+    for c, color in ((1.0, "darkred"), (-1.0, "navy")):
+        for t in np.unique(data.trajectory[data.label == c]):
+            m = data.trajectory == t
+            ax.plot(*data.X[m].T, "-", color=color, lw=1.5)
+    ax.plot([], [], "-", color="darkred", label="trajectories, class +1")
+    ax.plot([], [], "-", color="navy", label="trajectories, class -1")
+    if len(beta_points):
+        ax.quiver(*beta_points.T, *beta_dirs.T, color="gold", scale=25, width=0.004,
+                  label="beta-SV directions")
+    ax.plot(*data.attractors.T, "k*", ms=16, mfc="yellow", label="attractors")
+    ax.plot([], [], "k-", lw=2, label="h = 0 (basin boundary)")
+    ax.plot([], [], "k--", lw=0.8, label="h = +-1 (margins)")
+    ax.set_xlim(xx.min(), xx.max())
+    ax.set_ylim(yy.min(), yy.max())
+    ax.set_aspect("equal")
+    ax.set_xlabel("x1")
+    ax.set_ylabel("x2")
+    ax.legend(loc="lower center", fontsize=7, ncol=3, framealpha=0.9)
+    ax.set_title("Combined energy function and classifier for two sets of trajectories "
+                 "(Fig. 4.5);\nstreamlines follow sign(h) grad h")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> None:
+    """Log-log training time against the number of constraints for each method."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    styles = {"smo": ("tab:blue", "o-", "SMO, value + gradient"),
+              "qp": ("tab:red", "s-", "QP (Clarabel), value + gradient"),
+              "smo_value_only": ("tab:cyan", "o--", "SMO, value only"),
+              "libsvm_value_only": ("k", "^--", "libsvm (sklearn SVC), value only")}
+    for method, (color, style, label) in styles.items():
+        pts = [(r["n_constraints"], r["fit_s"]) for r in rows
+               if r.get("method") == method and r.get("fit_s") is not None]
+        if pts:
+            n, t = np.array(pts).T
+            ax.loglog(n, t, style, color=color, label=label)
+        skipped = [r["n_constraints"] for r in rows
+                   if r.get("method") == method and r.get("fit_s") is None]
+        for n in skipped:
+            ax.annotate("skipped:\nover budget", (n, budget_s), color=color, fontsize=7,
+                        ha="center")
+    ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"QP time budget {budget_s:g} s")
+    ax.set_xlabel("number of constraints")
+    ax.set_ylabel("training time [s] (median)")
+    ax.set_title("Training time vs problem size (two-basin trajectories, 2-D, rbf)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

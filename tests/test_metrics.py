@@ -1,0 +1,247 @@
+"""Tests for graspds.metrics: hand-made cases, a NumPy DTW reference, invariants."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from graspds.errors import ParameterError
+from graspds.metrics import (
+    cosine_error,
+    dtw_distance,
+    final_point_error,
+    swept_error_area,
+    time_to_converge,
+    velocity_rmse,
+)
+
+
+def dtw_reference(a, b):
+    """Full-matrix DTW in NumPy: (sum of distances, length of the optimal path).
+
+    Ties between equally cheap predecessors go to the shorter path, as documented.
+    """
+    n, m = len(a), len(b)
+    dist = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    cost = np.full((n + 1, m + 1), np.inf)
+    length = np.zeros((n + 1, m + 1), dtype=int)
+    cost[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            options = [(cost[i - 1, j - 1], length[i - 1, j - 1]),
+                       (cost[i - 1, j], length[i - 1, j]),
+                       (cost[i, j - 1], length[i, j - 1])]
+            best = min(options)
+            cost[i, j] = dist[i - 1, j - 1] + best[0]
+            length[i, j] = best[1] + 1
+    return cost[n, m], length[n, m]
+
+
+def curves(max_rows=25, dim=None):
+    d = st.integers(1, 3) if dim is None else st.just(dim)
+    return d.flatmap(
+        lambda k: st.tuples(
+            arrays(np.float64, st.tuples(st.integers(1, max_rows), st.just(k)),
+                   elements=st.floats(-100, 100)),
+            arrays(np.float64, st.tuples(st.integers(1, max_rows), st.just(k)),
+                   elements=st.floats(-100, 100)),
+        )
+    )
+
+
+# --- velocity RMSE -------------------------------------------------------------------
+
+def test_velocity_rmse_is_mean_of_per_point_rms():
+    v_true = np.zeros((2, 2))
+    v_pred = np.array([[3.0, 4.0], [0.0, 0.0]])
+    # per point: sqrt((9 + 16) / 2) and 0; a global RMS would give 2.5 instead
+    assert velocity_rmse(v_true, v_pred) == pytest.approx(math.sqrt(12.5) / 2)
+
+
+def test_velocity_rmse_one_dimension_is_mean_absolute_error():
+    assert velocity_rmse([[1.0], [2.0], [3.0]], [[2.0], [0.0], [3.0]]) == pytest.approx(1.0)
+
+
+def test_velocity_rmse_rejects_mismatched_shapes_and_nan():
+    with pytest.raises(ParameterError, match="same points"):
+        velocity_rmse(np.zeros((3, 2)), np.zeros((2, 2)))
+    with pytest.raises(ParameterError, match="NaN"):
+        velocity_rmse([[np.nan, 0.0]], [[0.0, 0.0]])
+    with pytest.raises(ParameterError, match="shape"):
+        velocity_rmse(np.zeros(3), np.zeros(3))
+
+
+# --- cosine error --------------------------------------------------------------------
+
+def test_cosine_error_aligned_orthogonal_opposite():
+    v = np.array([[1.0, 0.0]])
+    assert cosine_error(v, 7 * v) == pytest.approx(0.0)
+    assert cosine_error(v, [[0.0, 2.0]]) == pytest.approx(1.0)
+    assert cosine_error(v, [[-3.0, 0.0]]) == pytest.approx(2.0)
+
+
+def test_cosine_error_counts_zero_velocities_as_zero_in_the_mean():
+    v_true = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [2.0, 2.0]])
+    v_pred = np.array([[0.0, 1.0], [5.0, 5.0], [-1.0, 0.0], [0.0, 0.0]])
+    # errors 1, 0 (true zero), 2, 0 (predicted zero); mean over all 4 points
+    assert cosine_error(v_true, v_pred) == pytest.approx(3.0 / 4.0)
+
+
+def test_cosine_error_45_degrees():
+    assert cosine_error([[1.0, 0.0]], [[1.0, 1.0]]) == pytest.approx(1 - math.sqrt(0.5))
+
+
+# --- DTW -----------------------------------------------------------------------------
+
+def test_dtw_hand_made_cases():
+    a = np.array([[0.0], [2.0]])
+    b = np.array([[0.0], [1.0], [2.0]])
+    # optimal path (0,0) (0|1,1) (1,2): 0 + 1 + 0, three pairs
+    assert dtw_distance(a, b) == pytest.approx(1.0)
+    assert dtw_distance(a, b, normalize=True) == pytest.approx(1.0 / 3.0)
+    lo = np.array([[0.0, 0.0], [1.0, 0.0]])
+    assert dtw_distance(lo, lo + [0.0, 1.0]) == pytest.approx(2.0)
+    assert dtw_distance(lo, lo + [0.0, 1.0], normalize=True) == pytest.approx(1.0)
+
+
+def test_dtw_absorbs_repeated_samples():
+    a = np.array([[0.0], [1.0], [2.0]])
+    b = np.array([[0.0], [1.0], [1.0], [1.0], [2.0]])
+    assert dtw_distance(a, b) == 0.0
+
+
+@settings(max_examples=150, deadline=None)
+@given(curves())
+def test_dtw_matches_numpy_reference(pair):
+    a, b = pair
+    cost, length = dtw_reference(a, b)
+    assert dtw_distance(a, b) == pytest.approx(cost, rel=1e-12, abs=1e-9)
+    assert dtw_distance(a, b, normalize=True) == pytest.approx(cost / length, rel=1e-12, abs=1e-9)
+
+
+@settings(max_examples=100, deadline=None)
+@given(curves())
+def test_dtw_invariants(pair):
+    a, b = pair
+    assert dtw_distance(a, a) == 0.0
+    assert dtw_distance(a, b) == pytest.approx(dtw_distance(b, a), rel=1e-12, abs=1e-9)
+    ends = max(np.linalg.norm(a[0] - b[0]), np.linalg.norm(a[-1] - b[-1]))
+    assert dtw_distance(a, b) >= ends - 1e-9
+    dists = np.linalg.norm(a[:, None] - b[None], axis=2)
+    mean = dtw_distance(a, b, normalize=True)
+    assert dists.min() - 1e-9 <= mean <= dists.max() + 1e-9
+
+
+def test_dtw_on_bench_sized_curves_matches_reference_on_a_sample():
+    rng = np.random.default_rng(0)
+    a = np.cumsum(rng.normal(size=(60, 2)), axis=0)
+    b = np.cumsum(rng.normal(size=(45, 2)), axis=0)
+    assert dtw_distance(a, b) == pytest.approx(dtw_reference(a, b)[0], rel=1e-12)
+    big = rng.normal(size=(500, 2))
+    assert np.isfinite(dtw_distance(big, big[::-1]))
+
+
+def test_dtw_rejects_mismatched_dimensions():
+    with pytest.raises(ParameterError, match="dimension"):
+        dtw_distance(np.zeros((3, 2)), np.zeros((3, 3)))
+    with pytest.raises(ParameterError, match="at least 1 rows"):
+        dtw_distance(np.zeros((0, 2)), np.zeros((3, 2)))
+
+
+# --- swept error area ----------------------------------------------------------------
+
+@pytest.mark.parametrize("n_points", [2, 3, 11, 200])
+def test_sea_of_parallel_segments_is_the_rectangle(n_points):
+    a = np.array([[0.0, 0.0], [3.0, 0.0]])
+    b = np.array([[0.0, 2.0], [1.0, 2.0], [1.5, 2.0], [3.0, 2.0]])  # other sampling
+    assert swept_error_area(a, b, n_points) == pytest.approx(6.0)
+
+
+@pytest.mark.parametrize("n_points", [2, 3, 10])
+def test_sea_of_two_legs_is_the_triangle(n_points):
+    a = np.array([[0.0, 0.0], [1.0, 0.0]])
+    b = np.array([[0.0, 0.0], [0.0, 1.0]])
+    assert swept_error_area(a, b, n_points) == pytest.approx(0.5)
+
+
+def test_sea_crossing_curves_add_both_lobes():
+    a = np.array([[0.0, 0.0], [1.0, 1.0]])
+    b = np.array([[0.0, 1.0], [1.0, 0.0]])
+    assert swept_error_area(a, b, 2) == pytest.approx(0.5)  # shoelace alone gives 0
+
+
+def test_sea_crossing_rungs_add_both_lobes():
+    a = np.array([[0.0, 0.0], [1.0, 0.0]])
+    b = np.array([[1.0, 1.0], [0.0, 1.0]])  # runs the other way
+    assert swept_error_area(a, b, 2) == pytest.approx(0.5)
+
+
+def test_sea_non_convex_quadrilateral_is_exact_in_2d():
+    a = np.array([[0.0, 0.0], [2.0, 0.0]])
+    b = np.array([[0.0, 2.0], [1.0, 0.5]])
+    assert swept_error_area(a, b, 2) == pytest.approx(1.5)
+
+
+def test_sea_in_3d_equals_planar_area_for_a_rotated_rectangle():
+    a = np.array([[0.0, 0.0], [3.0, 0.0]])
+    b = np.array([[0.0, 2.0], [3.0, 2.0]])
+    q, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
+    lift = lambda p: np.c_[p, np.zeros(len(p))] @ q.T + [1.0, -2.0, 0.5]  # noqa: E731
+    assert swept_error_area(lift(a), lift(b), 7) == pytest.approx(6.0)
+
+
+def test_sea_default_resolution_and_identity():
+    a = np.cumsum(np.random.default_rng(2).normal(size=(40, 2)), axis=0)
+    assert swept_error_area(a, a) == pytest.approx(0.0, abs=1e-9)
+    shifted = a + [0.0, 1e-3]
+    assert swept_error_area(a, shifted) == pytest.approx(swept_error_area(shifted, a))
+
+
+@settings(max_examples=60, deadline=None)
+@given(curves(max_rows=15, dim=2).filter(lambda p: len(p[0]) > 1 and len(p[1]) > 1),
+       st.integers(2, 30))
+def test_sea_is_symmetric_and_nonnegative(pair, n_points):
+    a, b = pair
+    ab = swept_error_area(a, b, n_points)
+    assert ab >= 0.0
+    assert ab == pytest.approx(swept_error_area(b, a, n_points), rel=1e-9, abs=1e-6)
+
+
+def test_sea_rejects_bad_arguments():
+    a = np.zeros((3, 2))
+    with pytest.raises(ParameterError, match="n_points"):
+        swept_error_area(a, a, 1)
+    with pytest.raises(ParameterError, match="d >= 2"):
+        swept_error_area(np.zeros((3, 1)), np.zeros((3, 1)))
+    with pytest.raises(ParameterError, match="at least 2 rows"):
+        swept_error_area(np.zeros((1, 2)), a)
+
+
+# --- final point and convergence -----------------------------------------------------
+
+def test_final_point_error():
+    assert final_point_error([[9.0, 9.0], [3.0, 4.0]], [0.0, 0.0]) == pytest.approx(5.0)
+    assert final_point_error([4.0, 6.0], [1.0, 2.0]) == pytest.approx(5.0)
+    with pytest.raises(ParameterError, match="attractor"):
+        final_point_error([[1.0, 2.0]], [0.0, 0.0, 0.0])
+
+
+def test_time_to_converge_needs_to_stay_inside():
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0]) + 10.0
+    x = np.array([[5.0], [0.5], [2.0], [0.5], [0.1]])
+    assert time_to_converge(t, x, [0.0], tol=1.0) == pytest.approx(3.0)  # leaves again at t=2
+    assert time_to_converge(t, x, [0.0], tol=10.0) == 0.0
+    assert time_to_converge(t, x + 1.0, [0.0], tol=1.0) == math.inf
+
+
+def test_time_to_converge_rejects_bad_input():
+    x = np.zeros((3, 2))
+    with pytest.raises(ParameterError, match="tol"):
+        time_to_converge([0, 1, 2], x, [0, 0], tol=0.0)
+    with pytest.raises(ParameterError, match="matching x"):
+        time_to_converge([0, 1], x, [0, 0], tol=1.0)
+    with pytest.raises(ParameterError, match="non-decreasing"):
+        time_to_converge([0, 2, 1], x, [0, 0], tol=1.0)

@@ -1,0 +1,380 @@
+"""``GradientSVM``: an SVM with equality/inequality constraints on value and gradient.
+
+Thesis Ch. 4 (the general Augmented-SVM): h(x) = w^T phi(x) + b learned by
+minimising 1/2 |w|^2 (+ slack penalties) subject to any combination of the four
+constraint sets of :mod:`graspds.svm.constraints`. The dual (Eqs. 3.17, 4.6, 4.19)
+is laid out by :mod:`graspds.svm.dual` and solved either by the SMO iterates of
+:mod:`graspds.svm.smo` (Eqs. 4.13, 4.18, Platt pairs) or by the Clarabel
+interior-point backend of :mod:`graspds.svm.qp`. The fitted function is the
+expansion of Eq. (4.8) over support bases, evaluated by compiled loops.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..base import Model
+from ..errors import ConvergenceWarning, ParameterError
+from ..io import register_model
+from . import jit_kernels
+from .constraints import (
+    ConstraintSet,
+    GradientEquality,
+    GradientInequality,
+    ValueEquality,
+    ValueInequality,
+)
+from .dual import (
+    DualProblem,
+    basis_coefficients,
+    build_dual,
+    gram,
+    intercept,
+    kkt_violations,
+    objective,
+    row_gradient,
+)
+from .kernels import make_kernel
+from .qp import solve_qp
+from .smo import CONVERGED, DIVERGED, solve_smo
+
+SET_TYPES = (ValueInequality, ValueEquality, GradientInequality, GradientEquality)
+SOLVERS = ("smo", "qp")
+DIVERGE_LIMIT = 1e10
+"""SMO stops when a multiplier exceeds this: the hard constraints of its set cannot be met."""
+
+
+def _describe(k: int, s: ConstraintSet) -> str:
+    c = "C=None, hard" if s.C is None else f"C={s.C:g}"
+    return f"constraint set {k} ({type(s).__name__}, {c})"
+
+
+@register_model
+class GradientSVM(Model):
+    """Gradient-constrained SVM (the general Augmented-SVM, thesis Ch. 3-4).
+
+    Parameters
+    ----------
+    kernel : {"rbf", "poly"}
+        exp(-gamma |x - z|^2) or (gamma x^T z + coef0)^degree (scikit-learn's
+        conventions; the thesis' RBF width sigma is gamma = 1 / (2 sigma^2)).
+    gamma, degree, coef0 : kernel parameters.
+    fit_bias : bool
+        Learn the bias b (the equality constraint of Eq. 3.9 / 4.6). With False, b is
+        held at ``bias``; ``fit_bias=False, bias=0`` with a ``ValueInequality`` of
+        labels -1 on the data is the energy map of thesis Eq. (5.1): h <= -1 on the
+        data and h -> 0 far from it.
+    bias : float
+        The fixed bias when ``fit_bias`` is False.
+    solver : {"smo", "qp"}
+        SMO iterates (compiled) or the Clarabel QP backend (reference; dense Gram).
+    tol : float
+        SMO stopping tolerance on the largest KKT violation (``kkt_gap_``); the QP
+        backend always solves to Clarabel gap/feasibility tolerances of 1e-9.
+    max_iter : int or None
+        Iteration limit: SMO pair/row/block updates (None: max(10^6, 100 * #rows))
+        or Clarabel iterations (None: Clarabel's default). Reaching it emits a
+        :class:`~graspds.errors.ConvergenceWarning` naming the set with the largest
+        remaining violation.
+    nu : None, float or sequence
+        nu-parameterisation (Eq. 4.19 and its value counterparts nu-SVC / nu-SVR):
+        ``None`` uses C and epsilon; a float applies to every set; a sequence gives
+        one entry per set passed to :meth:`fit` (None, a float in (0, 1], or an
+        (N,) array for a gradient-equality set). A nu set has multipliers bounded by
+        C/m and summing to C nu, so at least nu * (#rows) multipliers are non-zero
+        (Proposition 2); epsilon of a nu equality set is ignored (learned).
+    warm_start : bool
+        SMO only: solve the value constraints first (plain SVM) and start the full
+        problem from that solution (thesis Sec. 3.4.1).
+    cache_size : float
+        SMO kernel-column cache in MB.
+    random_state : int, Generator or None
+        Accepted for API symmetry with the other graspds estimators; both solvers
+        are deterministic, so it does not change the result.
+
+    Attributes
+    ----------
+    bias_ : float
+    dual_objective_ : float
+        Value of the minimised dual, 1/2 a^T K a - c^T lambda (the same number for
+        both solvers at their optimum).
+    n_iter_ : int
+    kkt_gap_ : float
+        Largest KKT violation of the returned multipliers.
+    dual_coef_ : list of arrays, one per set
+        ValueInequality: alpha (m,) >= 0; ValueEquality: alpha - alpha* (m,);
+        GradientInequality: beta (m,) >= 0 (0 on dropped rows); GradientEquality:
+        beta - beta* (m, N).
+    support_ : list of int arrays
+        Indices (into the set's points) with a non-zero multiplier.
+    n_support_ : list of int
+        Number of non-zero scalar multipliers per set (for a gradient-equality set
+        the non-zero entries of its (m, N) multipliers, as in Proposition 2).
+    n_dropped_ : list of int
+        Rows left out per set (gradient inequality directions of norm < 1e-4).
+    sv_points_, sv_directions_, sv_is_value_, sv_coef_ : arrays
+        The expansion h(x) = sum_b sv_coef_[b] <phi(x), basis_b> + bias_ over the
+        support bases (phi(p) if ``sv_is_value_`` else J(p) u), Eq. (4.8).
+    set_kinds_ : list of str
+        Class name of each constraint set.
+    n_features_in_ : int
+    """
+
+    _fitted_attributes = (
+        "bias_", "dual_objective_", "n_iter_", "kkt_gap_", "dual_coef_", "support_", "n_support_",
+        "n_dropped_", "sv_points_", "sv_directions_", "sv_is_value_", "sv_coef_", "set_kinds_",
+        "n_features_in_",
+    )
+
+    def __init__(
+        self,
+        kernel: str = "rbf",
+        gamma: float = 1.0,
+        degree: int = 3,
+        coef0: float = 1.0,
+        fit_bias: bool = True,
+        bias: float = 0.0,
+        solver: str = "smo",
+        tol: float = 1e-6,
+        max_iter: int | None = None,
+        nu: Any = None,
+        warm_start: bool = True,
+        cache_size: float = 200.0,
+        random_state: Any = None,
+    ) -> None:
+        self.kernel = kernel
+        self.gamma = gamma
+        self.degree = degree
+        self.coef0 = coef0
+        self.fit_bias = fit_bias
+        self.bias = bias
+        self.solver = solver
+        self.tol = tol
+        self.max_iter = max_iter
+        self.nu = nu
+        self.warm_start = warm_start
+        self.cache_size = cache_size
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ fit
+    def _validated_sets(self, sets: Sequence[ConstraintSet]) -> list[ConstraintSet]:
+        if isinstance(sets, SET_TYPES):
+            sets = [sets]
+        sets = list(sets)
+        if not sets:
+            raise ParameterError("fit needs at least one constraint set")
+        for k, s in enumerate(sets):
+            if not isinstance(s, SET_TYPES):
+                raise ParameterError(
+                    f"constraint set {k} is a {type(s).__name__}; expected one of "
+                    + ", ".join(t.__name__ for t in SET_TYPES)
+                )
+        dim = sets[0].dim
+        for k, s in enumerate(sets[1:], start=1):
+            if s.dim != dim:
+                raise ParameterError(
+                    f"{_describe(k, s)} has points of dimension {s.dim}, but set 0 has {dim}; "
+                    "all sets must live in the same space"
+                )
+        if self.fit_bias and not any(isinstance(s, (ValueInequality, ValueEquality)) for s in sets):
+            raise ParameterError(
+                "fit_bias=True needs at least one value constraint set (gradients do not "
+                "determine b); pass fit_bias=False and the bias to use"
+            )
+        return sets
+
+    def _nus(self, n_sets: int) -> list[Any]:
+        nu = self.nu
+        if nu is None:
+            return [None] * n_sets
+        if np.ndim(nu) == 0:
+            return [nu] * n_sets
+        nus = list(nu)
+        if len(nus) != n_sets:
+            raise ParameterError(f"nu has {len(nus)} entries but fit got {n_sets} constraint sets")
+        return nus
+
+    def _check_params(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ParameterError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        if not (np.isfinite(self.tol) and self.tol > 0):
+            raise ParameterError(f"tol must be a positive number, got {self.tol}")
+        if self.max_iter is not None and (int(self.max_iter) != self.max_iter or self.max_iter < 1):
+            raise ParameterError(f"max_iter must be a positive integer or None, got {self.max_iter!r}")
+        if not (np.isfinite(self.cache_size) and self.cache_size > 0):
+            raise ParameterError(f"cache_size must be a positive number of MB, got {self.cache_size}")
+        if not np.isfinite(float(self.bias)):
+            raise ParameterError(f"bias must be finite, got {self.bias}")
+
+    def fit(self, sets: Sequence[ConstraintSet]) -> GradientSVM:
+        """Learn h from a list of constraint sets (any combination of the four kinds).
+
+        Raises
+        ------
+        ParameterError
+            Bad hyper-parameters, mismatched dimensions, nu infeasible, or a hard
+            (C=None) set whose constraints cannot be met (named in the message).
+
+        Warns
+        -----
+        ConvergenceWarning
+            The solver stopped on its iteration limit; the message names the set with
+            the largest remaining KKT violation.
+        """
+        self._check_params()
+        kern = make_kernel(self.kernel, self.gamma, self.degree, self.coef0)
+        sets = self._validated_sets(sets)
+        problem = build_dual(sets, self._nus(len(sets)), self.fit_bias, self.bias)
+        if self.solver == "smo":
+            lam, F, n_iter = self._run_smo(problem, sets)
+        else:
+            lam, F, n_iter = self._run_qp(problem, sets, kern)
+        self._store(problem, sets, lam, F, n_iter)
+        return self
+
+    def _kernel_args(self) -> tuple[int, float, float, int]:
+        return (
+            jit_kernels.KERNEL_IDS[self.kernel],
+            float(self.gamma),
+            float(self.coef0),
+            int(self.degree) if self.kernel == "poly" else 1,
+        )
+
+    def _run_smo(self, problem: DualProblem, sets: list[ConstraintSet]):
+        max_iter = self.max_iter if self.max_iter is not None else max(10**6, 100 * problem.n_rows)
+        res = solve_smo(problem, *self._kernel_args(), tol=float(self.tol), max_iter=int(max_iter),
+                        cache_size=float(self.cache_size), warm_start=bool(self.warm_start),
+                        diverge_limit=DIVERGE_LIMIT)
+        if res.status == DIVERGED:
+            k = int(problem.row_set[res.worst_row])
+            raise ParameterError(
+                f"{_describe(k, sets[k])} cannot be satisfied: its multipliers grew beyond "
+                f"{DIVERGE_LIMIT:g} (e.g. non-separable data under a hard margin, or "
+                "contradicting hard constraints); give the set a finite C"
+            )
+        if res.status != CONVERGED:
+            k = int(problem.row_set[res.worst_row])
+            warnings.warn(
+                f"SMO stopped at max_iter={max_iter} with KKT gap {res.gap:.3g} > tol={self.tol:g}; "
+                f"the largest violation is in {_describe(k, sets[k])} (point "
+                f"{int(problem.row_item[res.worst_row])}); raise max_iter or tol",
+                ConvergenceWarning,
+                stacklevel=3,
+            )
+        return res.lam, res.F, res.n_iter
+
+    def _run_qp(self, problem: DualProblem, sets: list[ConstraintSet], kern):
+        K = gram(problem, kern)
+        res = solve_qp(problem, K, self.max_iter)
+        if res.status in ("DualInfeasible", "AlmostDualInfeasible", "PrimalInfeasible",
+                          "AlmostPrimalInfeasible"):
+            hard = [_describe(k, s) for k, s in enumerate(sets) if s.C is None]
+            who = "; ".join(hard) if hard else "the constraint sets"
+            raise ParameterError(
+                f"the constraints cannot all be met (Clarabel: {res.status}); at fault: {who}. "
+                "Give the hard sets a finite C (soft margin)"
+            )
+        F = K @ basis_coefficients(problem, res.lam)
+        if res.status not in ("Solved", "AlmostSolved"):
+            _, row = kkt_violations(problem, res.lam, row_gradient(problem, res.lam, F))
+            k = int(problem.row_set[row]) if row >= 0 else 0
+            warnings.warn(
+                f"Clarabel stopped with status {res.status} after {res.n_iter} iterations; the "
+                f"largest KKT violation is in {_describe(k, sets[k])}; raise max_iter",
+                ConvergenceWarning,
+                stacklevel=3,
+            )
+        return res.lam, F, res.n_iter
+
+    def _store(self, problem: DualProblem, sets, lam: np.ndarray, F: np.ndarray, n_iter: int) -> None:
+        G = row_gradient(problem, lam, F)
+        self.kkt_gap_ = float(kkt_violations(problem, lam, G)[0])
+        self.bias_ = float(intercept(problem, lam, G))
+        self.dual_objective_ = objective(problem, lam, F)
+        self.n_iter_ = int(n_iter)
+        a = basis_coefficients(problem, lam)
+        sv = a != 0.0
+        self.sv_points_ = problem.points[sv].copy()
+        self.sv_directions_ = problem.dirs[sv].copy()
+        self.sv_is_value_ = problem.is_value[sv].copy()
+        self.sv_coef_ = a[sv].copy()
+        dual_coef, support, n_support = [], [], []
+        for k, s in enumerate(sets):
+            rows = problem.row_set == k
+            item, comp = problem.row_item[rows], problem.row_comp[rows]
+            signed = (problem.sign * lam)[rows]
+            if isinstance(s, GradientEquality):
+                coef = np.zeros((len(s), s.dim))
+                np.add.at(coef, (item, comp), signed)
+                nz = coef != 0.0
+                support.append(np.flatnonzero(nz.any(axis=1)))
+                n_support.append(int(nz.sum()))
+            else:
+                coef = np.zeros(len(s))
+                np.add.at(coef, item, lam[rows] if isinstance(s, (ValueInequality, GradientInequality)) else signed)
+                support.append(np.flatnonzero(coef != 0.0))
+                n_support.append(int(support[-1].size))
+            dual_coef.append(coef)
+        self.dual_coef_ = dual_coef
+        self.support_ = support
+        self.n_support_ = n_support
+        self.n_dropped_ = [s.n_dropped if isinstance(s, GradientInequality) else 0 for s in sets]
+        self.set_kinds_ = [type(s).__name__ for s in sets]
+        self.n_features_in_ = problem.dim
+        self._on_loaded()
+
+    # ------------------------------------------------------------ prediction
+    def _on_loaded(self) -> None:
+        kid, gamma, coef0, degree = self._kernel_args()
+        self._fast = (
+            np.ascontiguousarray(self.sv_points_, dtype=float),
+            np.ascontiguousarray(self.sv_directions_, dtype=float),
+            np.ascontiguousarray(self.sv_is_value_, dtype=bool),
+            np.ascontiguousarray(self.sv_coef_, dtype=float),
+            float(self.bias_),
+            kid, gamma, coef0, degree,
+        )
+        x = np.zeros(int(self.n_features_in_))
+        self.decision_function(x)
+        self.gradient(x)
+        self.hessian(x)
+
+    def _query(self, X: Any) -> np.ndarray:
+        try:
+            fast = self._fast
+        except AttributeError:
+            self.check_fitted()
+            raise
+        x = X if type(X) is np.ndarray and X.dtype == np.float64 else np.asarray(X, dtype=float)
+        d = fast[0].shape[1] if fast[0].ndim == 2 and fast[0].shape[0] else int(self.n_features_in_)
+        if x.shape[-1:] != (d,) or x.ndim > 2:
+            raise ParameterError(f"expected a point of shape ({d},) or points (n, {d}), got shape {x.shape}")
+        return x
+
+    def decision_function(self, X: Any) -> np.ndarray | float:
+        """h(x) (Eq. 4.8): a float for one point (d,), an (n,) array for points (n, d)."""
+        x = self._query(X)
+        P, U, isv, coef, b, kid, g, c0, deg = self._fast
+        if x.ndim == 1:
+            return jit_kernels.point_value(x, P, U, isv, coef, b, kid, g, c0, deg)
+        return jit_kernels.batch_value(np.ascontiguousarray(x), P, U, isv, coef, b, kid, g, c0, deg)
+
+    def gradient(self, X: Any) -> np.ndarray:
+        """grad h(x): (d,) for one point, (n, d) for points."""
+        x = self._query(X)
+        P, U, isv, coef, _, kid, g, c0, deg = self._fast
+        if x.ndim == 1:
+            return jit_kernels.point_gradient(x, P, U, isv, coef, kid, g, c0, deg)
+        return jit_kernels.batch_gradient(np.ascontiguousarray(x), P, U, isv, coef, kid, g, c0, deg)
+
+    def hessian(self, X: Any) -> np.ndarray:
+        """Hessian of h: (d, d) for one point, (n, d, d) for points."""
+        x = self._query(X)
+        P, U, isv, coef, _, kid, g, c0, deg = self._fast
+        if x.ndim == 1:
+            return jit_kernels.point_hessian(x, P, U, isv, coef, kid, g, c0, deg)
+        return jit_kernels.batch_hessian(np.ascontiguousarray(x), P, U, isv, coef, kid, g, c0, deg)

@@ -1,0 +1,417 @@
+"""SMO-type solver for the dual of :mod:`graspds.svm.dual` (thesis Sec. 4.3.3), compiled with numba.
+
+Each iteration scans the rows once, computing the dual gradient
+G_r = s_r F_{b_r} - c_r from F = K a (kept up to date), and picks the working set
+with the **maximal KKT violation** among
+
+* a *pair* of rows in one equality group (the bias equality or a nu sum): Platt's
+  pairwise update [Platt 1998] with the second-order pair choice of Fan, Chen & Lin
+  (2005, "WSS2", as in libsvm): i = argmax over I_up of -y_r G_r, j maximising the
+  guaranteed decrease b_ij^2 / a_ij. This is how the value multipliers move under
+  the equality constraint of Eq. (4.6);
+* a single free row (gradient inequality, or a value row when the bias is fixed):
+  the clipped Newton step of Eq. (4.13), beta_l <- clip(beta_l - G_l / H_ll, 0, C);
+* a gradient-equality block (one point, N axes, rows beta+ and beta-): the vector
+  step of Eq. (4.18), beta_l <- beta_l - H_ll^{-1} (grad h(x_l) - d_l), taken
+  exactly (Cholesky) for a hard, tube-less block and, with an epsilon tube and/or a
+  box, as the exact minimiser of the block sub-problem
+  1/2 b^T H_ll b + g^T b + eps |b|_1, |b| <= C, by coordinate descent on the net
+  multiplier b = beta+ - beta- (one sweep is exact for the RBF kernel, whose
+  H_ll = 2 gamma I).
+
+Every step exactly minimises the dual over its working set, so the objective never
+increases (the thesis' argument for Eqs. 4.13/4.18). Stopping: the largest KKT
+violation (see :func:`graspds.svm.dual.kkt_violations`) falls to ``tol``.
+
+Warm start: with ``warm_start`` the value rows are solved first with the gradient
+multipliers held at zero, i.e. the plain SVM solution (the thesis initialises its
+QP with the standard SVM solution, Sec. 3.4.1), then all rows are released.
+
+Kernel cache: Gram columns are computed on demand and kept in an LRU cache of
+``cache_size`` MB (columns of n_b float64 each); memory is
+min(n_b, cache columns) * n_b * 8 bytes, and time per iteration is O(n_r) plus one
+or two column computations (O(n_b d) each) on a cache miss.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .dual import DualProblem, initial_multipliers
+from .jit_kernels import basis_pair
+
+TAU = 1e-12
+"""Curvature floor for degenerate pairs/rows (libsvm's TAU)."""
+
+CONVERGED = 0
+MAX_ITER = 1
+DIVERGED = 2
+
+
+@dataclass(frozen=True)
+class SMOResult:
+    """Outcome of :func:`solve_smo`: multipliers, F = K a, iterations, status code, gap."""
+
+    lam: np.ndarray
+    F: np.ndarray
+    n_iter: int
+    status: int
+    worst_row: int
+    gap: float
+
+
+@njit(cache=True)
+def _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+    """Slot of the cache holding Gram column b (computed on a miss; LRU eviction)."""
+    meta[0] += 1
+    s = slot_of[b]
+    if s >= 0:
+        stamp[s] = meta[0]
+        return s
+    if meta[1] < cache.shape[0]:
+        s = meta[1]
+        meta[1] += 1
+    else:
+        s = np.argmin(stamp)
+        slot_of[base_of[s]] = -1
+    base_of[s] = b
+    slot_of[b] = s
+    stamp[s] = meta[0]
+    pb, ub, vb = points[b], dirs[b], isv[b]
+    for c in range(points.shape[0]):
+        cache[s, c] = basis_pair(kid, gamma, coef0, degree, points[c], dirs[c], isv[c], pb, ub, vb)
+    return s
+
+
+@njit(cache=True)
+def _axpy(F, alpha, cache, slot):
+    """F += alpha * (Gram column held in cache slot ``slot``)."""
+    col = cache[slot]
+    for c in range(F.shape[0]):
+        F[c] += alpha * col[c]
+
+
+@njit(cache=True)
+def _block_step(beta, g, H, eps, U):
+    """Minimiser of 1/2 d^T H d + g^T d + eps |beta + d|_1 over |beta + d| <= U; returns new beta."""
+    N = beta.shape[0]
+    new = beta.copy()
+    if eps == 0.0 and not np.isfinite(U):
+        L = np.zeros((N, N))
+        ok = True
+        for i in range(N):
+            for j in range(i + 1):
+                s = H[i, j]
+                for k in range(j):
+                    s -= L[i, k] * L[j, k]
+                if i == j:
+                    if s <= TAU:
+                        ok = False
+                        break
+                    L[i, i] = np.sqrt(s)
+                else:
+                    L[i, j] = s / L[j, j]
+            if not ok:
+                break
+        if ok:
+            z = np.empty(N)
+            for i in range(N):
+                s = -g[i]
+                for k in range(i):
+                    s -= L[i, k] * z[k]
+                z[i] = s / L[i, i]
+            for i in range(N - 1, -1, -1):
+                s = z[i]
+                for k in range(i + 1, N):
+                    s -= L[k, i] * z[k]
+                z[i] = s / L[i, i]
+            for i in range(N):
+                new[i] = beta[i] + z[i]
+            return new
+    grad = g.copy()
+    for _ in range(100):
+        change = 0.0
+        for j in range(N):
+            h = H[j, j] if H[j, j] > TAU else TAU
+            z = new[j] - grad[j] / h
+            mag = abs(z) - eps / h
+            v = 0.0
+            if mag > 0.0:
+                v = mag if z > 0.0 else -mag
+            if v > U:
+                v = U
+            elif v < -U:
+                v = -U
+            dv = v - new[j]
+            if dv != 0.0:
+                for k in range(N):
+                    grad[k] += H[k, j] * dv
+                new[j] = v
+                change = max(change, abs(dv))
+        if change <= 1e-15 * (1.0 + np.max(np.abs(new))):
+            break
+    return new
+
+
+@njit(cache=True)
+def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper, group, gcoef,
+           n_groups, block, block_row0, block_base0, eligible, lam, F, tol, max_iter, n_iter0,
+           cache_cap, diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag):
+    n_r = base.shape[0]
+    N = points.shape[1]
+    gmax = np.empty(n_groups)
+    gmin = np.empty(n_groups)
+    gmax_r = np.empty(n_groups, dtype=np.int64)
+    it = n_iter0
+    status = CONVERGED
+    worst_row = -1
+    gap = 0.0
+    H = np.empty((N, N))
+    g_blk = np.empty(N)
+    beta = np.empty(N)
+    while True:
+        best_free = 0.0
+        best_free_r = -1
+        for g in range(n_groups):
+            gmax[g] = -np.inf
+            gmin[g] = np.inf
+            gmax_r[g] = -1
+        for r in range(n_r):
+            if not eligible[r]:
+                continue
+            G = sign[r] * F[base[r]] - lin[r]
+            g = group[r]
+            if g < 0:
+                if lam[r] > 0.0 and G > best_free:
+                    best_free = G
+                    best_free_r = r
+                if lam[r] < upper[r] and -G > best_free:
+                    best_free = -G
+                    best_free_r = r
+            else:
+                y = gcoef[r]
+                sc = -y * G
+                can_up = lam[r] < upper[r] if y > 0 else lam[r] > 0.0
+                can_down = lam[r] > 0.0 if y > 0 else lam[r] < upper[r]
+                if can_up and sc > gmax[g]:
+                    gmax[g] = sc
+                    gmax_r[g] = r
+                if can_down and sc < gmin[g]:
+                    gmin[g] = sc
+        best_gap = 0.0
+        best_g = -1
+        for g in range(n_groups):
+            if gmax_r[g] >= 0 and gmin[g] < np.inf and gmax[g] - gmin[g] > best_gap:
+                best_gap = gmax[g] - gmin[g]
+                best_g = g
+        if best_gap >= best_free:
+            gap = best_gap
+            worst_row = gmax_r[best_g] if best_g >= 0 else -1
+        else:
+            gap = best_free
+            worst_row = best_free_r
+        if gap <= tol:
+            status = CONVERGED
+            break
+        if it >= max_iter:
+            status = MAX_ITER
+            break
+        it += 1
+        if best_gap >= best_free:
+            g = best_g
+            i = gmax_r[g]
+            bi = base[i]
+            si = sign[i]
+            yi = gcoef[i]
+            Gi = si * F[bi] - lin[i]
+            sci = -yi * Gi
+            ci = _column(bi, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+            Qii = kdiag[bi]
+            j = -1
+            best = -np.inf
+            for t in range(n_r):
+                if group[t] != g or not eligible[t]:
+                    continue
+                yt = gcoef[t]
+                can_down = lam[t] > 0.0 if yt > 0 else lam[t] < upper[t]
+                if not can_down:
+                    continue
+                Gt = sign[t] * F[base[t]] - lin[t]
+                sct = -yt * Gt
+                if sct < sci:
+                    bq = sci - sct
+                    Qit = si * sign[t] * cache[ci, base[t]]
+                    aq = Qii + kdiag[base[t]] - 2.0 * yi * yt * Qit
+                    if aq <= 0.0:
+                        aq = TAU
+                    val = bq * bq / aq
+                    if val > best:
+                        best = val
+                        j = t
+            if j < 0:
+                break
+            bj = base[j]
+            sj = sign[j]
+            yj = gcoef[j]
+            Gj = sj * F[bj] - lin[j]
+            Qij = si * sj * cache[ci, bj]
+            a = Qii + kdiag[bj] - 2.0 * yi * yj * Qij
+            if a <= 0.0:
+                a = TAU
+            delta = (sci - (-yj * Gj)) / a
+            lim_i = upper[i] - lam[i] if yi > 0 else lam[i]
+            lim_j = lam[j] if yj > 0 else upper[j] - lam[j]
+            clip = 0
+            if delta >= lim_i:
+                delta = lim_i
+                clip = 1
+            if delta >= lim_j:
+                delta = lim_j
+                clip = 2
+            old_i = lam[i]
+            old_j = lam[j]
+            lam[i] = old_i + yi * delta
+            lam[j] = old_j - yj * delta
+            if clip == 1:
+                lam[i] = upper[i] if yi > 0 else 0.0
+            elif clip == 2:
+                lam[j] = 0.0 if yj > 0 else upper[j]
+            di = si * (lam[i] - old_i)
+            dj = sj * (lam[j] - old_j)
+            ci = _column(bi, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+            if bi == bj:
+                _axpy(F, di + dj, cache, ci)
+            else:
+                _axpy(F, di, cache, ci)
+                cj = _column(bj, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+                _axpy(F, dj, cache, cj)
+            if lam[i] > diverge_limit or lam[j] > diverge_limit:
+                worst_row = i if lam[i] > diverge_limit else j
+                status = DIVERGED
+                break
+        else:
+            r = best_free_r
+            k = block[r]
+            if k < 0:
+                br = base[r]
+                G = sign[r] * F[br] - lin[r]
+                q = kdiag[br] if kdiag[br] > TAU else TAU
+                new = lam[r] - G / q
+                if new < 0.0:
+                    new = 0.0
+                elif new > upper[r]:
+                    new = upper[r]
+                dl = sign[r] * (new - lam[r])
+                lam[r] = new
+                cr = _column(br, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+                _axpy(F, dl, cache, cr)
+                if new > diverge_limit:
+                    worst_row = r
+                    status = DIVERGED
+                    break
+            else:
+                r0 = block_row0[k]
+                b0 = block_base0[k]
+                for m in range(N):
+                    beta[m] = lam[r0 + m] - lam[r0 + N + m]
+                    target = 0.5 * (lin[r0 + m] - lin[r0 + N + m])
+                    g_blk[m] = F[b0 + m] - target
+                    for n in range(N):
+                        H[m, n] = basis_pair(kid, gamma, coef0, degree, points[b0 + m], dirs[b0 + m],
+                                             isv[b0 + m], points[b0 + n], dirs[b0 + n], isv[b0 + n])
+                eps = -0.5 * (lin[r0] + lin[r0 + N])
+                new_beta = _block_step(beta, g_blk, H, eps, upper[r0])
+                for m in range(N):
+                    db = new_beta[m] - beta[m]
+                    lam[r0 + m] = max(new_beta[m], 0.0)
+                    lam[r0 + N + m] = max(-new_beta[m], 0.0)
+                    if db != 0.0:
+                        cm = _column(b0 + m, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid,
+                                     gamma, coef0, degree)
+                        _axpy(F, db, cache, cm)
+                    if abs(new_beta[m]) > diverge_limit:
+                        worst_row = r0 + m
+                        status = DIVERGED
+                if status == DIVERGED:
+                    break
+    return it, status, worst_row, gap
+
+
+@njit(cache=True)
+def _start(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lam, cache, slot_of, base_of, stamp, meta):
+    """Gram diagonal and F = K a for the starting multipliers."""
+    n_b = points.shape[0]
+    kdiag = np.empty(n_b)
+    for b in range(n_b):
+        kdiag[b] = basis_pair(kid, gamma, coef0, degree, points[b], dirs[b], isv[b], points[b], dirs[b], isv[b])
+    a = np.zeros(n_b)
+    for r in range(base.shape[0]):
+        a[base[r]] += sign[r] * lam[r]
+    F = np.zeros(n_b)
+    for b in range(n_b):
+        if a[b] != 0.0:
+            s = _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+            _axpy(F, a[b], cache, s)
+    return kdiag, F
+
+
+def solve_smo(
+    problem: DualProblem,
+    kernel_id: int,
+    gamma: float,
+    coef0: float,
+    degree: int,
+    tol: float,
+    max_iter: int,
+    cache_size: float,
+    warm_start: bool,
+    diverge_limit: float,
+) -> SMOResult:
+    """Run the SMO iterates on ``problem``.
+
+    Parameters
+    ----------
+    problem : DualProblem
+    kernel_id, gamma, coef0, degree
+        Kernel (ids of :mod:`graspds.svm.jit_kernels`).
+    tol : float
+        Stop when the largest KKT violation is <= tol.
+    max_iter : int
+        Total iteration limit (status ``MAX_ITER`` when reached).
+    cache_size : float
+        Gram-column cache in MB (at least two columns are always kept).
+    warm_start : bool
+        Solve the value rows first (plain SVM), then all rows.
+    diverge_limit : float
+        A multiplier above this stops the solver with status ``DIVERGED``
+        (a hard-margin set whose constraints cannot all be met).
+    """
+    n_b = problem.n_bases
+    cap = int(max(2, min(n_b, cache_size * 2**20 // (8 * max(n_b, 1)))))
+    cache = np.empty((cap, n_b))
+    slot_of = np.full(n_b, -1, dtype=np.int64)
+    base_of = np.full(cap, -1, dtype=np.int64)
+    stamp = np.zeros(cap, dtype=np.int64)
+    meta = np.zeros(2, dtype=np.int64)
+    lam = initial_multipliers(problem)
+    args = (problem.points, problem.dirs, problem.is_value, kernel_id, float(gamma), float(coef0), int(degree))
+    kdiag, F = _start(*args, problem.base, problem.sign, lam, cache, slot_of, base_of, stamp, meta)
+    value_rows = problem.value_row
+    phases = [np.ones(problem.n_rows, dtype=bool)]
+    if warm_start and value_rows.any() and not value_rows.all():
+        phases.insert(0, value_rows.copy())
+    n_iter = 0
+    status, worst, gap = CONVERGED, -1, 0.0
+    for eligible in phases:
+        n_iter, status, worst, gap = _solve(
+            *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
+            int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
+            lam, F, float(tol), int(max_iter), n_iter, cap, float(diverge_limit),
+            cache, slot_of, base_of, stamp, meta, kdiag,
+        )
+        if status != CONVERGED:
+            break
+    return SMOResult(lam=lam, F=F, n_iter=int(n_iter), status=int(status), worst_row=int(worst), gap=float(gap))

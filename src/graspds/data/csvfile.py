@@ -179,7 +179,7 @@ def _table(path: Path) -> Table:
         if frac.any():
             i = int(np.argmax(frac))
             raise DemoError(
-                f"{path}, line {lines[i]}, column 'demo_id': {ids[i]!r} is not an integer"
+                f"{path}, line {lines[i]}, column 'demo_id': {float(ids[i])!r} is not an integer"
             )
         demo_id = ids.astype(np.int64)
     return Table(

@@ -33,15 +33,15 @@ _STRINGS = ("frame", "name")
 
 
 def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    with open(path, "rb") as fh:
+        magic = fh.read(6)
+    if magic == b"\x93NUMPY":
+        raise DemoError(f"{path}: is a single .npy array, not an .npz archive of fields")
+    if not zipfile.is_zipfile(path):
+        raise DemoError(f"{path}: not a readable .npz file (not a zip archive)")
     try:
         with np.load(path, allow_pickle=False) as archive:
-            if not isinstance(archive, np.lib.npyio.NpzFile):
-                raise DemoError(f"{path}: is a single .npy array, not an .npz archive of fields")
             return {key: archive[key] for key in archive.files}
-    except (FileNotFoundError, IsADirectoryError, PermissionError):
-        raise
-    except DemoError:
-        raise
     except ValueError as exc:
         if "allow_pickle" in str(exc):
             raise DemoError(

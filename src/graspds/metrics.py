@@ -211,7 +211,7 @@ def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def _triangle_area(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+def _triangle_area_nd(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     u, v = q - p, r - p
     uu = np.einsum("ij,ij->i", u, u)
     vv = np.einsum("ij,ij->i", v, v)
@@ -219,7 +219,13 @@ def _triangle_area(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     return 0.5 * np.sqrt(np.maximum(uu * vv - uv * uv, 0.0))
 
 
-def _segment_crossing(p, p2, q, q2):
+def _triangle_area_2d(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    return 0.5 * np.abs(_cross2(q - p, r - p))
+
+
+def _segment_crossing(
+    p: np.ndarray, p2: np.ndarray, q: np.ndarray, q2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Where segments p-p2 and q-q2 cross in their interiors: (mask, point)."""
     r, s = p2 - p, q2 - q
     denom = _cross2(r, s)
@@ -227,18 +233,17 @@ def _segment_crossing(p, p2, q, q2):
     u = _cross2(q - p, s) / safe
     v = _cross2(q - p, r) / safe
     mask = (denom != 0.0) & (u > 0.0) & (u < 1.0) & (v > 0.0) & (v < 1.0)
-    return mask, p + u[:, None] * r
+    return mask, p + np.where(mask, u, 0.0)[:, None] * r
 
 
-def _quad_areas_2d(p0, p1, p2, p3) -> np.ndarray:
+def _quad_areas_2d(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
     """Areas of the planar quadrilaterals p0-p1-p2-p3, bow-ties split at their crossing."""
-    shoelace = 0.5 * np.abs(
-        _cross2(p0, p1) + _cross2(p1, p2) + _cross2(p2, p3) + _cross2(p3, p0)
-    )
+    u, v, w = p1 - p0, p2 - p0, p3 - p0
+    shoelace = 0.5 * np.abs(_cross2(u, v) + _cross2(v, w))  # about p0: less cancellation
     sides_cross, xs = _segment_crossing(p0, p1, p3, p2)
     rungs_cross, xr = _segment_crossing(p1, p2, p3, p0)
-    sides = _triangle_area(p0, xs, p3) + _triangle_area(xs, p1, p2)
-    rungs = _triangle_area(p0, p1, xr) + _triangle_area(xr, p2, p3)
+    sides = _triangle_area_2d(p0, xs, p3) + _triangle_area_2d(xs, p1, p2)
+    rungs = _triangle_area_2d(p0, p1, xr) + _triangle_area_2d(xr, p2, p3)
     return np.where(sides_cross, sides, np.where(rungs_cross, rungs, shoelace))
 
 
@@ -285,8 +290,8 @@ def swept_error_area(a: ArrayLike, b: ArrayLike, n_points: int | None = None) ->
     if a_arr.shape[1] == 2:
         areas = _quad_areas_2d(p0, p1, p2, p3)
     else:
-        diag02 = _triangle_area(p0, p1, p2) + _triangle_area(p0, p2, p3)
-        diag13 = _triangle_area(p0, p1, p3) + _triangle_area(p1, p2, p3)
+        diag02 = _triangle_area_nd(p0, p1, p2) + _triangle_area_nd(p0, p2, p3)
+        diag13 = _triangle_area_nd(p0, p1, p3) + _triangle_area_nd(p1, p2, p3)
         areas = 0.5 * (diag02 + diag13)
     return float(np.sum(areas))
 

@@ -32,8 +32,7 @@ def _as_float_array(value: Any, what: str, label: str) -> np.ndarray:
             f"{label}: {what} must hold real numbers, got dtype {arr.dtype}; "
             "convert it to a float array first"
         )
-    out = np.array(arr, dtype=np.float64, copy=True)
-    return out
+    return np.array(arr, dtype=np.float64, copy=True)
 
 
 def _check_finite(arr: np.ndarray, what: str, label: str) -> None:

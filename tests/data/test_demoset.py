@@ -1,5 +1,8 @@
 """Tests for graspds.data.DemoSet: container behaviour and set-level checks."""
 
+import copy
+import pickle
+
 import numpy as np
 import pytest
 
@@ -121,3 +124,12 @@ def test_from_arrays_names_the_failing_demo():
     bad_x[3, 1] = np.nan
     with pytest.raises(DemoError, match=r"demo 1 \(0-based index\): x contains NaN at sample 3"):
         DemoSet.from_arrays([good, (t, bad_x)])
+
+
+def test_pickle_and_deepcopy_round_trip():
+    demos = DemoSet((demo_to([0, 0], grip=np.ones((6, 1))),), frame="robot", name="n")
+    for clone in (pickle.loads(pickle.dumps(demos)), copy.deepcopy(demos)):
+        assert (clone.frame, clone.name) == ("robot", "n")
+        np.testing.assert_array_equal(clone[0].x, demos[0].x)
+        np.testing.assert_array_equal(clone[0].channels["grip"], 1.0)
+        assert not clone[0].x.flags.writeable and not clone.attractor.flags.writeable

@@ -275,6 +275,10 @@ class Demo:
     def __len__(self) -> int:
         return self.n_samples
 
+    def __reduce__(self) -> tuple:
+        # The read-only channel mapping cannot be pickled; rebuild through __init__.
+        return (type(self), (self.t, self.x, self.xdot, dict(self.channels)))
+
     def __repr__(self) -> str:
         chans = ", ".join(f"{k}: {v.shape[1]}" for k, v in self.channels.items())
         return (

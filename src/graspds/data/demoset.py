@@ -157,6 +157,11 @@ class DemoSet:
     def __len__(self) -> int:
         return len(self.demos)
 
+    def __reduce__(self) -> tuple:
+        # Rebuild through __init__ so that unpickled arrays are read-only again.
+        return (type(self), (self.demos, self.attractor, self.frame, self.name,
+                             self.end_tol, self.end_atol))
+
     def __iter__(self) -> Iterator[Demo]:
         return iter(self.demos)
 

@@ -38,7 +38,7 @@ def demo_sets(draw):
         xdot = np.array(draw(st.lists(st.lists(floats, min_size=d, max_size=d), min_size=n, max_size=n)))
         chans = {"joint_q": np.full((n, k), draw(floats))} if k else {}
         demos.append(Demo(t, x, xdot, chans))
-    frame = draw(st.text("abcXYZ _-", min_size=1, max_size=8).map(str.strip).filter(bool))
+    frame = draw(st.text('abcXYZ _-,":#', min_size=1, max_size=8).map(str.strip).filter(bool))
     return DemoSet(tuple(demos), attractor=np.zeros(d), frame=frame, name="n1")
 
 

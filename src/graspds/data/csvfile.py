@@ -53,8 +53,18 @@ def _read_rows(path: Path) -> tuple[dict[str, str], list[str], list[list[str]], 
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise DemoError(f"{path}: not a UTF-8 text file ({exc})") from None
-    reader = csv.reader(io.StringIO(text))
+    lines_in = text.splitlines(keepends=True)
     meta: dict[str, str] = {}
+    skip = 0
+    for raw in lines_in:
+        stripped = raw.strip()
+        if stripped and not stripped.startswith("#"):
+            break
+        key, sep, value = stripped[1:].partition(":")
+        if sep and key.strip() in _META_KEYS:
+            meta[key.strip()] = value.strip()
+        skip += 1
+    reader = csv.reader(lines_in[skip:])
     header: list[str] | None = None
     header_line = 0
     rows: list[list[str]] = []
@@ -63,20 +73,14 @@ def _read_rows(path: Path) -> tuple[dict[str, str], list[str], list[list[str]], 
         for row in reader:
             if not row or all(not cell.strip() for cell in row):
                 continue
-            if header is None and row[0].lstrip().startswith("#"):
-                comment = ",".join(row).lstrip()[1:]
-                key, sep, value = comment.partition(":")
-                if sep and key.strip() in _META_KEYS:
-                    meta[key.strip()] = value.strip()
-                continue
             if header is None:
                 header = [cell.strip() for cell in row]
-                header_line = reader.line_num
+                header_line = skip + reader.line_num
                 continue
             rows.append(row)
-            lines.append(reader.line_num)
+            lines.append(skip + reader.line_num)
     except csv.Error as exc:
-        raise DemoError(f"{path}, line {reader.line_num}: malformed CSV ({exc})") from None
+        raise DemoError(f"{path}, line {skip + reader.line_num}: malformed CSV ({exc})") from None
     if header is None:
         raise DemoError(f"{path}: no header line; expected columns like t,x0,x1")
     return meta, header, rows, lines, header_line

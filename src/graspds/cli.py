@@ -35,13 +35,19 @@ class FitMethod(str, Enum):
 
 
 def _load_demos(spec: str):
+    """Demonstrations from ``lasa:NAME``, a ``.npz``/``.csv`` file or a folder of them."""
     from .data import load_csv, load_lasa, load_npz
 
     if spec.startswith("lasa:"):
         return load_lasa(spec[len("lasa:"):])
     path = Path(spec)
+    if path.is_dir():
+        kinds = {p.suffix.lower() for p in path.iterdir()} & {".npz", ".csv"}
+        if len(kinds) != 1:
+            raise ParameterError(f"--data {spec}: a folder must hold .npz files or .csv files (found {sorted(kinds) or 'neither'})")
+        return load_npz(path) if kinds == {".npz"} else load_csv(path)
     if not path.exists():
-        raise ParameterError(f"--data {spec}: no such file (use a .npz/.csv file or lasa:NAME)")
+        raise ParameterError(f"--data {spec}: no such file (use a .npz/.csv file, a folder of them, or lasa:NAME)")
     if path.suffix.lower() == ".npz":
         return load_npz(path)
     if path.suffix.lower() == ".csv":
@@ -69,7 +75,7 @@ def demo(out: Annotated[Path, typer.Option(help="Folder for the plots and the re
 
 @app.command()
 def fit(
-    data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file or lasa:NAME.")],
+    data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file, a folder of them, or lasa:NAME.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Model file to write (.npz).")],
     method: Annotated[FitMethod, typer.Option(help="Model to fit.")] = FitMethod.seds,
     n_components: Annotated[int | None, typer.Option(help="Gaussians K (default: chosen by BIC).")] = None,

@@ -3,9 +3,11 @@
 See :mod:`graspds.sim.robots` for the components. With ``n_j`` the normalised position
 of actuated joint ``j`` (0 open, 1 closed) and ``c(j)`` the component driving it::
 
-    target_j = lo_j + n_j (hi_j - lo_j),   n_j = s[c(j)]           (driven joints)
-    n_j = fixed_j(grasp type)                                    (posture joints)
-    s[c] = mean_{j : c(j) = c} n_j                               (read-out)
+    target_j = lo_j + n_j (hi_j - lo_j),   n_j = a_j + b_j s[c(j)]
+    s[c] = mean_{j : c(j) = c} (n_j - a_j) / b_j                  (read-out)
+
+with (a_j, b_j) the grasp type's coupling of joint j (default (0, 1)). Actuated joints
+that no component drives hold n_j = a_j.
 
 and ``n_j`` is replaced by ``1 - n_j`` for joints whose open position is the upper limit.
 """
@@ -72,25 +74,32 @@ class FingerMap:
         self._comp_driven = self.component[self._is_driven]
         counts = np.bincount(self._comp_driven, minlength=FINGER_DIM).astype(float)
         self._count = np.maximum(counts, 1.0)
-        self._fixed = {}
+        self._coupling = {}
         for grasp in hand.grasp_types:
-            fixed = np.zeros(len(acts))
-            for jname, value in grasp.fixed.items():
+            offset, gain = np.zeros(len(acts)), np.where(self._is_driven, 1.0, 0.0)
+            for jname, (a, b) in grasp.coupling.items():
                 if jname not in names:
                     raise ParameterError(
                         f"hand {hand.name!r}, grasp type {grasp.name!r}: joint {jname!r} "
                         f"is not actuated; actuated joints are {names}"
                     )
-                fixed[names.index(jname)] = value
-            self._fixed[grasp.name] = fixed
+                if b <= 0 and self._is_driven[names.index(jname)]:
+                    raise ParameterError(f"grasp type {grasp.name!r}: gain of {jname!r} "
+                                         "must be > 0")
+                offset[names.index(jname)], gain[names.index(jname)] = a, b
+            self._coupling[grasp.name] = (offset, gain)
+
+    def _grasp(self, grasp_type: str) -> tuple[np.ndarray, np.ndarray]:
+        if grasp_type not in self._coupling:
+            self.hand.grasp_type(grasp_type)  # raises with the list of choices
+        return self._coupling[grasp_type]
 
     def normalised_targets(self, fingers: np.ndarray, grasp_type: str) -> np.ndarray:
         """Normalised joint targets n_j (na,) for finger state ``fingers`` (6,)."""
-        if grasp_type not in self._fixed:
-            self.hand.grasp_type(grasp_type)  # raises with the list of choices
-        n = self._fixed[grasp_type].copy()
-        n[self._is_driven] = fingers[self._comp_driven]
-        return n
+        offset, gain = self._grasp(grasp_type)
+        s = np.zeros(len(offset))
+        s[self._is_driven] = fingers[self._comp_driven]
+        return offset + gain * s
 
     def joint_targets(self, fingers: np.ndarray, grasp_type: str) -> np.ndarray:
         """Joint position targets (rad or m), shape (na,), for finger state (6,)."""
@@ -98,12 +107,14 @@ class FingerMap:
         n = np.where(self.inverted, 1.0 - n, n)
         return self.lower + n * self.span
 
-    def read(self, qpos: np.ndarray, virtual: np.ndarray) -> np.ndarray:
-        """Finger state (6,) from the joint positions ``qpos`` (nq,).
+    def read(self, qpos: np.ndarray, virtual: np.ndarray, grasp_type: str) -> np.ndarray:
+        """Finger state (6,) from the joint positions ``qpos`` (nq,) under ``grasp_type``.
 
         Virtual components (not driven by any joint) are copied from ``virtual`` (6,).
         """
+        offset, gain = self._grasp(grasp_type)
         n = (qpos[self.qpos_adr] - self.lower) / self.span
         n = np.where(self.inverted, 1.0 - n, n)
+        n = (n - offset) / np.where(gain > 0, gain, 1.0)
         sums = np.bincount(self._comp_driven, weights=n[self._is_driven], minlength=FINGER_DIM)
         return np.where(self.driven, sums / self._count, virtual)

@@ -1,7 +1,8 @@
 """Hand-object contacts and a grasp outcome a person would accept.
 
 A grasp of object ``o`` succeeds when (i) ``o`` is enclosed by the hand: its centre lies
-inside the convex hull of the hand's collision geoms (palm and phalanges), (ii) at least
+in the hollow of the hand, the convex hull of the bounding boxes of palm and phalanges
+(an open, flat hand has almost no such volume; a closed one wraps it), (ii) at least
 two different fingers touch it, and (iii) it stays in the hand while the arm lifts it by
 ``LIFT_HEIGHT`` = 10 cm: it rises with the hand to within ``LIFT_TOLERANCE``.
 """
@@ -44,16 +45,40 @@ def fingers_touching(scene: Scene, name: str) -> tuple[str, ...]:
     return tuple(sorted({scene.parts[p] for p, o in contact_pairs(scene) if o == k and p > 0}))
 
 
-def is_enclosed(scene: Scene, name: str) -> bool:
-    """Whether the centre of object ``name`` lies inside the convex hull of the hand's
-    collision geoms (their frame origins)."""
-    d, m = scene.data, scene.model
+def hand_contact_points(scene: Scene, name: str) -> np.ndarray:
+    """World positions (k, 3) of the current contacts between the hand and ``name``."""
+    d = scene.data
+    n = d.ncon
+    if n == 0:
+        return np.zeros((0, 3))
+    k = scene.object_names.index(name)
+    geoms = d.contact.geom[:n]
+    part, obj = scene.part_of_geom[geoms], scene.object_of_geom[geoms]
+    mask = ((part[:, 0] > 0) & (obj[:, 1] == k)) | ((part[:, 1] > 0) & (obj[:, 0] == k))
+    return d.contact.pos[:n][mask].copy()
+
+
+def hand_hull_points(scene: Scene) -> np.ndarray:
+    """Corners (8 g, 3) of the oriented bounding boxes of the hand's collision geoms."""
+    m, d = scene.model, scene.data
     geoms = np.flatnonzero(scene.part_of_geom > 0)
-    points = d.geom_xpos[geoms]
-    centre = d.xipos[m.body(name).id]
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    out = []
+    for g in geoms:
+        centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        local = centre + signs * half
+        R = d.geom_xmat[g].reshape(3, 3)
+        out.append(d.geom_xpos[g] + local @ R.T)
+    return np.vstack(out)
+
+
+def is_enclosed(scene: Scene, name: str) -> bool:
+    """Whether the centre of object ``name`` lies inside the hand: in the convex hull of
+    the bounding boxes of the palm and phalanges (the hollow a closed hand forms)."""
+    centre = scene.data.xipos[scene.model.body(name).id]
     try:
-        hull = Delaunay(points)
-    except Exception:  # degenerate (flat) hand posture: nothing is enclosed
+        hull = Delaunay(hand_hull_points(scene))
+    except Exception:  # degenerate point set: nothing is enclosed
         return False
     return bool(hull.find_simplex(centre) >= 0)
 

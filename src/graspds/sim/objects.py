@@ -72,12 +72,14 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class _FreeObject(SceneObject):
-    """A graspable rigid body with a free joint."""
+    """A graspable rigid body with a free joint: sliding ``friction`` and
+    ``rolling_friction`` (m) against whatever it touches."""
 
     quat: Quat = (1.0, 0.0, 0.0, 0.0)
     mass: float = 0.1
     rgba: tuple[float, float, float, float] = (0.85, 0.2, 0.15, 1.0)
     friction: float = 1.0
+    rolling_friction: float = 0.002
     hold: bool = False
 
     free = True
@@ -95,7 +97,8 @@ class _FreeObject(SceneObject):
 
     def _geom(self, body: mujoco.MjsBody, **kwargs) -> mujoco.MjsGeom:
         kwargs.setdefault("rgba", list(self.rgba))
-        return body.add_geom(group=VISIBLE_GROUP, friction=[self.friction, 0.01, 0.001], condim=4, **kwargs)
+        return body.add_geom(group=VISIBLE_GROUP, condim=6,
+                             friction=[self.friction, 0.01, self.rolling_friction], **kwargs)
 
 
 @dataclass(frozen=True)
@@ -352,6 +355,40 @@ class BoltSlot(SceneObject):
 
 
 @dataclass(frozen=True)
+class Stand(SceneObject):
+    """A static post with a three-point cup on top, to present a ball above the table
+    (the thesis' reach-to-grasp balls). ``position`` is the post's base (m); a sphere of
+    radius r rests on it with its centre at about ``position + (0, 0, height + 0.6 r)``
+    for ``cup_radius`` = 0.6 r (see :meth:`ball_position`)."""
+
+    height: float = 0.12
+    cup_radius: float = 0.025
+    post_radius: float = 0.008
+    rgba: tuple[float, float, float, float] = (0.35, 0.35, 0.4, 1.0)
+
+    def ball_position(self, radius: float) -> tuple[float, float, float]:
+        """Resting centre of a ball of ``radius`` (m) on the cup."""
+        pin = 0.005
+        dz = np.sqrt(max((radius + pin) ** 2 - self.cup_radius ** 2, 0.0))
+        x, y, z = self.position
+        return (x, y, z + self.height + dz)
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, height=self.height, cup_radius=self.cup_radius,
+                        post_radius=self.post_radius)
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
+        body.add_geom(name=f"{self.name}/post", group=VISIBLE_GROUP, type=_CYLINDER,
+                      size=[self.post_radius, self.height / 2, 0], pos=[0, 0, self.height / 2],
+                      rgba=list(self.rgba))
+        for i in range(3):
+            a = 2 * np.pi * i / 3
+            body.add_geom(name=f"{self.name}/pin{i}", group=VISIBLE_GROUP, type=_CAPSULE,
+                          size=[0.005, 0, 0], rgba=list(self.rgba),
+                          fromto=[0, 0, self.height, self.cup_radius * np.cos(a),
+                                  self.cup_radius * np.sin(a), self.height])
+
+
+@dataclass(frozen=True)
 class StaticBox(SceneObject):
     """A static box obstacle (half extents ``half_size``, m) with heading ``yaw``."""
 
@@ -376,6 +413,7 @@ __all__ = [
     "Pitcher",
     "SceneObject",
     "Sphere",
+    "Stand",
     "StaticBox",
     "Table",
     "ToolOnBoard",

@@ -13,9 +13,10 @@ The finger state (thesis Sec. 2.5.1) has six components, each a normalised curl 
  5    ring + little finger curl (both fingers)
 ====  =========================================
 
-Each actuated hand joint follows one component (``component[j]``) or, for joints the
-thesis state does not cover (the Inspire thumb's opposition), a fixed fraction set by
-the current grasp type. Components a hand lacks (the Jaco has three fingers, the Panda
+Each actuated hand joint follows one component (``component[j]``) through an affine
+map ``n_j = offset_j + gain_j s[c(j)]`` whose (offset, gain) the current grasp type may
+set (default (0, 1)); this is how the Inspire thumb's opposition, which the thesis state
+does not name, follows the thumb curl differently in a power and a pinch grasp. Components a hand lacks (the Jaco has three fingers, the Panda
 gripper two) are *virtual*: they are integrated from the command but move no joint, so
 a finger DS still sees the state it commands.
 """
@@ -70,19 +71,19 @@ class ArmSpec:
 
 @dataclass(frozen=True)
 class GraspType:
-    """Posture of the joints a grasp type fixes.
+    """How a grasp type shapes the hand.
 
     Attributes
     ----------
     name : str
         E.g. ``"power"`` or ``"pinch"``.
-    fixed : dict of str to float
-        Hand joint name -> normalised position in ``[0, 1]`` for joints that the 6-D
-        finger state does not drive (e.g. the Inspire thumb opposition).
+    coupling : dict of str to (float, float)
+        Hand joint name -> (offset, gain) of its normalised position
+        ``n_j = offset + gain * s[c(j)]`` (joints not listed use (0, 1)).
     """
 
     name: str
-    fixed: dict[str, float] = field(default_factory=dict)
+    coupling: dict[str, tuple[float, float]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -181,6 +182,7 @@ HANDS: dict[str, HandSpec] = {
         root="right_hand",
         mount_quat=(-0.5, 0.5, 0.5, -0.5),
         component={
+            _INSPIRE + "thumb_proximal_1": 0,
             _INSPIRE + "thumb_proximal_2": 0,
             _INSPIRE + "thumb_middle": 0,
             _INSPIRE + "thumb_distal": 0,
@@ -194,8 +196,9 @@ HANDS: dict[str, HandSpec] = {
             _INSPIRE + "pinky_distal": 5,
         },
         grasp_types=(
-            GraspType("power", {_INSPIRE + "thumb_proximal_1": 0.85}),
-            GraspType("pinch", {_INSPIRE + "thumb_proximal_1": 1.0}),
+            GraspType("power", {_INSPIRE + "thumb_proximal_1": (0.2, 0.8)}),
+            GraspType("pinch", {_INSPIRE + "thumb_proximal_1": (0.4, 0.6),
+                                _INSPIRE + "thumb_distal": (0.0, 0.5)}),
         ),
         fingers={
             "palm": ("r_palm",),
@@ -206,9 +209,9 @@ HANDS: dict[str, HandSpec] = {
             "ring": ("r_ring_proximal", "r_ring_distal"),
             "little": ("r_pinky_proximal", "r_pinky_distal"),
         },
-        grasp_site_pos=(-0.04, -0.12, -0.005),
+        grasp_site_pos=(-0.045, -0.09, -0.005),
         grasp_site_quat=_quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
-        kp=10.0,
+        kp=5.0,
     ),
     "jaco3": HandSpec(
         name="jaco3",

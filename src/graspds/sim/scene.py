@@ -65,6 +65,8 @@ def _add_visuals(spec: mujoco.MjSpec, floor_z: float) -> None:
     spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
+    spec.visual.quality.shadowsize = 1024
+    spec.visual.quality.offsamples = 2
     spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=[0.75, 0.85, 0.95],
                      rgb2=[0.95, 0.95, 0.97], width=256, height=256)
@@ -332,7 +334,7 @@ class Scene:
 
     def finger_state(self) -> np.ndarray:
         """Current 6-D finger state (normalised curls)."""
-        return self.fingers.read(self.data.qpos, self.virtual_fingers)
+        return self.fingers.read(self.data.qpos, self.virtual_fingers, self.grasp_type)
 
     def object_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and quaternion (4,) w, x, y, z of object ``name``."""

@@ -42,7 +42,7 @@ def default_view(scene: Scene, kind: str = "front") -> CameraView:
     pts = np.array(pts)
     centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
     extent = float(np.max(pts.max(axis=0) - pts.min(axis=0)))
-    distance = max(1.2, 1.6 * extent + 0.6)
+    distance = max(0.9, 1.2 * extent + 0.4)
     if kind == "front":
         return CameraView(tuple(centre + [0, 0, 0.1]), distance, 145.0, -22.0)
     if kind == "side":

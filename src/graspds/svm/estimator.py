@@ -116,9 +116,14 @@ class GradientSVM(Model):
         the non-zero entries of its (m, N) multipliers, as in Proposition 2).
     n_dropped_ : list of int
         Rows left out per set (gradient inequality directions of norm < 1e-4).
-    sv_points_, sv_directions_, sv_is_value_, sv_coef_ : arrays
+    sv_points_, sv_directions_, sv_is_value_, sv_coef_, sv_set_ : arrays
         The expansion h(x) = sum_b sv_coef_[b] <phi(x), basis_b> + bias_ over the
-        support bases (phi(p) if ``sv_is_value_`` else J(p) u), Eq. (4.8).
+        support bases (phi(p) if ``sv_is_value_`` else J(p) u), Eq. (4.8), and the
+        constraint set each basis comes from.
+    n_support_value_, n_support_gradient_ : int
+        Totals of ``n_support_`` over the value sets and over the gradient sets.
+    gradient_inequality_support_ : tuple of arrays (points (k, d), unit directions (k, d))
+        The beta-SVs of the gradient-inequality sets (the arrows of thesis Fig. 4.5).
     set_kinds_ : list of str
         Class name of each constraint set.
     n_features_in_ : int
@@ -126,7 +131,7 @@ class GradientSVM(Model):
 
     _fitted_attributes = (
         "bias_", "dual_objective_", "n_iter_", "kkt_gap_", "dual_coef_", "support_", "n_support_",
-        "n_dropped_", "sv_points_", "sv_directions_", "sv_is_value_", "sv_coef_", "set_kinds_",
+        "n_dropped_", "sv_points_", "sv_directions_", "sv_is_value_", "sv_coef_", "sv_set_", "set_kinds_",
         "n_features_in_",
     )
 
@@ -252,8 +257,8 @@ class GradientSVM(Model):
         if res.status == DIVERGED:
             k = int(problem.row_set[res.worst_row])
             raise ParameterError(
-                f"{_describe(k, sets[k])} cannot be satisfied: its multipliers grew beyond "
-                f"{DIVERGE_LIMIT:g} (e.g. non-separable data under a hard margin, or "
+                f"{_describe(k, sets[k])} cannot be satisfied: the SMO multipliers grow without "
+                "bound (the dual is unbounded: e.g. non-separable data under a hard margin, or "
                 "contradicting hard constraints); give the set a finite C"
             )
         if res.status != CONVERGED:
@@ -302,6 +307,9 @@ class GradientSVM(Model):
         self.sv_directions_ = problem.dirs[sv].copy()
         self.sv_is_value_ = problem.is_value[sv].copy()
         self.sv_coef_ = a[sv].copy()
+        base_set = np.zeros(problem.n_bases, dtype=np.int64)
+        base_set[problem.base] = problem.row_set
+        self.sv_set_ = base_set[sv]
         dual_coef, support, n_support = [], [], []
         for k, s in enumerate(sets):
             rows = problem.row_set == k
@@ -326,6 +334,28 @@ class GradientSVM(Model):
         self.set_kinds_ = [type(s).__name__ for s in sets]
         self.n_features_in_ = problem.dim
         self._on_loaded()
+
+    def _support_total(self, kinds: tuple[str, ...]) -> int:
+        self.check_fitted()
+        return int(sum(n for n, k in zip(self.n_support_, self.set_kinds_) if k in kinds))
+
+    @property
+    def n_support_value_(self) -> int:
+        """Non-zero value multipliers over all value sets."""
+        return self._support_total(("ValueInequality", "ValueEquality"))
+
+    @property
+    def n_support_gradient_(self) -> int:
+        """Non-zero scalar gradient multipliers over all gradient sets (Proposition 2's count)."""
+        return self._support_total(("GradientInequality", "GradientEquality"))
+
+    @property
+    def gradient_inequality_support_(self) -> tuple[np.ndarray, np.ndarray]:
+        """(points, unit directions) of the gradient-inequality support vectors."""
+        self.check_fitted()
+        gi = np.array([k == "GradientInequality" for k in self.set_kinds_], dtype=bool)
+        mask = gi[self.sv_set_] if gi.size else np.zeros(0, dtype=bool)
+        return self.sv_points_[mask], self.sv_directions_[mask]
 
     # ------------------------------------------------------------ prediction
     def _on_loaded(self) -> None:

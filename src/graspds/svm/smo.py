@@ -46,6 +46,15 @@ from .jit_kernels import basis_pair
 TAU = 1e-12
 """Curvature floor for degenerate pairs/rows (libsvm's TAU)."""
 
+NEWTON_EVERY = 100
+"""Fewest SMO iterations between two subspace Newton steps (:func:`_subspace_step`); the
+gap grows with the cost of the step, so Newton work stays about equal to SMO work."""
+NEWTON_MAX_FREE = 1500
+"""Skip the Newton step when more rows than this are free (its cost grows as n_free^3)."""
+
+NEWTON_REPEATS = 3
+"""Projected Newton steps taken back to back each time (the free set changes between them)."""
+
 CONVERGED = 0
 MAX_ITER = 1
 DIVERGED = 2
@@ -157,9 +166,186 @@ def _block_step(beta, g, H, eps, U):
 
 
 @njit(cache=True)
+def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q, g,
+                      cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+    """Newton direction d on rows S[:n_s]: min 1/2 d^T Q d + g^T d s.t. the group sums of d are 0.
+
+    Fills Q (n_s, n_s) and g; Cholesky of Q + tau I with the equalities eliminated by
+    their Schur complement.
+    """
+    dmax = 0.0
+    for a in range(n_s):
+        ra = S[a]
+        col = cache[_column(base[ra], cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma,
+                            coef0, degree)]
+        for b in range(n_s):
+            Q[a, b] = sign[ra] * sign[S[b]] * col[base[S[b]]]
+        g[a] = sign[ra] * F[base[ra]] - lin[ra]
+        dmax = max(dmax, Q[a, a])
+    A = Q[:n_s, :n_s].copy()
+    tau = 1e-10 * dmax + 1e-300
+    for a in range(n_s):
+        A[a, a] += tau
+    L = np.linalg.cholesky(A)
+    used = np.zeros(n_groups, dtype=np.bool_)
+    for a in range(n_s):
+        if group[S[a]] >= 0:
+            used[group[S[a]]] = True
+    groups = np.flatnonzero(used)
+    n_e = groups.shape[0]
+    rhs = np.zeros((n_s, 1 + n_e))
+    for a in range(n_s):
+        rhs[a, 0] = -g[a]
+        for e in range(n_e):
+            if group[S[a]] == groups[e]:
+                rhs[a, 1 + e] = gcoef[S[a]]
+    X = np.linalg.solve(L.T, np.linalg.solve(L, rhs))
+    d = X[:, 0].copy()
+    if n_e > 0:
+        Et = np.ascontiguousarray(rhs[:, 1:])
+        Xe = np.ascontiguousarray(X[:, 1:])
+        Sc = Et.T @ Xe
+        for e in range(n_e):
+            Sc[e, e] += 1e-14 * (1.0 + abs(Sc[e, e]))
+        mu = np.linalg.solve(Sc, Et.T @ d)
+        d -= Xe @ mu
+    return d
+
+
+@njit(cache=True)
+def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag, max_free,
+                   cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+    """Projected Newton step on the free rows (0 < lambda < U), the others held fixed.
+
+    Rows in an equality group keep inside their box by a ratio test (which keeps the
+    group sums); the other rows are projected back onto their box, so a row reaching
+    C or 0 does not stop the step. The step length is halved until the exact change
+    of the dual, g^T D + 1/2 D^T Q D, is negative (it is for small steps, since the
+    Newton direction is a descent direction), so the dual never increases. Returns
+    the number of free rows (0: no step taken).
+    """
+    n_r = lam.shape[0]
+    n_s = 0
+    for r in range(n_r):
+        if eligible[r] and lam[r] > 0.0 and lam[r] < upper[r]:
+            n_s += 1
+    if n_s < 2 or n_s > max_free:
+        return 0
+    S = np.empty(n_s, dtype=np.int64)
+    k = 0
+    for r in range(n_r):
+        if eligible[r] and lam[r] > 0.0 and lam[r] < upper[r]:
+            S[k] = r
+            k += 1
+    Q = np.empty((n_s, n_s))
+    g = np.empty(n_s)
+    d = _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q, g,
+                          cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+    slope = 0.0
+    for a in range(n_s):
+        slope += g[a] * d[a]
+    if not slope < 0.0:
+        return 0
+    theta = 1.0
+    for a in range(n_s):
+        r = S[a]
+        if group[r] >= 0:
+            if d[a] < 0.0 and -lam[r] / d[a] < theta:
+                theta = -lam[r] / d[a]
+            elif d[a] > 0.0 and (upper[r] - lam[r]) / d[a] < theta:
+                theta = (upper[r] - lam[r]) / d[a]
+    D = np.zeros(n_s)
+    accepted = False
+    for _ in range(40):
+        if not theta > 0.0:
+            break
+        for a in range(n_s):
+            r = S[a]
+            D[a] = min(max(lam[r] + theta * d[a], 0.0), upper[r]) - lam[r]
+        change = 0.0
+        for a in range(n_s):
+            acc = 0.0
+            for b in range(n_s):
+                acc += Q[a, b] * D[b]
+            change += D[a] * (g[a] + 0.5 * acc)
+        if change < 0.0:
+            accepted = True
+            break
+        theta *= 0.5
+    if not accepted:
+        return 0
+    for a in range(n_s):
+        r = S[a]
+        if D[a] == 0.0:
+            continue
+        old = lam[r]
+        new = min(max(old + D[a], 0.0), upper[r])
+        if group[r] >= 0 and np.isfinite(upper[r]) and upper[r] - new <= 1e-13 * (1.0 + upper[r]):
+            new = upper[r]
+        if group[r] >= 0 and new <= 1e-13 * (1.0 + old):
+            new = 0.0
+        lam[r] = new
+        col = cache[_column(base[r], cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma,
+                            coef0, degree)]
+        delta = sign[r] * (new - old)
+        for c in range(F.shape[0]):
+            F[c] += delta * col[c]
+    return n_s
+
+
+@njit(cache=True)
+def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F, kdiag,
+                   cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+    """True when the growth of the hard (U = inf) rows since ``snap`` certifies an unbounded dual.
+
+    The direction D = (lam - snap) restricted to hard rows is a feasible ray when it is
+    non-negative and keeps every group sum; along it f(lam + t D) = f + t G^T D +
+    t^2/2 D^T Q D, which decreases without bound when the curvature D^T Q D is zero
+    (relative 1e-10) and the slope G^T D is negative.
+    """
+    n_b = points.shape[0]
+    total = 0.0
+    gsum = np.zeros(n_groups)
+    a = np.zeros(n_b)
+    slope = 0.0
+    for r in range(lam.shape[0]):
+        if np.isfinite(upper[r]):
+            continue
+        d = lam[r] - snap[r]
+        if d < -1e-12 * (1.0 + lam[r]):
+            return False
+        if d <= 0.0:
+            continue
+        total += d
+        if group[r] >= 0:
+            gsum[group[r]] += gcoef[r] * d
+        a[base[r]] += sign[r] * d
+        slope += (sign[r] * F[base[r]] - lin[r]) * d
+    if total <= 0.0 or slope >= -1e-8 * total:
+        return False
+    for g in range(n_groups):
+        if abs(gsum[g]) > 1e-10 * total:
+            return False
+    kmax = 0.0
+    for b in range(n_b):
+        kmax = max(kmax, kdiag[b])
+    curv = 0.0
+    for b in range(n_b):
+        if a[b] != 0.0:
+            s = _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+            col = cache[s]
+            acc = 0.0
+            for c in range(n_b):
+                acc += col[c] * a[c]
+            curv += a[b] * acc
+    return curv <= 1e-10 * kmax * total * total
+
+
+@njit(cache=True)
 def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper, group, gcoef,
            n_groups, block, block_row0, block_base0, eligible, lam, F, tol, max_iter, n_iter0,
-           cache_cap, diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag):
+           cache_cap, diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every,
+           newton_max_free):
     n_r = base.shape[0]
     N = points.shape[1]
     gmax = np.empty(n_groups)
@@ -172,7 +358,33 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
     H = np.empty((N, N))
     g_blk = np.empty(N)
     beta = np.empty(N)
+    window = max(1000, 2 * n_r)
+    snap = lam.copy()
+    has_hard = False
+    for r in range(n_r):
+        if not np.isfinite(upper[r]):
+            has_hard = True
+    last_newton = n_iter0
+    wait = newton_every
     while True:
+        if newton_every > 0 and it - last_newton >= wait:
+            last_newton = it
+            n_s = 0
+            for _ in range(NEWTON_REPEATS):
+                n_s = _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag,
+                                     newton_max_free, cache, slot_of, base_of, stamp, meta, points, dirs, isv,
+                                     kid, gamma, coef0, degree)
+                if n_s == 0:
+                    break
+            # keep the Newton work (n_s^3 / 3 flops per step) about equal to the SMO work in between
+            wait = max(newton_every, (n_s * n_s * n_s) // (3 * (n_r + points.shape[0])))
+        if has_hard and it > n_iter0 and (it - n_iter0) % window == 0:
+            if _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F, kdiag, cache,
+                              slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+                worst_row = np.argmax(lam - snap)
+                status = DIVERGED
+                break
+            snap[:] = lam
         best_free = 0.0
         best_free_r = -1
         for g in range(n_groups):
@@ -387,7 +599,10 @@ def solve_smo(
         Solve the value rows first (plain SVM), then all rows.
     diverge_limit : float
         A multiplier above this stops the solver with status ``DIVERGED``
-        (a hard-margin set whose constraints cannot all be met).
+        (a hard-margin set whose constraints cannot all be met). Every
+        max(1000, 2 n_r) iterations the growth of the hard rows is also tested as a
+        certificate of an unbounded dual (:func:`_unbounded_ray`), which catches the
+        linear growth a non-separable hard-margin problem shows.
     """
     n_b = problem.n_bases
     cap = int(max(2, min(n_b, cache_size * 2**20 // (8 * max(n_b, 1)))))
@@ -410,7 +625,7 @@ def solve_smo(
             *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
             int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
             lam, F, float(tol), int(max_iter), n_iter, cap, float(diverge_limit),
-            cache, slot_of, base_of, stamp, meta, kdiag,
+            cache, slot_of, base_of, stamp, meta, kdiag, NEWTON_EVERY, NEWTON_MAX_FREE,
         )
         if status != CONVERGED:
             break

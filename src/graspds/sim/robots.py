@@ -59,6 +59,9 @@ class ArmSpec:
     self_collision : bool
         Turn on self-collision of the arm's collision geoms (robosuite's iiwa file
         disables it with ``contype=0``).
+    excluded_pairs : tuple of (str, str)
+        Body pairs whose contacts are excluded (adjacent links MuJoCo's parent filter
+        misses because the parent is welded to the world).
     """
 
     name: str
@@ -67,6 +70,7 @@ class ArmSpec:
     flange: str = "right_hand"
     wrist_links: tuple[str, ...] = ()
     self_collision: bool = False
+    excluded_pairs: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -172,6 +176,7 @@ ARMS: dict[str, ArmSpec] = {
         home=(0.0, 0.5, 0.0, -1.4, 0.0, 1.2, 0.0),
         wrist_links=("link_6", "link_7"),
         self_collision=True,
+        excluded_pairs=(("fixed_base_link", "link_1"),),
     ),
 }
 

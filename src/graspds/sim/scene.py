@@ -172,6 +172,8 @@ def build_scene(
         for geom in spec.geoms:
             if geom.contype == 0 and geom.conaffinity != 0:
                 geom.contype = 1
+    for body1, body2 in arm_s.excluded_pairs:
+        spec.add_exclude(bodyname1=body1, bodyname2=body2)
     floor_z = (table.position[2] - table.thickness - table.leg_height) if table else -0.75
     _add_visuals(spec, floor_z)
     _mount_hand(spec, arm_s, hand_s)

@@ -1,0 +1,23 @@
+import importlib.util
+import json
+
+import pytest
+
+pytest.importorskip("mujoco")
+if importlib.util.find_spec("robosuite") is None:
+    pytest.skip("robosuite model files not installed", allow_module_level=True)
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_quick_sim_bench_writes_report_and_snapshots(tmp_path):
+    from graspds.bench.sim import run
+
+    summary = run(tmp_path / "sim.json", plots_dir=tmp_path / "plots", quick=True)
+    for key in ("model_load_s", "mj_step_us", "ik_iteration_us", "collision_checks_per_s",
+                "realtime_factor_1khz"):
+        assert summary[key] > 0, key
+    report = json.loads((tmp_path / "sim.json").read_text())
+    assert report["suite"] == "sim" and len(report["rows"]) >= 6
+    assert sorted(p.name for p in (tmp_path / "plots").glob("*.png")) == [
+        "sim_scene_front.png", "sim_scene_hand.png", "sim_scene_side.png"]

@@ -1,6 +1,7 @@
 """Small constraint-set problems shared by the svm tests (every kind and combination)."""
 
 import numpy as np
+import pytest
 
 from graspds.svm import GradientEquality, GradientInequality, ValueEquality, ValueInequality
 
@@ -72,7 +73,13 @@ def problem(name, rng):
     raise KeyError(name)
 
 
-PROBLEMS = (
-    "classify_soft", "asvm_thesis", "sine_rbf", "poly_regression", "poly_3d_blocks", "energy_map",
-    "fixed_bias_regression", "nu_sine", "nu_classify",
-)
+@pytest.fixture
+def svm_problem():
+    """``svm_problem(name, rng) -> (sets, estimator kwargs)``."""
+    return problem
+
+
+@pytest.fixture
+def two_class_data():
+    """``two_class_data(rng, m) -> (X, y, V)``."""
+    return two_class

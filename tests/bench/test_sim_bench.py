@@ -1,8 +1,10 @@
 import importlib.util
+import os
 import json
 
 import pytest
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
 pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)

@@ -1,9 +1,11 @@
 """Skip the sim tests cleanly when the ``sim`` extra (MuJoCo + robosuite files) is absent."""
 
 import importlib.util
+import os
 
 import pytest
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
 pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed (pip install --no-deps robosuite==1.5.2)",

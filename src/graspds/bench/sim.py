@@ -68,14 +68,14 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
 
     ``quick`` shortens every measurement (for tests); the numbers are then rougher.
     """
-    import mujoco
-
-    from ..sim import build_scene, save_png
+    from ..sim import build_scene, save_png  # sets MUJOCO_GL before MuJoCo loads
     from ..sim.collision import PlannerRobot
     from ..sim.episode import run_episode
     from ..sim.kinematics import Kinematics, ik_iteration
-    from ..sim.policies import HoldPolicy, OVERHAND, ReachGraspPolicy
+    from ..sim.policies import OVERHAND, HoldPolicy, ReachGraspPolicy
     from ..sim.render import SceneRenderer
+
+    import mujoco
 
     rows = []
     load_s = median_seconds(lambda: build_scene("panda", "inspire"), repeats=1 if quick else 3)

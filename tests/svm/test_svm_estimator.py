@@ -58,6 +58,13 @@ def test_compiled_prediction_matches_numpy_reference(kern):
         assert abs(m.decision_function(X[i]) - v[i]) <= 1e-10 * (1 + abs(v[i]))
         np.testing.assert_allclose(m.gradient(X[i]), g[i], rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(m.hessian(X[i]), H[i], rtol=1e-10, atol=1e-10)
+        hv, gv = m.value_and_gradient(X[i])
+        assert hv == m.decision_function(X[i])
+        np.testing.assert_array_equal(gv, m.gradient(X[i]))
+    hb, gb = m.value_and_gradient(X)
+    np.testing.assert_array_equal(hb, m.decision_function(X))
+    np.testing.assert_array_equal(gb, m.gradient(X))
+    np.testing.assert_allclose(m.gradient(X.T.copy().T), g, rtol=1e-10, atol=1e-10)  # non-contiguous input
 
 
 @settings(max_examples=25, deadline=None)

@@ -13,6 +13,7 @@ Public API::
     svm.decision_function(X)   # (n,) or float for one point (d,)
     svm.gradient(X)            # (n, d) or (d,)
     svm.hessian(X)             # (n, d, d) or (d, d)
+    svm.value_and_gradient(x)  # (h, grad h) in one compiled pass (~2 us for one point)
 
 Fitted attributes: ``bias_``, ``dual_objective_``, ``n_iter_``, ``kkt_gap_``, and per
 constraint set (lists in the order of the sets given to ``fit``): ``dual_coef_``,

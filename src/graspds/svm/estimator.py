@@ -359,52 +359,52 @@ class GradientSVM(Model):
 
     # ------------------------------------------------------------ prediction
     def _on_loaded(self) -> None:
-        kid, gamma, coef0, degree = self._kernel_args()
-        self._fast = (
-            np.ascontiguousarray(self.sv_points_, dtype=float),
-            np.ascontiguousarray(self.sv_directions_, dtype=float),
-            np.ascontiguousarray(self.sv_is_value_, dtype=bool),
-            np.ascontiguousarray(self.sv_coef_, dtype=float),
-            float(self.bias_),
-            kid, gamma, coef0, degree,
+        self._fast = jit_kernels.pack_expansion(
+            self.sv_points_, self.sv_directions_, self.sv_is_value_, self.sv_coef_, self.bias_,
+            *self._kernel_args(),
         )
         x = np.zeros(int(self.n_features_in_))
+        self.value_and_gradient(x)
         self.decision_function(x)
         self.gradient(x)
         self.hessian(x)
 
     def _query(self, X: Any) -> np.ndarray:
         try:
-            fast = self._fast
+            S = self._fast[0]
         except AttributeError:
             self.check_fitted()
             raise
         x = X if type(X) is np.ndarray and X.dtype == np.float64 else np.asarray(X, dtype=float)
-        d = fast[0].shape[1] if fast[0].ndim == 2 and fast[0].shape[0] else int(self.n_features_in_)
+        d = (S.shape[1] - 2) // 2
         if x.shape[-1:] != (d,) or x.ndim > 2:
             raise ParameterError(f"expected a point of shape ({d},) or points (n, {d}), got shape {x.shape}")
-        return x
+        return x if x.ndim == 1 or x.flags.c_contiguous else np.ascontiguousarray(x)
 
     def decision_function(self, X: Any) -> np.ndarray | float:
         """h(x) (Eq. 4.8): a float for one point (d,), an (n,) array for points (n, d)."""
         x = self._query(X)
-        P, U, isv, coef, b, kid, g, c0, deg = self._fast
         if x.ndim == 1:
-            return jit_kernels.point_value(x, P, U, isv, coef, b, kid, g, c0, deg)
-        return jit_kernels.batch_value(np.ascontiguousarray(x), P, U, isv, coef, b, kid, g, c0, deg)
+            return jit_kernels.point_value(x, *self._fast)
+        return jit_kernels.batch_value(x, *self._fast)
 
     def gradient(self, X: Any) -> np.ndarray:
         """grad h(x): (d,) for one point, (n, d) for points."""
         x = self._query(X)
-        P, U, isv, coef, _, kid, g, c0, deg = self._fast
         if x.ndim == 1:
-            return jit_kernels.point_gradient(x, P, U, isv, coef, kid, g, c0, deg)
-        return jit_kernels.batch_gradient(np.ascontiguousarray(x), P, U, isv, coef, kid, g, c0, deg)
+            return jit_kernels.point_gradient(x, *self._fast)
+        return jit_kernels.batch_gradient(x, *self._fast)
+
+    def value_and_gradient(self, X: Any) -> tuple[np.ndarray | float, np.ndarray]:
+        """(h(x), grad h(x)) in one pass (the per-step path of DS modulation)."""
+        x = self._query(X)
+        if x.ndim == 1:
+            return jit_kernels.point_value_gradient(x, *self._fast)
+        return jit_kernels.batch_value(x, *self._fast), jit_kernels.batch_gradient(x, *self._fast)
 
     def hessian(self, X: Any) -> np.ndarray:
         """Hessian of h: (d, d) for one point, (n, d, d) for points."""
         x = self._query(X)
-        P, U, isv, coef, _, kid, g, c0, deg = self._fast
         if x.ndim == 1:
-            return jit_kernels.point_hessian(x, P, U, isv, coef, kid, g, c0, deg)
-        return jit_kernels.batch_hessian(np.ascontiguousarray(x), P, U, isv, coef, kid, g, c0, deg)
+            return jit_kernels.point_hessian(x, *self._fast)
+        return jit_kernels.batch_hessian(x, *self._fast)

@@ -149,54 +149,76 @@ def _accumulate(x, P, U, isv, coef, kid, gamma, coef0, degree, grad, hess, want_
     return h
 
 
+def pack_expansion(P, U, isv, coef, bias, kid, gamma, coef0, degree) -> tuple[np.ndarray, np.ndarray]:
+    """Pack an expansion into (S, params) for the compiled queries (few arguments = cheap calls).
+
+    S is (n, 2 d + 2): points, directions, is_value (0/1), coefficient; params is
+    [bias, kernel id, gamma, coef0, degree].
+    """
+    S = np.ascontiguousarray(np.column_stack([P, U, np.asarray(isv, dtype=float), coef]), dtype=float)
+    params = np.array([bias, kid, gamma, coef0, degree], dtype=float)
+    return S, params
+
+
 @njit(cache=True)
-def point_value(x, P, U, isv, coef, bias, kid, gamma, coef0, degree) -> float:
+def _packed(x, S, params, grad, hess, want_grad, want_hess) -> float:
+    d = x.shape[0]
+    return _accumulate(x, S[:, :d], S[:, d : 2 * d], S[:, 2 * d] != 0.0, S[:, 2 * d + 1], int(params[1]),
+                       params[2], params[3], int(params[4]), grad, hess, want_grad, want_hess)
+
+
+@njit(cache=True)
+def point_value(x, S, params) -> float:
     """h(x) for one point x (d,)."""
-    g = np.empty(0)
-    H = np.empty((0, 0))
-    return _accumulate(x, P, U, isv, coef, kid, gamma, coef0, degree, g, H, False, False) + bias
+    return _packed(x, S, params, np.empty(0), np.empty((0, 0)), False, False) + params[0]
 
 
 @njit(cache=True)
-def point_gradient(x, P, U, isv, coef, kid, gamma, coef0, degree) -> np.ndarray:
+def point_gradient(x, S, params) -> np.ndarray:
     """grad h(x) for one point, (d,)."""
     g = np.zeros(x.shape[0])
-    H = np.empty((0, 0))
-    _accumulate(x, P, U, isv, coef, kid, gamma, coef0, degree, g, H, True, False)
+    _packed(x, S, params, g, np.empty((0, 0)), True, False)
     return g
 
 
 @njit(cache=True)
-def point_hessian(x, P, U, isv, coef, kid, gamma, coef0, degree) -> np.ndarray:
+def point_value_gradient(x, S, params) -> tuple:
+    """(h(x), grad h(x)) for one point in one pass."""
+    g = np.zeros(x.shape[0])
+    h = _packed(x, S, params, g, np.empty((0, 0)), True, False) + params[0]
+    return h, g
+
+
+@njit(cache=True)
+def point_hessian(x, S, params) -> np.ndarray:
     """Hessian of h at one point, (d, d)."""
-    g = np.empty(0)
     H = np.zeros((x.shape[0], x.shape[0]))
-    _accumulate(x, P, U, isv, coef, kid, gamma, coef0, degree, g, H, False, True)
+    _packed(x, S, params, np.empty(0), H, False, True)
     return H
 
 
 @njit(cache=True)
-def batch_value(X, P, U, isv, coef, bias, kid, gamma, coef0, degree) -> np.ndarray:
+def batch_value(X, S, params) -> np.ndarray:
     """h at each row of X (n, d) -> (n,)."""
     out = np.empty(X.shape[0])
     for i in range(X.shape[0]):
-        out[i] = point_value(X[i], P, U, isv, coef, bias, kid, gamma, coef0, degree)
+        out[i] = point_value(X[i], S, params)
     return out
 
 
 @njit(cache=True)
-def batch_gradient(X, P, U, isv, coef, kid, gamma, coef0, degree) -> np.ndarray:
+def batch_gradient(X, S, params) -> np.ndarray:
     """grad h at each row of X -> (n, d)."""
     out = np.empty(X.shape)
     for i in range(X.shape[0]):
-        out[i] = point_gradient(X[i], P, U, isv, coef, kid, gamma, coef0, degree)
+        out[i] = point_gradient(X[i], S, params)
     return out
 
 
 @njit(cache=True)
-def batch_hessian(X, P, U, isv, coef, kid, gamma, coef0, degree) -> np.ndarray:
+def batch_hessian(X, S, params) -> np.ndarray:
     """Hessian of h at each row of X -> (n, d, d)."""
     out = np.empty((X.shape[0], X.shape[1], X.shape[1]))
     for i in range(X.shape[0]):
-        out[i] = point_hessian(X[i], P, U, isv, coef, kid, gamma, coef0, degree)
+        out[i] = point_hessian(X[i], S, params)
     return out

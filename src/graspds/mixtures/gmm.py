@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 from scipy.special import logsumexp
+from threadpoolctl import threadpool_limits
 
 from ..base import Model
 from ..errors import ConvergenceWarning, ParameterError
@@ -175,7 +176,8 @@ class GaussianMixture(Model):
                     f"GaussianMixture.fit: {n} samples are too few for n_components={self.n_components} "
                     f"(need at least {self.n_components}); lower n_components or add data")
             candidates = [int(self.n_components)]
-        runs = [self._em(X, K, rng) for K in candidates]
+        with threadpool_limits(limits=1, user_api="blas"):  # tiny matrices: threads only cost
+            runs = [self._em(X, K, rng) for K in candidates]
         scores = np.array([-2.0 * n * r["lower_bound"] + self._n_parameters(r["K"], X.shape[1]) * np.log(n)
                            for r in runs])
         best = runs[int(np.argmin(scores))]

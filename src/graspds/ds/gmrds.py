@@ -1,0 +1,209 @@
+"""GMR-based dynamical systems: the shared mixture field and the unconstrained ``GMRDS``.
+
+A joint Gaussian mixture over ``[x, xdot]`` (thesis Eq. (2.4)) defines the velocity
+field as the GMR posterior mean ``f(x) = sum_k h_k(x) (A_k x + b_k)`` (Eqs. (2.5)-(2.6)).
+:class:`MixtureDS` holds such a mixture and provides the NumPy reference and the
+compiled per-state/batch paths; :class:`GMRDS` fits the mixture by EM with no
+stability constraint (it is the baseline that SEDS improves on).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..data import DemoSet
+from ..errors import DemoError, ParameterError
+from ..io import register_model
+from ..mixtures import GMR, GaussianMixture
+from ._gmr_kernels import gmr_velocity_many, gmr_velocity_one
+from .base import DynamicalSystem
+
+
+def training_data(owner: str, demos: Any, Xdot: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions ``(N, d)``, velocities ``(N, d)`` and attractor ``(d,)`` for ``fit``.
+
+    ``demos`` is a :class:`graspds.data.DemoSet` (``Xdot`` must be None), or an
+    ``(N, d)`` array of positions with ``Xdot`` the ``(N, d)`` velocities; the
+    attractor is then the origin.
+    """
+    if isinstance(demos, DemoSet):
+        if Xdot is not None:
+            raise ParameterError(f"{owner}.fit: pass either a DemoSet or arrays (X, Xdot), not both")
+        return demos.positions(), demos.velocities(), np.asarray(demos.attractor, dtype=np.float64)
+    if Xdot is None:
+        raise ParameterError(f"{owner}.fit takes a DemoSet, or positions X (N, d) and velocities Xdot (N, d)")
+    arrays = []
+    for name, v in (("X", demos), ("Xdot", Xdot)):
+        a = np.asarray(v, dtype=np.float64)
+        if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
+            raise DemoError(f"{owner}.fit: {name} must have shape (N, d); got {a.shape}")
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            raise DemoError(f"{owner}.fit: {name} sample {int(np.argmax(bad))} contains NaN or inf")
+        arrays.append(a)
+    X, V = arrays
+    if X.shape != V.shape:
+        raise DemoError(f"{owner}.fit: X {X.shape} and Xdot {V.shape} must have the same shape (N, d)")
+    return X, V, np.zeros(X.shape[1])
+
+
+class DataScaling:
+    """Scalar normalisation ``x~ = (x - x*) / s_x``, ``xdot~ = xdot / s_v``.
+
+    ``s_x`` and ``s_v`` are the root-mean-square of ``x - x*`` and of ``xdot`` over all
+    samples and dimensions. One scale per block (not per dimension) keeps
+    ``A + A^T`` negative definite under the change of units (``A = (s_v / s_x) A~``).
+    """
+
+    def __init__(self, owner: str, X: np.ndarray, V: np.ndarray, attractor: np.ndarray) -> None:
+        self.attractor = attractor
+        self.s_x = float(np.sqrt(np.mean((X - attractor) ** 2)))
+        self.s_v = float(np.sqrt(np.mean(V ** 2)))
+        if self.s_x == 0.0 or self.s_v == 0.0:
+            which = "positions all equal the attractor" if self.s_x == 0.0 else "velocities are all zero"
+            raise DemoError(f"{owner}.fit: the {which}; there is no motion to learn")
+
+    def joint(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Normalised ``[x~, xdot~]``, shape ``(N, 2 d)``."""
+        return np.hstack([(X - self.attractor) / self.s_x, V / self.s_v])
+
+    def unscale_mixture(self, means: np.ndarray, covariances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Means ``(K, 2d)`` and covariances ``(K, 2d, 2d)`` back in data units."""
+        d = self.attractor.shape[0]
+        s = np.concatenate([np.full(d, self.s_x), np.full(d, self.s_v)])
+        shift = np.concatenate([self.attractor, np.zeros(d)])
+        return means * s + shift, covariances * np.outer(s, s)
+
+
+class MixtureDS(DynamicalSystem):
+    """A DS whose velocity is the GMR of ``xdot`` on ``x`` under a joint mixture.
+
+    Fitted state (all in data units): ``priors_ (K,)``, ``means_ (K, 2d)`` and
+    ``covariances_ (K, 2d, 2d)`` over ``[x, xdot]``, ``attractor_ (d,)`` and
+    ``n_components_``. After ``fit`` or ``load`` the per-component arrays of the
+    compiled kernels (:mod:`graspds.ds._gmr_kernels`) are built and the kernels are
+    warmed up, so the first :meth:`step` costs microseconds.
+    """
+
+    _fitted_attributes = ("priors_", "means_", "covariances_", "attractor_", "n_components_")
+
+    def _set_mixture(self, priors: np.ndarray, means: np.ndarray, covariances: np.ndarray,
+                     attractor: np.ndarray) -> None:
+        self.priors_ = np.ascontiguousarray(priors, dtype=np.float64)
+        self.means_ = np.ascontiguousarray(means, dtype=np.float64)
+        self.covariances_ = np.ascontiguousarray(covariances, dtype=np.float64)
+        self.attractor_ = np.ascontiguousarray(attractor, dtype=np.float64)
+        self.n_components_ = int(self.priors_.shape[0])
+        self._on_loaded()
+
+    def _on_loaded(self) -> None:
+        d = self.attractor_.shape[0]
+        if self.means_.shape[1] != 2 * d:
+            raise ValueError(f"mixture has {self.means_.shape[1]} dimensions, expected 2 x {d}")
+        gmr = GMR(self.priors_, self.means_, self.covariances_, np.arange(d), np.arange(d, 2 * d))
+        log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
+        self._gmr = gmr
+        self._kernel = tuple(np.ascontiguousarray(a) for a in
+                             (log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets))
+        gmr_velocity_one(self.attractor_, *self._kernel)
+        gmr_velocity_many(self.attractor_[None, :], *self._kernel)
+
+    def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
+        """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
+        self.check_fitted()
+        return self._gmr.slopes.copy(), self._gmr.offsets.copy()
+
+    def responsibilities(self, x: Any) -> np.ndarray:
+        """``h_k(x)`` of Eq. (2.6) at states ``(n, d)``, shape ``(n, K)``."""
+        X = self._checked_states(x)
+        return self._gmr.responsibilities(np.atleast_2d(X))
+
+    def _velocity_batch(self, X: np.ndarray) -> np.ndarray:
+        return self._gmr.predict(X)
+
+    def _velocity_one(self, x: np.ndarray) -> np.ndarray:
+        return gmr_velocity_one(x, *self._kernel)
+
+    def _velocity_many(self, X: np.ndarray) -> np.ndarray:
+        return gmr_velocity_many(X, *self._kernel)
+
+
+def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:
+    """Validate ``n_components`` (int or None) and ``max_components`` against ``n_samples``."""
+    for name, v, allow_none in (("n_components", n_components, True), ("max_components", max_components, False)):
+        if v is None and allow_none:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ParameterError(f"{owner}: {name} must be a positive integer{' or None' if allow_none else ''}, got {v!r}")
+    if n_components is not None and n_samples < n_components:
+        raise DemoError(f"{owner}.fit: {n_samples} samples are too few for n_components={n_components} "
+                        f"(need at least {n_components}); lower n_components or add demonstrations")
+
+
+@register_model
+class GMRDS(MixtureDS):
+    """Unconstrained GMR dynamical system (thesis Eqs. (2.4)-(2.6)).
+
+    A Gaussian mixture is fitted by EM to ``[x, xdot]`` and the velocity is its GMR
+    posterior mean. Nothing guarantees stability: trajectories may stop at spurious
+    equilibria or leave the demonstrated region (see :class:`graspds.ds.SEDS`).
+
+    EM runs on normalised data (:class:`DataScaling`: positions relative to the
+    attractor divided by their RMS, velocities divided by theirs), so ``reg_covar``
+    is relative to the data spread; the mixture is stored in data units.
+
+    Parameters
+    ----------
+    n_components : int or None
+        Number of Gaussians ``K``; None chooses it by BIC over ``1..max_components``.
+    max_components : int
+        Largest ``K`` tried by BIC.
+    reg_covar : float
+        Added to the covariance diagonals during EM (normalised units).
+    max_iter : int
+        EM iteration limit.
+    n_init : int
+        EM restarts (the best likelihood wins).
+    random_state : int, Generator or None
+        Seed of the k-means++ initialisation.
+
+    Attributes
+    ----------
+    priors_, means_, covariances_ : mixture over ``[x, xdot]`` in data units.
+    attractor_ : (d,) ndarray
+    n_components_ : int
+    """
+
+    def __init__(self, n_components: int | None = None, *, max_components: int = 10,
+                 reg_covar: float = 1e-4, max_iter: int = 200, n_init: int = 1,
+                 random_state: Any = None) -> None:
+        self.n_components = n_components
+        self.max_components = max_components
+        self.reg_covar = reg_covar
+        self.max_iter = max_iter
+        self.n_init = n_init
+        self.random_state = random_state
+
+    def fit(self, demos: Any, Xdot: Any = None) -> GMRDS:
+        """Fit on a :class:`graspds.data.DemoSet`, or on ``X (N, d)``, ``Xdot (N, d)``
+        with the attractor at the origin; returns ``self``.
+
+        Raises
+        ------
+        DemoError
+            Malformed data (shapes, NaN/inf, no motion, fewer samples than ``K``).
+        ParameterError
+            A bad hyper-parameter.
+        """
+        X, V, attractor = training_data("GMRDS", demos, Xdot)
+        check_n_components("GMRDS", self.n_components, self.max_components, X.shape[0])
+        scaling = DataScaling("GMRDS", X, V, attractor)
+        gmm = GaussianMixture("bic" if self.n_components is None else self.n_components,
+                              max_components=self.max_components, reg_covar=self.reg_covar,
+                              max_iter=self.max_iter, n_init=self.n_init,
+                              random_state=self.random_state).fit(scaling.joint(X, V))
+        means, covs = scaling.unscale_mixture(gmm.means_, gmm.covariances_)
+        self._set_mixture(gmm.weights_, means, covs, attractor)
+        return self

@@ -1,0 +1,193 @@
+"""SEDS: Stable Estimator of Dynamical Systems (Khansari-Zadeh & Billard, IEEE T-RO 2011)."""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
+
+from ..errors import ConvergenceWarning, ParameterError
+from ..io import register_model
+from ..mixtures import GaussianMixture
+from ..mixtures.gaussian import inverse_cholesky
+from .gmrds import DataScaling, MixtureDS, check_n_components, training_data
+from .seds_kernels import COMPILED_OBJECTIVES
+from .seds_objectives import input_responsibilities
+from .seds_parameters import SEDSLayout
+
+
+def _weighted_noise(R: np.ndarray, weights: np.ndarray, reg: float) -> np.ndarray:
+    """Per-component residual covariances ``(K, d, d)`` from residuals ``R (N, K, d)``."""
+    nk = weights.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
+    cov = np.einsum("nk,nki,nkj->kij", weights, R, R) / nk[:, None, None]
+    return cov + reg * np.eye(R.shape[2])[None, :, :]
+
+
+@register_model
+class SEDS(MixtureDS):
+    """Globally asymptotically stable GMR dynamical system (SEDS).
+
+    The velocity is ``f(x) = sum_k h_k(x) A_k (x - x*)`` — the GMR of a joint Gaussian
+    mixture over ``[x, xdot]`` (thesis Eqs. (2.4)-(2.6)) — whose parameters satisfy
+    the sufficient stability conditions of SEDS Theorem 1: ``A_k + A_k^T`` negative
+    definite and ``b_k = -A_k x*``, so ``V(x) = |x - x*|^2`` is a Lyapunov function and
+    every trajectory converges to ``x*``.
+
+    Fitting:
+
+    1. Data are normalised (:class:`graspds.ds.gmrds.DataScaling`: positions minus
+       ``x*`` over their RMS, velocities over theirs). A scalar scale per block maps
+       the stable set onto itself, so the constraints hold in data units too.
+    2. A Gaussian mixture is fitted by EM to ``[x, xdot]`` (``K`` by BIC over
+       ``1..max_components`` when ``n_components`` is None). It gives the priors,
+       position means and covariances; each ``A_k`` starts as the least-squares fit
+       ``xdot ~ A_k x`` weighted by the component's responsibilities, projected onto
+       ``sym(A_k) <= -2 margin I``.
+    3. The objective — ``"mse"`` (mean squared velocity error, SEDS Eq. (11)) or
+       ``"likelihood"`` (negative log-likelihood of the joint mixture) — is minimised
+       with L-BFGS and analytic gradients over the unconstrained parameterisation of
+       :mod:`graspds.ds.seds_parameters`, in which every point is feasible (the
+       constraints hold exactly at every iterate, so no penalty or SQP solver is
+       needed and the optimiser cannot end infeasible).
+
+    Parameters
+    ----------
+    n_components : int or None
+        Number of Gaussians ``K``; None chooses it by BIC of the initial mixture.
+    objective : {"mse", "likelihood"}
+        SEDS-MSE or SEDS-likelihood.
+    max_components : int
+        Largest ``K`` tried by BIC.
+    reg_covar : float
+        Added to the covariance diagonals of the initial EM and of the velocity
+        noise ``Lambda_k`` (normalised units).
+    stability_margin : float
+        ``eps`` in ``sym(A_k) <= -eps I`` (normalised units: ``1 / s`` per
+        ``s_x / s_v`` seconds); the contraction rate of ``|x - x*|^2`` is at least
+        ``2 eps s_v / s_x``.
+    max_iter : int
+        L-BFGS iteration limit (a :class:`ConvergenceWarning` is issued if reached).
+    tol : float
+        L-BFGS stopping tolerance on the relative decrease of the objective.
+    random_state : int, Generator or None
+        Seed of the EM initialisation.
+
+    Attributes
+    ----------
+    priors_, means_, covariances_ : the stable joint mixture over ``[x, xdot]`` in
+        data units (``Sigma_xdot,x = A_k Sigma_x``, ``mu_xdot = A_k (mu_x - x*)``).
+    attractor_ : (d,) ndarray
+    n_components_ : int
+    loss_ : float
+        Final objective value (normalised units).
+    n_iter_ : int
+        L-BFGS iterations.
+    converged_ : bool
+        Whether L-BFGS stopped on ``tol`` rather than ``max_iter``.
+    """
+
+    _fitted_attributes = MixtureDS._fitted_attributes + ("loss_", "n_iter_", "converged_")
+
+    def __init__(self, n_components: int | None = None, *, objective: str = "mse",
+                 max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 1e-2,
+                 max_iter: int = 500, tol: float = 1e-9, random_state: Any = None) -> None:
+        self.n_components = n_components
+        self.objective = objective
+        self.max_components = max_components
+        self.reg_covar = reg_covar
+        self.stability_margin = stability_margin
+        self.max_iter = max_iter
+        self.tol = tol
+        self.random_state = random_state
+
+    def _check_params(self, n_samples: int) -> None:
+        if self.objective not in COMPILED_OBJECTIVES:
+            raise ParameterError(f"SEDS: objective must be one of {sorted(COMPILED_OBJECTIVES)}, got {self.objective!r}")
+        check_n_components("SEDS", self.n_components, self.max_components, n_samples)
+        for name in ("reg_covar", "stability_margin", "tol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
+                raise ParameterError(f"SEDS: {name} must be a positive number, got {v!r}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, (int, np.integer)) or self.max_iter < 1:
+            raise ParameterError(f"SEDS: max_iter must be a positive integer, got {self.max_iter!r}")
+
+    def fit(self, demos: Any, Xdot: Any = None) -> SEDS:
+        """Fit on a :class:`graspds.data.DemoSet`, or on ``X (N, d)``, ``Xdot (N, d)``
+        with the attractor at the origin; returns ``self``.
+
+        Raises
+        ------
+        DemoError
+            Malformed data (shapes, NaN/inf, no motion, fewer samples than ``K``).
+        ParameterError
+            A bad hyper-parameter.
+        """
+        X, V, attractor = training_data("SEDS", demos, Xdot)
+        self._check_params(X.shape[0])
+        with threadpool_limits(limits=1, user_api="blas"):  # tiny matrices: BLAS threads only cost
+            self._fit(X, V, attractor)
+        return self
+
+    def _fit(self, X: np.ndarray, V: np.ndarray, attractor: np.ndarray) -> None:
+        scaling = DataScaling("SEDS", X, V, attractor)
+        data = scaling.joint(X, V)
+        d = X.shape[1]
+        Xn, Vn = data[:, :d], data[:, d:]
+        gmm = GaussianMixture("bic" if self.n_components is None else self.n_components,
+                              max_components=self.max_components, reg_covar=self.reg_covar,
+                              random_state=self.random_state).fit(data)
+        layout = SEDSLayout(gmm.n_components_, d, float(self.stability_margin),
+                            with_noise=self.objective == "likelihood")
+        theta0 = self._initial_theta(layout, gmm, Xn, Vn)
+        result = minimize(COMPILED_OBJECTIVES[self.objective], theta0, args=(layout, Xn, Vn), jac=True,
+                          method="L-BFGS-B", options={"maxiter": int(self.max_iter), "ftol": float(self.tol),
+                                                      "gtol": 1e-10, "maxcor": 20})
+        self._check_result(result)
+        self._store(layout, result.x, Xn, Vn, scaling)
+        self.loss_ = float(result.fun)
+        self.n_iter_ = int(result.nit)
+        self.converged_ = bool(result.status == 0)
+
+    def _initial_theta(self, layout: SEDSLayout, gmm: GaussianMixture, Xn: np.ndarray,
+                       Vn: np.ndarray) -> np.ndarray:
+        d = layout.d
+        resp = gmm.predict_proba(np.hstack([Xn, Vn]))
+        XX = np.einsum("nk,ni,nj->kij", resp, Xn, Xn) + self.reg_covar * np.eye(d)
+        VX = np.einsum("nk,ni,nj->kij", resp, Vn, Xn)
+        A = layout.project_stable(np.linalg.solve(XX, VX.transpose(0, 2, 1)).transpose(0, 2, 1))
+        W = inverse_cholesky(gmm.covariances_[:, :d, :d])
+        noise = None
+        if layout.with_noise:
+            R = Vn[:, None, :] - np.einsum("kij,nj->nki", A, Xn)
+            noise = inverse_cholesky(_weighted_noise(R, resp, self.reg_covar))
+        return layout.pack(np.maximum(gmm.weights_, 1e-12), gmm.means_[:, :d], W, A, noise)
+
+    def _check_result(self, result: Any) -> None:
+        if not np.isfinite(result.fun):
+            raise ParameterError("SEDS: the optimisation diverged (non-finite objective); "
+                                 "check the data or raise reg_covar")
+        if result.status == 1:
+            warnings.warn(f"SEDS: L-BFGS stopped at max_iter={self.max_iter} before tol={self.tol}; "
+                          "increase max_iter for a tighter fit", ConvergenceWarning, stacklevel=4)
+
+    def _store(self, layout: SEDSLayout, theta: np.ndarray, Xn: np.ndarray, Vn: np.ndarray,
+               scaling: DataScaling) -> None:
+        """Assemble the joint mixture (normalised units), unscale it and store it."""
+        p = layout.unpack(theta)
+        d = layout.d
+        Sx = np.linalg.inv(p.W.transpose(0, 2, 1) @ p.W)
+        Sx = 0.5 * (Sx + Sx.transpose(0, 2, 1))
+        if p.V is not None:
+            noise = np.linalg.inv(p.V.transpose(0, 2, 1) @ p.V)
+        else:
+            h = input_responsibilities(p, Xn)
+            noise = _weighted_noise(Vn[:, None, :] - np.einsum("kij,nj->nki", p.A, Xn), h, self.reg_covar)
+        Svx = p.A @ Sx
+        Sv = Svx @ p.A.transpose(0, 2, 1) + 0.5 * (noise + noise.transpose(0, 2, 1))
+        cov = np.block([[Sx, Svx.transpose(0, 2, 1)], [Svx, Sv]])
+        means = np.hstack([p.mu, np.einsum("kij,kj->ki", p.A, p.mu)])
+        means, cov = scaling.unscale_mixture(means, cov)
+        self._set_mixture(p.pi, means, cov, scaling.attractor)

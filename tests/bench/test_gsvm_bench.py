@@ -59,8 +59,8 @@ def test_quick_run_writes_wellformed_report(tmp_path):
     summary = on_disk["summary"]
     for key in REQUIRED_KEYS:
         assert isinstance(summary[key], (int, float)) and math.isfinite(summary[key]), key
-    assert {r["app"] for r in on_disk["rows"]} == {"sine", "sine_nu", "surface", "energy",
-                                                   "scaling"}
+    apps = {r["app"] for r in on_disk["rows"]}
+    assert apps == {"sine", "sine_nu", "sine_sigma", "surface", "energy", "scaling"}
     for name in ("gsvm_sine.png", "gsvm_cup.png", "gsvm_two_basin.png", "gsvm_scaling.png"):
         assert (tmp_path / "plots" / name).stat().st_size > 10_000
     # SMO and the QP backend agree on every problem they both solved

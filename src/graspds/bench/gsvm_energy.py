@@ -12,10 +12,17 @@ Constraints, as in the thesis' mapping to Eq. (4.6): for every trajectory point
 
 Our choices: 3 synthetic spiral trajectories per basin
 (:func:`~.gsvm_problems.two_basin_trajectories`), 25 points each, rbf width
-``sigma = 0.8``, ``C = 100`` on the inequality sets, learned bias. Held-out
-trajectories from the same generator measure how well the function generalises:
-basin accuracy of ``sign h`` and the fraction of points where ``|h|`` increases along
-the true velocity.
+``sigma = 0.8``, ``C = 100`` on the inequality sets, learned bias. Two variants:
+
+* ``plain``: the constraints as written (``>= 0``). Its optimum is nearly flat,
+  ``h ~ +-1`` over the data, with the slope constraint met only weakly;
+* ``nu`` (the one plotted): the gradient-inequality set in its nu form (Eq. 4.19,
+  ``nu = 0.2``), which maximises the margin ``eps`` in ``d^T grad h >= eps``, so
+  ``|h|`` strictly grows along the motion and peaks at the attractors as in Fig. 4.5.
+
+Held-out trajectories from the same generator measure how well the function
+generalises: basin accuracy of ``sign h`` and the fraction of points where ``|h|``
+increases along the true velocity.
 """
 
 from __future__ import annotations
@@ -25,10 +32,11 @@ from typing import Any
 import numpy as np
 
 from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueInequality
-from .gsvm_problems import TwoBasinData, two_basin_trajectories
+from .gsvm_problems import TwoBasinData, support_counts, two_basin_trajectories
 
 SIGMA = 0.8
 C = 100.0
+NU_GRADIENT = 0.2
 
 
 def energy_sets(data: TwoBasinData) -> list:
@@ -49,32 +57,44 @@ def energy_scores(model: GradientSVM, data: TwoBasinData) -> tuple[float, float]
     return accuracy, rising
 
 
+def fit_energy(train: TwoBasinData, nu_gradient: float | None) -> GradientSVM:
+    """Fit the two-basin function; ``nu_gradient`` selects the nu form of the slope set."""
+    return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * SIGMA**2), fit_bias=True,
+                       solver="smo", tol=1e-5, max_iter=1_000_000,
+                       nu=None if nu_gradient is None else [None, nu_gradient, None]
+                       ).fit(energy_sets(train))
+
+
 def run_energy(quick: bool, rng: np.random.Generator):
-    """Fit Fig. 4.5's function; rows, summary and the plot inputs."""
+    """Fit Fig. 4.5's function (both variants); rows, summary and the plot inputs."""
     train = two_basin_trajectories(3, 25, rng)
     test = two_basin_trajectories(10, 25, rng)
-    model = GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * SIGMA**2), fit_bias=True,
-                        solver="smo", tol=1e-5, max_iter=200_000).fit(energy_sets(train))
-    train_acc, train_rise = energy_scores(model, train)
-    test_acc, test_rise = energy_scores(model, test)
-    grad_at_attractors = float(np.max(np.linalg.norm(model.gradient(train.attractors), axis=1)))
+    rows, summary = [], {}
+    for variant, nu_gradient in (("plain", None), ("nu", NU_GRADIENT)):
+        model = fit_energy(train, nu_gradient)
+        train_acc, train_rise = energy_scores(model, train)
+        test_acc, test_rise = energy_scores(model, test)
+        grad_at = float(np.max(np.linalg.norm(model.gradient(train.attractors), axis=1)))
+        n_alpha, n_beta = support_counts(model)
+        part = {
+            f"energy_{variant}_train_accuracy": train_acc,
+            f"energy_{variant}_train_rising_fraction": train_rise,
+            f"energy_{variant}_test_accuracy": test_acc,
+            f"energy_{variant}_test_rising_fraction": test_rise,
+            f"energy_{variant}_grad_norm_at_attractors": grad_at,
+            f"energy_{variant}_n_sv": f"{n_alpha},{n_beta}",
+        }
+        summary.update(part)
+        rows.append({"app": "energy", "variant": variant, "n_points": len(train.X),
+                     "nu_gradient": nu_gradient, "n_iter": int(model.n_iter_),
+                     **{k.replace(f"energy_{variant}_", ""): v for k, v in part.items()}})
     n = 60 if quick else 160
-    xs = np.linspace(-4.0, 4.0, n)
-    ys = np.linspace(-2.8, 2.8, int(n * 0.7))
-    xx, yy = np.meshgrid(xs, ys)
+    xx, yy = np.meshgrid(np.linspace(-4.0, 4.0, n), np.linspace(-2.8, 2.8, int(n * 0.7)))
     flat = np.column_stack([xx.ravel(), yy.ravel()])
     h = model.decision_function(flat).reshape(xx.shape)
     g = model.gradient(flat)
     gx, gy = g[:, 0].reshape(xx.shape), g[:, 1].reshape(xx.shape)
-    beta_points, beta_dirs = model.gradient_inequality_support_
-    summary: dict[str, Any] = {
-        "energy_train_accuracy": train_acc,
-        "energy_train_rising_fraction": train_rise,
-        "energy_test_accuracy": test_acc,
-        "energy_test_rising_fraction": test_rise,
-        "energy_grad_norm_at_attractors": grad_at_attractors,
-        "energy_n_sv": f"{int(model.n_support_value_)},{int(model.n_support_gradient_)}",
-    }
-    rows = [{"app": "energy", "n_points": len(train.X), **summary,
-             "n_iter": int(model.n_iter_)}]
-    return rows, summary, (xx, yy, h, gx, gy, train, beta_points, beta_dirs)
+    beta = model.support_[1]
+    beta_dirs = train.label[beta, None] * train.Xdot[beta]
+    beta_dirs = beta_dirs / np.linalg.norm(beta_dirs, axis=1, keepdims=True)
+    return rows, summary, (xx, yy, h, gx, gy, train, train.X[beta], beta_dirs)

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -46,7 +47,8 @@ def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
         ax_v.set_ylabel("h(x)")
         ax_g.set_ylabel("dh/dx")
         ax_g.set_xlabel("x")
-        lim = 2.2 * np.max(np.abs(h))
+        lim = max(2.2 * np.max(np.abs(h)), 1.05 * np.max(np.abs(sample.y)),
+                  1.05 * np.max(np.abs(sample.d)))
         ax_v.set_ylim(-lim, lim)
         ax_g.set_ylim(-lim, lim)
         for ax in (ax_v, ax_g):
@@ -69,35 +71,38 @@ def _shaded_mesh(ax, verts: np.ndarray, faces: np.ndarray, color) -> None:
     ax.add_collection3d(Poly3DCollection(tri, facecolors=colors, edgecolor="none"))
 
 
+def _box(ax, bounds: np.ndarray, title: str) -> None:
+    ax.set_xlim(bounds[0, 0], bounds[1, 0])
+    ax.set_ylim(bounds[0, 1], bounds[1, 1])
+    ax.set_zlim(bounds[0, 2], bounds[1, 2])
+    ax.set_box_aspect(bounds[1] - bounds[0])
+    ax.view_init(elev=22, azim=-62)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.set_title(title, fontsize=10)
+
+
 def plot_surface(panels: list[tuple[str, np.ndarray, np.ndarray]], points: np.ndarray,
                  normals: np.ndarray, bounds: np.ndarray, path: Path) -> None:
-    """Marching-cubes surfaces side by side (thesis Fig. 4.4).
+    """Training data and marching-cubes surfaces side by side (thesis Fig. 4.4).
 
     ``panels``: ``(title, vertices (V, 3), faces (F, 3))``; ``bounds`` (2, 3) box shown.
-    The first panel also shows the training points and (sparse) normals.
     """
-    fig = plt.figure(figsize=(6.0 * len(panels), 6.0))
+    n = len(panels) + 1
+    fig = plt.figure(figsize=(5.5 * n, 5.8))
+    ax = fig.add_subplot(1, n, 1, projection="3d")
+    ax.scatter(*points.T, s=5, c="k", depthshade=True, label="surface points")
+    ax.quiver(*points.T, *normals.T, length=0.2, color="r", lw=0.5, label="unit normals")
+    ax.legend(loc="upper left", fontsize=8)
+    _box(ax, bounds, f"training data: {len(points)} points with normals")
     for k, (title, verts, faces) in enumerate(panels):
-        ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
+        ax = fig.add_subplot(1, n, k + 2, projection="3d")
         if len(faces):
-            _shaded_mesh(ax, verts, faces, "tab:blue" if k == 0 else "tab:orange")
-        if k == 0:
-            ax.scatter(*points.T, s=4, c="k", depthshade=False, label="training points")
-            sub = slice(None, None, 4)
-            ax.quiver(*points[sub].T, *normals[sub].T, length=0.25, color="r", lw=0.6,
-                      label="normals (every 4th)")
-            ax.legend(loc="upper left", fontsize=8)
-        ax.set_xlim(bounds[0, 0], bounds[1, 0])
-        ax.set_ylim(bounds[0, 1], bounds[1, 1])
-        ax.set_zlim(bounds[0, 2], bounds[1, 2])
-        ax.set_box_aspect(bounds[1] - bounds[0])
-        ax.view_init(elev=22, azim=-62)
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
-        ax.set_zlabel("z")
-        ax.set_title(title, fontsize=10)
-    fig.suptitle("Implicit surface h(x) = 1 of a synthetic cup from 300 points (Sec. 4.4.2)")
-    fig.tight_layout()
+            _shaded_mesh(ax, verts, faces, ("tab:blue", "tab:orange")[k % 2])
+        _box(ax, bounds, title)
+    fig.suptitle("Implicit surface h(x) = 1 of a synthetic cup (thesis Sec. 4.4.2, Fig. 4.4)")
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.92))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -106,7 +111,7 @@ def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray
                    gy: np.ndarray, data, beta_points: np.ndarray, beta_dirs: np.ndarray,
                    path: Path) -> None:
     """Energy/classifier function of two basins with streamlines (thesis Fig. 4.5)."""
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(9, 6.8))
     lim = np.max(np.abs(h))
     cs = ax.contourf(xx, yy, h, levels=30, cmap="RdBu_r", vmin=-lim, vmax=lim)
     fig.colorbar(cs, ax=ax, label="h(x)")
@@ -123,8 +128,8 @@ def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray
     ax.plot([], [], "-", color="darkred", label="trajectories, class +1")
     ax.plot([], [], "-", color="navy", label="trajectories, class -1")
     if len(beta_points):
-        ax.quiver(*beta_points.T, *beta_dirs.T, color="gold", scale=25, width=0.004,
-                  label="beta-SV directions")
+        ax.quiver(*beta_points.T, *beta_dirs.T, color="gold", edgecolor="k", linewidth=0.3,
+                  scale=30, width=0.004, label="beta-SV directions")
     ax.plot(*data.attractors.T, "k*", ms=16, mfc="yellow", label="attractors")
     ax.plot([], [], "k-", lw=2, label="h = 0 (basin boundary)")
     ax.plot([], [], "k--", lw=0.8, label="h = +-1 (margins)")
@@ -133,7 +138,7 @@ def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray
     ax.set_aspect("equal")
     ax.set_xlabel("x1")
     ax.set_ylabel("x2")
-    ax.legend(loc="lower center", fontsize=7, ncol=3, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8, ncol=3)
     ax.set_title("Combined energy function and classifier for two sets of trajectories "
                  "(Fig. 4.5);\nstreamlines follow sign(h) grad h")
     fig.tight_layout()
@@ -160,6 +165,10 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
             ax.annotate("skipped:\nover budget", (n, budget_s), color=color, fontsize=7,
                         ha="center")
     ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"QP time budget {budget_s:g} s")
+    sizes = sorted({r["n_constraints"] for r in rows if "n_constraints" in r})
+    ax.set_xticks(sizes)
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax.set_xlabel("number of constraints")
     ax.set_ylabel("training time [s] (median)")
     ax.set_title("Training time vs problem size (two-basin trajectories, 2-D, rbf)")

@@ -26,12 +26,14 @@ from typing import Any
 import numpy as np
 from sklearn.svm import SVC
 
-from ..svm import GradientInequality, GradientSVM, ValueEquality, ValueInequality
+from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueEquality, ValueInequality
 from .gsvm_problems import two_basin_trajectories
+from .timing import per_call_us
 
 SIGMA = 0.8
 C = 10.0
 TOL = 1e-3
+NOISE = 1.0
 QP_BUDGET_S = 120.0
 SIZES = (500, 1000, 2000, 4000, 8000)
 QUICK_SIZES = (200, 400)
@@ -41,7 +43,7 @@ def scaling_points(n_points: int, rng: np.random.Generator):
     """``n_points`` noisy trajectory samples ``(X, Xdot, label)`` from both basins."""
     per_traj = 50
     n_traj = max(1, int(np.ceil(n_points / (2 * per_traj))))
-    data = two_basin_trajectories(n_traj, per_traj, rng, noise=0.15)
+    data = two_basin_trajectories(n_traj, per_traj, rng, noise=NOISE)
     pick = rng.permutation(len(data.X))[:n_points]
     return data.X[pick], data.Xdot[pick], data.label[pick]
 
@@ -135,29 +137,34 @@ def _scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
 
 
 def run_query_timing() -> dict[str, Any]:
-    """Single-point ``decision_function`` + ``gradient`` cost with 20 SVs in 3-D.
+    """Single-point ``decision_function`` + ``gradient`` cost (compiled path, x of shape (3,)).
 
-    The model: 10 value-equality and 10 gradient-equality points (random, unit
-    gradients), hard constraints with ``epsilon = 0`` so every multiplier is non-zero.
+    Two models in 3-D, rbf: ``20sv``, 20 value-equality points, hard with
+    ``epsilon = 0`` so each is a support vector (20 expansion terms); ``mixed``, 10
+    value-equality and 10 gradient-equality points (unit gradients), also hard (40
+    expansion terms: 10 values + 10 x 3 gradient components). Median over 7 rounds of
+    the mean over 2,000 calls (:func:`graspds.bench.timing.per_call_us`).
     """
-    from .timing import per_call_us
-
     rng = np.random.default_rng(12345)
-    Z = rng.uniform(-1.0, 1.0, (10, 3))
-    Xg = rng.uniform(-1.0, 1.0, (10, 3))
     D = rng.normal(size=(10, 3))
     D /= np.linalg.norm(D, axis=1, keepdims=True)
-    from ..svm import GradientEquality
-
-    model = GradientSVM(kernel="rbf", gamma=0.5, fit_bias=True, solver="smo",
-                        tol=1e-6, max_iter=1_000_000).fit(
-        [ValueEquality(Z, rng.normal(size=10), epsilon=0.0, C=None),
-         GradientEquality(Xg, D, epsilon=0.0, C=None)])
+    problems = {
+        "20sv": [ValueEquality(rng.uniform(-1, 1, (20, 3)), rng.normal(size=20), epsilon=0.0,
+                               C=None)],
+        "mixed": [ValueEquality(rng.uniform(-1, 1, (10, 3)), rng.normal(size=10), epsilon=0.0,
+                                C=None),
+                  GradientEquality(rng.uniform(-1, 1, (10, 3)), D, epsilon=0.0, C=None)],
+    }
     x = np.array([0.1, -0.2, 0.3])
+    out: dict[str, Any] = {}
+    for name, sets in problems.items():
+        model = GradientSVM(kernel="rbf", gamma=0.5, fit_bias=True, solver="smo", tol=1e-8,
+                            max_iter=1_000_000).fit(sets)
 
-    def query():
-        model.decision_function(x)
-        model.gradient(x)
+        def query(model=model):
+            model.decision_function(x)
+            model.gradient(x)
 
-    return {"query_us_p50_20sv": per_call_us(query, calls=2000, rounds=7),
-            "query_n_sv": int(model.n_support_value_) + int(model.n_support_gradient_ > 0) * 10}
+        out[f"query_us_p50_{name}"] = per_call_us(query, calls=2000, rounds=7)
+        out[f"query_terms_{name}"] = int(len(model.sv_coef_))
+    return out

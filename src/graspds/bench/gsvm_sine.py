@@ -21,6 +21,8 @@ Setup (what the thesis gives, and what we had to choose):
   ``epsilon = 3 s sqrt(ln n / n)`` with ``s`` the noise std, and
   ``C = max(|mean(t) + 3 std(t)|, |mean(t) - 3 std(t)|)`` with ``t`` the noisy targets.
 * Both cases are averaged over repeated draws from one seeded generator.
+* Width sweep (Fig. 4.3c): the few-data errors for ``sigma_x`` from 0.3 (the thesis
+  number read on the raw domain) to 3.0, same draws for every width.
 * nu sweep (Table 4.1b): its lower bounds (2 and 18 for nu = 0.1, 0.9) imply
   ``M_z = M_x = 20`` points in 1-D; we draw 20 stratified points with the few-data noise
   and fit the nu-parameterised dual for ``nu_alpha, nu_beta in {0.1, 0.9}``.
@@ -34,12 +36,13 @@ from typing import Any
 import numpy as np
 
 from ..svm import GradientEquality, GradientSVM, ValueEquality
-from .gsvm_problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth
+from .gsvm_problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth, support_counts
 
 FEW_SIGMA = 0.3 * (SINE_DOMAIN[1] - SINE_DOMAIN[0])
 FEW_C = 100.0
 FEW_EPSILON = 1e-3
 NU_GRID = ((0.1, 0.1), (0.1, 0.9), (0.9, 0.1), (0.9, 0.9))
+SIGMA_SWEEP = (0.3, 0.6, 1.0, 1.5, FEW_SIGMA, 2.5, 3.0)
 
 
 @dataclass(frozen=True)
@@ -84,10 +87,10 @@ def case_params(case: SineCase, sample: SineSample) -> dict[str, float]:
     return {"C_v": C_v, "eps_v": eps_v, "C_g": C_g, "eps_g": eps_g}
 
 
-def fit_sine(sets: list, solver: str = "smo", nu: Any = None) -> GradientSVM:
-    """The rbf GradientSVM of Sec. 4.4.1 on the given constraint sets."""
-    return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * FEW_SIGMA**2), fit_bias=True,
-                       solver=solver, tol=1e-6, max_iter=200_000, nu=nu).fit(sets)
+def fit_sine(sets: list, nu: Any = None, sigma: float = FEW_SIGMA) -> GradientSVM:
+    """The rbf GradientSVM of Sec. 4.4.1 (width ``sigma`` in units of x) on ``sets``."""
+    return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * sigma**2), fit_bias=True,
+                       solver="smo", tol=1e-6, max_iter=200_000, nu=nu).fit(sets)
 
 
 def sine_rmse(model: GradientSVM, grid: np.ndarray) -> tuple[float, float]:
@@ -99,21 +102,19 @@ def sine_rmse(model: GradientSVM, grid: np.ndarray) -> tuple[float, float]:
     return float(np.sqrt(np.mean((value - h) ** 2))), float(np.sqrt(np.mean((slope - dh) ** 2)))
 
 
-def run_case(case: SineCase, n_draws: int, rng: np.random.Generator):
-    """Fit with and without gradients on ``n_draws`` samples; rows, means, first draw's fits."""
+def run_case(case: SineCase, samples: list[SineSample], sigma: float = FEW_SIGMA):
+    """Fit with and without gradients on each sample; rows, mean errors, first draw's fits."""
     grid = test_grid()
     rows, errors, example = [], {True: [], False: []}, None
-    for draw in range(n_draws):
-        sample = sine_sample(case.n_points, case.noise_value, case.noise_slope, rng,
-                             case.stratified)
+    for draw, sample in enumerate(samples):
         params = case_params(case, sample)
         fits = {}
         for with_gradient in (True, False):
-            model = fit_sine(sine_sets(sample, with_gradient, params))
+            model = fit_sine(sine_sets(sample, with_gradient, params), sigma=sigma)
             value_rmse, grad_rmse = sine_rmse(model, grid)
             errors[with_gradient].append((value_rmse, grad_rmse))
             fits[with_gradient] = model
-            rows.append({"app": "sine", "case": case.name, "draw": draw,
+            rows.append({"app": "sine", "case": case.name, "draw": draw, "sigma": sigma,
                          "gradients": with_gradient, "n_points": case.n_points,
                          "value_rmse": value_rmse, "grad_rmse": grad_rmse,
                          "n_iter": int(model.n_iter_), **params})
@@ -123,9 +124,10 @@ def run_case(case: SineCase, n_draws: int, rng: np.random.Generator):
     return rows, means, example
 
 
-def support_counts(model: GradientSVM) -> tuple[int, int]:
-    """Non-zero value multipliers and non-zero gradient multiplier components."""
-    return int(model.n_support_value_), int(model.n_support_gradient_)
+def draw_samples(case: SineCase, n_draws: int, rng: np.random.Generator) -> list[SineSample]:
+    """``n_draws`` independent samples of a case."""
+    return [sine_sample(case.n_points, case.noise_value, case.noise_slope, rng, case.stratified)
+            for _ in range(n_draws)]
 
 
 def run_nu_sweep(rng: np.random.Generator, n_points: int = 20) -> list[dict[str, Any]]:
@@ -148,9 +150,17 @@ def run_sine(quick: bool, rng: np.random.Generator):
     """Both cases and the nu sweep; returns ``(rows, summary, examples)`` for the plots."""
     few = SineCase("few", 5, 1.0, 1.0, stratified=True)
     large = SineCase("large_noise", 40 if quick else 100, 10.0, 5.0, stratified=False)
-    rows_few, mean_few, ex_few = run_case(few, 4 if quick else 30, rng)
-    rows_large, mean_large, ex_large = run_case(large, 2 if quick else 10, rng)
+    few_samples = draw_samples(few, 4 if quick else 30, rng)
+    rows_few, mean_few, ex_few = run_case(few, few_samples)
+    rows_large, mean_large, ex_large = run_case(large, draw_samples(large, 2 if quick else 10, rng))
     nu_rows = run_nu_sweep(rng)
+    sweep_rows = []
+    for sigma in SIGMA_SWEEP:
+        _, mean, _ = run_case(few, few_samples, sigma)
+        sweep_rows.append({"app": "sine_sigma", "case": "few", "sigma": sigma,
+                           "value_rmse_grad": mean[True][0], "grad_rmse_grad": mean[True][1],
+                           "value_rmse_nograd": mean[False][0],
+                           "grad_rmse_nograd": mean[False][1]})
     summary = {
         "sine_few_value_rmse_grad": mean_few[True][0],
         "sine_few_grad_rmse_grad": mean_few[True][1],
@@ -160,6 +170,9 @@ def run_sine(quick: bool, rng: np.random.Generator):
         "sine_large_grad_rmse_grad": mean_large[True][1],
         "sine_large_value_rmse_nograd": mean_large[False][0],
         "sine_large_grad_rmse_nograd": mean_large[False][1],
+        "sine_few_value_ratio_nograd_over_grad": mean_few[False][0] / mean_few[True][0],
+        "sine_few_grad_ratio_nograd_over_grad": mean_few[False][1] / mean_few[True][1],
+        "sine_few_sigma": FEW_SIGMA,
         "sine_few_draws": len(rows_few) // 2,
         "sine_large_draws": len(rows_large) // 2,
         "sine_large_n_points": large.n_points,
@@ -169,4 +182,5 @@ def run_sine(quick: bool, rng: np.random.Generator):
         key = f"sine_nu_{r['nu_alpha']}_{r['nu_beta']}"
         summary[f"{key}_sv"] = f"{r['n_sv_alpha']},{r['n_sv_beta']}"
         summary[f"{key}_bound"] = f"{r['bound_alpha']:g},{r['bound_beta']:g}"
-    return rows_few + rows_large + nu_rows, summary, {"few": ex_few, "large_noise": ex_large}
+    return (rows_few + rows_large + nu_rows + sweep_rows, summary,
+            {"few": ex_few, "large_noise": ex_large})

@@ -29,25 +29,27 @@ from skimage.measure import marching_cubes
 
 from ..data.synthetic_cup import sample_synthetic_cup, synthetic_cup
 from ..svm import GradientEquality, GradientSVM, ValueEquality
+from .gsvm_problems import support_counts
 
 SIGMA = 0.25
 BIAS = 2.0
-EPSILON = 0.01
+EPSILON_VALUE = 0.01
+EPSILON_GRADIENT = 0.1
 C = 100.0
 
 
 def surface_sets(points: np.ndarray, normals: np.ndarray, with_normals: bool) -> list:
     """``h = 1`` on the points, plus ``grad h = n`` if ``with_normals``."""
-    sets = [ValueEquality(points, np.ones(len(points)), epsilon=EPSILON, C=C)]
+    sets = [ValueEquality(points, np.ones(len(points)), epsilon=EPSILON_VALUE, C=C)]
     if with_normals:
-        sets.append(GradientEquality(points, normals, epsilon=EPSILON, C=C))
+        sets.append(GradientEquality(points, normals, epsilon=EPSILON_GRADIENT, C=C))
     return sets
 
 
 def fit_surface(sets: list) -> GradientSVM:
     """The fixed-bias rbf GradientSVM used for both variants."""
     return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * SIGMA**2), fit_bias=False,
-                       bias=BIAS, solver="smo", tol=1e-4, max_iter=500_000).fit(sets)
+                       bias=BIAS, solver="smo", tol=1e-3, max_iter=3_000_000).fit(sets)
 
 
 def surface_errors(model: GradientSVM, points: np.ndarray, normals: np.ndarray):
@@ -88,7 +90,7 @@ def run_surface(quick: bool, rng: np.random.Generator):
         value_err, grad_err = surface_errors(model, test_p, test_n)
         verts, faces = level_set(model, bounds, resolution)
         tag = "with normals" if with_normals else "without normals"
-        n_alpha, n_beta = int(model.n_support_value_), int(model.n_support_gradient_)
+        n_alpha, n_beta = support_counts(model)
         rows.append({"app": "surface", "normals": with_normals, "n_points": len(points),
                      "value_err": value_err, "grad_err": grad_err, "n_sv_alpha": n_alpha,
                      "n_sv_beta": n_beta, "n_iter": int(model.n_iter_),

@@ -124,7 +124,12 @@ class MixtureDS(DynamicalSystem):
         return self._gmr.predict(X)
 
     def _velocity_one(self, x: np.ndarray) -> np.ndarray:
-        return gmr_velocity_one(x, *self._kernel)
+        try:
+            kernel = self._kernel
+        except AttributeError:  # only when unfitted: step() skips validation
+            self.check_fitted()
+            raise
+        return gmr_velocity_one(x, *kernel)
 
     def _velocity_many(self, X: np.ndarray) -> np.ndarray:
         return gmr_velocity_many(X, *self._kernel)

@@ -11,10 +11,10 @@ from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
-import click
 import numpy as np
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from .errors import GraspdsError, ParameterError
 
@@ -27,6 +27,7 @@ app = typer.Typer(
 bench_app = typer.Typer(help="Benchmarks: write JSON reports (and PNGs with --plots).", no_args_is_help=True)
 app.add_typer(bench_app, name="bench")
 console = Console()
+errors = Console(stderr=True, soft_wrap=True)
 
 
 class FitMethod(str, Enum):
@@ -238,17 +239,13 @@ def _fmt(v) -> str:
 
 
 def main() -> None:
-    """Console-script entry point: run the app, turning user errors into one line."""
+    """Console-script entry point: run the app, turning user errors into one line.
+
+    Usage errors are reported by typer itself (exit status 2); graspds' own errors
+    and missing files print ``error: ...`` on stderr and exit with status 2.
+    """
     try:
-        app(standalone_mode=False)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        console.print("aborted")
-        sys.exit(130)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
+        app()
     except (GraspdsError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        console.print(f"[red]error:[/red] {exc}", highlight=False)
+        errors.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False)
         sys.exit(2)

@@ -14,9 +14,8 @@ Notation: ``z_nk = x_n - mu_k``, ``q_nk = W_k z_nk`` and the input log-weights
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import logsumexp
 
-from ..mixtures.gaussian import LOG_2PI
+from ..mixtures.gaussian import LOG_2PI, log_sum_exp
 from .seds_parameters import SEDSLayout, SEDSParameters
 
 
@@ -33,7 +32,7 @@ def _input_terms(p: SEDSParameters, X: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def input_responsibilities(p: SEDSParameters, X: np.ndarray) -> np.ndarray:
     """``h_k(x_n)`` (thesis Eq. (2.6)), shape ``(N, K)``."""
     a = _input_terms(p, X)[0]
-    return np.exp(a - logsumexp(a, axis=1)[:, None])
+    return np.exp(a - log_sum_exp(a)[:, None])
 
 
 def _input_gradients(p: SEDSParameters, g: np.ndarray, Z: np.ndarray,
@@ -56,7 +55,7 @@ def mse(theta: np.ndarray, layout: SEDSLayout, X: np.ndarray, V: np.ndarray) -> 
     p = layout.unpack(theta)
     N = X.shape[0]
     a, Z, Q = _input_terms(p, X)
-    h = np.exp(a - logsumexp(a, axis=1)[:, None])
+    h = np.exp(a - log_sum_exp(a)[:, None])
     Y = np.einsum("kij,nj->nki", p.A, X)
     f = np.einsum("nk,nki->ni", h, Y)
     R = f - V
@@ -84,7 +83,7 @@ def negative_log_likelihood(theta: np.ndarray, layout: SEDSLayout, X: np.ndarray
     U = np.einsum("kij,nkj->nki", p.V, E)
     half_logdet_v = np.log(np.diagonal(p.V, axis1=1, axis2=2)).sum(axis=1)
     c = a + half_logdet_v[None, :] - 0.5 * (d * LOG_2PI + np.einsum("nki,nki->nk", U, U))
-    lse = logsumexp(c, axis=1)
+    lse = log_sum_exp(c)
     J = -float(lse.mean())
     g = -np.exp(c - lse[:, None]) / N
     g_log_pi, g_mu, g_W = _input_gradients(p, g, Z, Q)

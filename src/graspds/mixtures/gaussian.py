@@ -9,7 +9,6 @@ is ``W = L^{-1}``, so that the Mahalanobis distance is ``|W (x - mu)|^2`` and
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_triangular
 
 from ..errors import ParameterError
 
@@ -34,18 +33,29 @@ def inverse_cholesky(covariances: np.ndarray) -> np.ndarray:
     ParameterError
         If a matrix is not positive definite (the message names its index).
     """
-    K, D, _ = covariances.shape
-    W = np.empty_like(covariances)
-    eye = np.eye(D)
-    for k in range(K):
-        try:
-            L = np.linalg.cholesky(covariances[k])
-        except np.linalg.LinAlgError as exc:
-            raise ParameterError(
-                f"covariance of component {k} is not positive definite; increase reg_covar"
-            ) from exc
-        W[k] = solve_triangular(L, eye, lower=True)
-    return W
+    D = covariances.shape[1]
+    try:
+        L = np.linalg.cholesky(covariances)
+    except np.linalg.LinAlgError as exc:
+        bad = next(k for k, S in enumerate(covariances) if not _is_positive_definite(S))
+        raise ParameterError(
+            f"covariance of component {bad} is not positive definite; increase reg_covar"
+        ) from exc
+    return np.tril(np.linalg.solve(L, np.broadcast_to(np.eye(D), L.shape)))
+
+
+def _is_positive_definite(S: np.ndarray) -> bool:
+    try:
+        np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def log_sum_exp(a: np.ndarray) -> np.ndarray:
+    """``log sum_k exp(a[n, k])`` for each row of ``a`` ``(n, K)``, without overflow."""
+    top = a.max(axis=1)
+    return top + np.log(np.exp(a - top[:, None]).sum(axis=1))
 
 
 def log_gaussians(X: np.ndarray, means: np.ndarray, inv_chol: np.ndarray) -> np.ndarray:
@@ -63,9 +73,11 @@ def log_gaussians(X: np.ndarray, means: np.ndarray, inv_chol: np.ndarray) -> np.
     Returns
     -------
     (n, K) ndarray
-        Log-densities. Memory: ``n K D`` floats for the whitened residuals.
+        Log-densities (one component at a time: ``n D`` floats of scratch memory).
     """
     D = X.shape[1]
-    Z = np.einsum("kij,nkj->nki", inv_chol, X[:, None, :] - means[None, :, :])
-    half_logdet = np.log(np.diagonal(inv_chol, axis1=1, axis2=2)).sum(axis=1)
-    return half_logdet[None, :] - 0.5 * (D * LOG_2PI + np.einsum("nki,nki->nk", Z, Z))
+    out = np.empty((X.shape[0], means.shape[0]))
+    for k in range(means.shape[0]):
+        Z = (X - means[k]) @ inv_chol[k].T
+        out[:, k] = np.log(np.diagonal(inv_chol[k])).sum() - 0.5 * (D * LOG_2PI + np.einsum("ni,ni->n", Z, Z))
+    return out

@@ -6,13 +6,12 @@ import warnings
 from typing import Any
 
 import numpy as np
-from scipy.special import logsumexp
 from threadpoolctl import threadpool_limits
 
 from ..base import Model
 from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
-from .gaussian import inverse_cholesky, log_gaussians
+from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from .kmeans import kmeans_labels
 
 
@@ -33,9 +32,10 @@ def _m_step(X: np.ndarray, resp: np.ndarray, reg_covar: float) -> tuple[np.ndarr
     """Weights ``(K,)``, means ``(K, D)``, covariances ``(K, D, D)`` from responsibilities."""
     nk = resp.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
     means = (resp.T @ X) / nk[:, None]
-    diff = X[:, None, :] - means[None, :, :]
-    covs = np.einsum("nk,nki,nkj->kij", resp, diff, diff) / nk[:, None, None]
-    covs += reg_covar * np.eye(X.shape[1])[None, :, :]
+    covs = np.empty((resp.shape[1], X.shape[1], X.shape[1]))
+    for k in range(resp.shape[1]):
+        diff = X - means[k]
+        covs[k] = (resp[:, k, None] * diff).T @ diff / nk[k] + reg_covar * np.eye(X.shape[1])
     return nk / X.shape[0], means, covs
 
 
@@ -138,7 +138,7 @@ class GaussianMixture(Model):
         bound, converged, it = -np.inf, False, 0
         for it in range(1, self.max_iter + 1):
             log_joint = _log_joint(X, weights, means, covs)
-            log_norm = logsumexp(log_joint, axis=1)
+            log_norm = log_sum_exp(log_joint)
             new_bound = float(log_norm.mean())
             resp = np.exp(log_joint - log_norm[:, None])
             weights, means, covs = _m_step(X, resp, self.reg_covar)
@@ -146,7 +146,7 @@ class GaussianMixture(Model):
             bound = new_bound
             if converged:
                 break
-        bound = float(logsumexp(_log_joint(X, weights, means, covs), axis=1).mean())
+        bound = float(log_sum_exp(_log_joint(X, weights, means, covs)).mean())
         return dict(weights=weights, means=means, covariances=covs, lower_bound=bound,
                     converged=converged, n_iter=it, K=K)
 
@@ -215,7 +215,7 @@ class GaussianMixture(Model):
 
     def score_samples(self, X: Any) -> np.ndarray:
         """Log-density ``log p(x_n)`` of each sample, shape ``(n,)``."""
-        return logsumexp(self._log_joint(X), axis=1)
+        return log_sum_exp(self._log_joint(X))
 
     def score(self, X: Any, y: Any = None) -> float:
         """Mean log-likelihood per sample of ``X``."""
@@ -224,7 +224,7 @@ class GaussianMixture(Model):
     def predict_proba(self, X: Any) -> np.ndarray:
         """Posterior responsibilities ``p(k | x_n)``, shape ``(n, K)``."""
         lj = self._log_joint(X)
-        return np.exp(lj - logsumexp(lj, axis=1)[:, None])
+        return np.exp(lj - log_sum_exp(lj)[:, None])
 
     def predict(self, X: Any) -> np.ndarray:
         """Most responsible component of each sample, shape ``(n,)``."""

@@ -15,10 +15,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.special import logsumexp
 
 from ..errors import ParameterError
-from .gaussian import inverse_cholesky, log_gaussians
+from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from .gmm import GaussianMixture, as_samples
 
 
@@ -104,7 +103,7 @@ class GMR:
         """``h_k(x_n)`` of thesis Eq. (2.6), shape ``(n, K)``; rows sum to 1."""
         X = as_samples(X, "GMR", n_features=self.in_means.shape[1])
         lj = self.log_weights[None, :] + log_gaussians(X, self.in_means, self.in_inv_chol)
-        return np.exp(lj - logsumexp(lj, axis=1)[:, None])
+        return np.exp(lj - log_sum_exp(lj)[:, None])
 
     def predict(self, X: Any, return_cov: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Conditional mean ``E[y | x]`` (and covariance) at each query point.

@@ -64,5 +64,5 @@ def test_quick_run_writes_wellformed_report(tmp_path):
     for name in ("gsvm_sine.png", "gsvm_cup.png", "gsvm_two_basin.png", "gsvm_scaling.png"):
         assert (tmp_path / "plots" / name).stat().st_size > 10_000
     # SMO and the QP backend agree on every problem they both solved
-    qp = [r for r in on_disk["rows"] if r.get("method") == "qp" and r["fit_s"] is not None]
-    assert qp and all(r["objective_rel_diff_smo"] < 1e-3 for r in qp)
+    compared = [r for r in on_disk["rows"] if "objective_rel_diff_smo" in r]
+    assert compared and all(r["objective_rel_diff_smo"] < 1e-3 for r in compared)

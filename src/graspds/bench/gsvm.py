@@ -50,7 +50,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         The report (``suite``, ``version``, ``machine``, ``rows``, ``summary``).
     """
     from .gsvm_energy import run_energy
-    from .gsvm_scaling import QP_BUDGET_S, run_query_timing, run_scaling
+    from .gsvm_scaling import BUDGET_S, run_query_timing, run_scaling
     from .gsvm_sine import run_sine, test_grid
     from .gsvm_surface import run_surface
 
@@ -80,5 +80,5 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         plot_sine(sine_examples, test_grid(), out / "gsvm_sine.png")
         plot_surface(*surface_plot, out / "gsvm_cup.png")
         plot_two_basin(*energy_plot, out / "gsvm_two_basin.png")
-        plot_scaling(scaling_rows, QP_BUDGET_S, out / "gsvm_scaling.png")
+        plot_scaling(scaling_rows, BUDGET_S, out / "gsvm_scaling.png")
     return write_report("gsvm", rows, summary, json_path)

@@ -164,7 +164,7 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
         for n in skipped:
             ax.annotate("skipped:\nover budget", (n, budget_s), color=color, fontsize=7,
                         ha="center")
-    ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"QP time budget {budget_s:g} s")
+    ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"time budget {budget_s:g} s")
     sizes = sorted({r["n_constraints"] for r in rows if "n_constraints" in r})
     ax.set_xticks(sizes)
     ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())

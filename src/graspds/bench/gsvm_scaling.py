@@ -1,21 +1,24 @@
 """Application 4 of the gsvm bench: training time against the number of constraints.
 
 Problems: noisy two-basin trajectories (:func:`~.gsvm_problems.two_basin_trajectories`,
-position noise 0.15, so the classes overlap and some multipliers sit at ``C``), rbf
-``sigma = 0.8``, ``C = 10`` on every set, learned bias.
+position noise 1.0, so the classes overlap (~7 % training error) and many multipliers
+sit at ``C``, as with real noisy demonstrations), rbf ``sigma = 0.8``, ``C = 10`` on
+every set, learned bias, stopping tolerance ``1e-3`` (libsvm's default) for SMO and
+libsvm.
 
 * value + gradient variant with ``M`` constraints: ``M / 2`` points, each with a
   value inequality and a gradient inequality; solved by SMO and by the QP backend on
   the same data, their dual objectives compared (relative difference);
 * value-only variant with ``M`` constraints: ``M`` value inequalities, solved by SMO
   and by libsvm (scikit-learn ``SVC``, same ``C``, ``gamma``, ``tol``) as the speed
-  anchor.
+  anchor, objectives compared too.
 
-Timings are medians of ``repeats`` fits (3 up to 2,000 constraints, 1 above: a single
-fit there already takes seconds). The QP backend's cost grows about cubically (dense
-KKT factorisation); before each size we extrapolate its last time by ``(M / M_prev)^3``
-and skip the size, recording ``fit_s = None`` and the prediction, when that exceeds
-the time budget (``QP_BUDGET_S``; a running QP cannot be interrupted from here).
+Timings are medians of 3 fits when one fit is predicted under ``REPEAT_BELOW_S``,
+else of 1. Time budget: before each size, every method's last time is extrapolated
+by ``(M / M_prev)^3`` (dense interior-point cost; SMO usually grows slower); a method
+whose prediction exceeds ``BUDGET_S`` is skipped from that size on, recorded with
+``fit_s = None`` and the prediction (a running fit cannot be interrupted from here,
+so one fit may still overrun the budget by the prediction's error).
 """
 
 from __future__ import annotations
@@ -34,7 +37,8 @@ SIGMA = 0.8
 C = 10.0
 TOL = 1e-3
 NOISE = 1.0
-QP_BUDGET_S = 120.0
+BUDGET_S = 120.0
+REPEAT_BELOW_S = 5.0
 SIZES = (500, 1000, 2000, 4000, 8000)
 QUICK_SIZES = (200, 400)
 
@@ -70,46 +74,65 @@ def svc_dual_objective(svc: SVC, X: np.ndarray, y: np.ndarray) -> float:
     return float(0.5 * coef @ K @ coef - np.sum(np.abs(coef)))
 
 
+class _Budget:
+    """Per-method extrapolated time budget (see the module docstring)."""
+
+    def __init__(self, budget_s: float) -> None:
+        self.budget_s = budget_s
+        self.last: dict[str, tuple[int, float]] = {}
+
+    def run(self, method: str, m: int, fit, rows: list, **extra):
+        """Time ``fit`` for ``method`` at size ``m`` unless over budget; (row, result)."""
+        prev = self.last.get(method)
+        predicted = None if prev is None else prev[1] * (m / prev[0]) ** 3
+        if prev is not None and (prev[0] < 0 or predicted > self.budget_s):
+            row = {"app": "scaling", "method": method, "n_constraints": m, "fit_s": None,
+                   "predicted_s": predicted, "skipped": "over time budget", **extra}
+            self.last[method] = (-1, np.inf)
+            rows.append(row)
+            return row, None
+        repeats = 3 if (0.0 if predicted is None else predicted) < REPEAT_BELOW_S else 1
+        fit_s, result = _timed(fit, repeats)
+        self.last[method] = (m, fit_s)
+        row = {"app": "scaling", "method": method, "n_constraints": m, "fit_s": fit_s,
+               "repeats": repeats, **extra}
+        rows.append(row)
+        return row, result
+
+
 def run_scaling(quick: bool, rng: np.random.Generator) -> tuple[list, dict[str, Any]]:
     """Time SMO, QP and libsvm on growing problems; rows and summary."""
     sizes = QUICK_SIZES if quick else SIZES
     rows: list[dict[str, Any]] = []
-    qp_last: tuple[int, float] | None = None
+    budget = _Budget(BUDGET_S)
     gamma = 1.0 / (2.0 * SIGMA**2)
     for m in sizes:
-        repeats = 3 if m <= 2000 else 1
         X, Xdot, y = scaling_points(m // 2, rng)
         sets = [ValueInequality(X, y, C=C), GradientInequality(X, y[:, None] * Xdot, C=C)]
-        t_smo, smo = _timed(lambda: _model("smo").fit(sets), repeats)
-        rows.append({"app": "scaling", "method": "smo", "n_constraints": m, "fit_s": t_smo,
-                     "repeats": repeats, "n_iter": int(smo.n_iter_),
-                     "objective": float(smo.dual_objective_)})
-        predicted = None if qp_last is None else qp_last[1] * (m / qp_last[0]) ** 3
-        if predicted is not None and predicted > QP_BUDGET_S:
-            rows.append({"app": "scaling", "method": "qp", "n_constraints": m, "fit_s": None,
-                         "predicted_s": predicted, "skipped": "over time budget"})
-        else:
-            t_qp, qp = _timed(lambda: _model("qp").fit(sets), 1)
-            qp_last = (m, t_qp)
-            rel = abs(smo.dual_objective_ - qp.dual_objective_) / max(
+        smo_row, smo = budget.run("smo", m, lambda: _model("smo").fit(sets), rows)
+        qp_row, qp = budget.run("qp", m, lambda: _model("qp").fit(sets), rows)
+        for row, model in ((smo_row, smo), (qp_row, qp)):
+            if model is not None:
+                row.update(n_iter=int(model.n_iter_), objective=float(model.dual_objective_))
+        if smo is not None and qp is not None:
+            qp_row["objective_rel_diff_smo"] = abs(smo.dual_objective_ - qp.dual_objective_) / max(
                 1.0, abs(qp.dual_objective_))
-            rows.append({"app": "scaling", "method": "qp", "n_constraints": m, "fit_s": t_qp,
-                         "repeats": 1, "objective": float(qp.dual_objective_),
-                         "objective_rel_diff_smo": float(rel), "speedup_smo": t_qp / t_smo})
+            qp_row["speedup_smo"] = qp_row["fit_s"] / smo_row["fit_s"]
         Xv, _, yv = scaling_points(m, rng)
         value_sets = [ValueInequality(Xv, yv, C=C)]
-        t_smo_v, smo_v = _timed(lambda: _model("smo").fit(value_sets), repeats)
-        t_svc, svc = _timed(lambda: SVC(C=C, kernel="rbf", gamma=gamma, tol=TOL,
-                                        cache_size=1000).fit(Xv, yv), repeats)
-        svc_obj = svc_dual_objective(svc, Xv, yv)
-        rows.append({"app": "scaling", "method": "smo_value_only", "n_constraints": m,
-                     "fit_s": t_smo_v, "repeats": repeats, "n_iter": int(smo_v.n_iter_),
-                     "objective": float(smo_v.dual_objective_)})
-        rows.append({"app": "scaling", "method": "libsvm_value_only", "n_constraints": m,
-                     "fit_s": t_svc, "repeats": repeats, "objective": svc_obj,
-                     "objective_rel_diff_smo": abs(svc_obj - smo_v.dual_objective_)
-                     / max(1.0, abs(svc_obj)),
-                     "slowdown_smo": t_smo_v / t_svc})
+        smo_v_row, smo_v = budget.run("smo_value_only", m,
+                                      lambda: _model("smo").fit(value_sets), rows)
+        svc_row, svc = budget.run("libsvm_value_only", m,
+                                  lambda: SVC(C=C, kernel="rbf", gamma=gamma, tol=TOL,
+                                              cache_size=1000).fit(Xv, yv), rows)
+        if smo_v is not None:
+            smo_v_row.update(n_iter=int(smo_v.n_iter_), objective=float(smo_v.dual_objective_))
+        if svc is not None:
+            svc_row["objective"] = svc_dual_objective(svc, Xv, yv)
+            if smo_v is not None:
+                svc_row["objective_rel_diff_smo"] = abs(
+                    svc_row["objective"] - smo_v.dual_objective_) / max(1.0, abs(svc_row["objective"]))
+                svc_row["slowdown_smo"] = smo_v_row["fit_s"] / svc_row["fit_s"]
     summary = _scaling_summary(rows, sizes)
     return rows, summary
 
@@ -118,22 +141,23 @@ def _scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
     """Speed-up and slow-down figures at 4,000 constraints (largest size in quick mode)."""
     ref = 4000 if 4000 in sizes else max(sizes)
     get = {(r["method"], r["n_constraints"]): r for r in rows}
-    qp = get[("qp", ref)]
-    svc = get[("libsvm_value_only", ref)]
-    qp_rel = [r["objective_rel_diff_smo"] for r in rows if "objective_rel_diff_smo" in r
-              and r["method"] == "qp"]
-    return {
+    rel = {method: [r["objective_rel_diff_smo"] for r in rows
+                    if r["method"] == method and "objective_rel_diff_smo" in r]
+           for method in ("qp", "libsvm_value_only")}
+    out: dict[str, Any] = {
         "scaling_reference_n": ref,
-        "smo_vs_qp_speedup_at_4000": qp.get("speedup_smo"),
-        "smo_vs_libsvm_slowdown_value_only": svc["slowdown_smo"],
-        "smo_fit_s_at_4000": get[("smo", ref)]["fit_s"],
-        "qp_fit_s_at_4000": qp["fit_s"],
-        "smo_qp_objective_rel_diff_max": max(qp_rel) if qp_rel else None,
-        "smo_fit_s_at_max": get[("smo", max(sizes))]["fit_s"],
-        "qp_skipped_sizes": ",".join(str(r["n_constraints"]) for r in rows
-                                     if r["method"] == "qp" and r["fit_s"] is None),
-        "qp_budget_s": QP_BUDGET_S,
+        "smo_vs_qp_speedup_at_4000": get[("qp", ref)].get("speedup_smo"),
+        "smo_vs_libsvm_slowdown_value_only": get[("libsvm_value_only", ref)].get("slowdown_smo"),
+        "smo_qp_objective_rel_diff_max": max(rel["qp"]) if rel["qp"] else None,
+        "smo_libsvm_objective_rel_diff_max": (max(rel["libsvm_value_only"])
+                                              if rel["libsvm_value_only"] else None),
+        "scaling_budget_s": BUDGET_S,
     }
+    for method in ("smo", "qp", "smo_value_only", "libsvm_value_only"):
+        out[f"{method}_fit_s_at_4000"] = get[(method, ref)]["fit_s"]
+        out[f"{method}_skipped_sizes"] = ",".join(
+            str(r["n_constraints"]) for r in rows if r["method"] == method and r["fit_s"] is None)
+    return out
 
 
 def run_query_timing() -> dict[str, Any]:
@@ -143,7 +167,8 @@ def run_query_timing() -> dict[str, Any]:
     ``epsilon = 0`` so each is a support vector (20 expansion terms); ``mixed``, 10
     value-equality and 10 gradient-equality points (unit gradients), also hard (40
     expansion terms: 10 values + 10 x 3 gradient components). Median over 7 rounds of
-    the mean over 2,000 calls (:func:`graspds.bench.timing.per_call_us`).
+    the mean over 2,000 calls (:func:`graspds.bench.timing.per_call_us`); ``_fused``
+    keys time the one-pass ``value_and_gradient`` instead of the two calls.
     """
     rng = np.random.default_rng(12345)
     D = rng.normal(size=(10, 3))
@@ -166,5 +191,8 @@ def run_query_timing() -> dict[str, Any]:
             model.gradient(x)
 
         out[f"query_us_p50_{name}"] = per_call_us(query, calls=2000, rounds=7)
+        if hasattr(model, "value_and_gradient"):
+            out[f"query_us_p50_{name}_fused"] = per_call_us(
+                lambda model=model: model.value_and_gradient(x), calls=2000, rounds=7)
         out[f"query_terms_{name}"] = int(len(model.sv_coef_))
     return out

@@ -1,4 +1,6 @@
-"""Application 3 of the gsvm bench: a two-basin energy function and classifier (Sec. 4.4.3, Fig. 4.5).
+"""Application 3 of the gsvm bench: a two-basin energy function / classifier (Sec. 4.4.3).
+
+Thesis Fig. 4.5.
 
 Constraints, as in the thesis' mapping to Eq. (4.6): for every trajectory point
 ``x_t`` with label ``y_t`` and velocity ``xdot_t``
@@ -26,8 +28,6 @@ increases along the true velocity.
 """
 
 from __future__ import annotations
-
-from typing import Any
 
 import numpy as np
 
@@ -69,7 +69,8 @@ def run_energy(quick: bool, rng: np.random.Generator):
     """Fit Fig. 4.5's function (both variants); rows, summary and the plot inputs."""
     train = two_basin_trajectories(3, 25, rng)
     test = two_basin_trajectories(10, 25, rng)
-    rows, summary = [], {}
+    rows: list[dict] = []
+    summary: dict = {}
     for variant, nu_gradient in (("plain", None), ("nu", NU_GRADIENT)):
         model = fit_energy(train, nu_gradient)
         train_acc, train_rise = energy_scores(model, train)

@@ -29,7 +29,13 @@ from typing import Any
 import numpy as np
 from sklearn.svm import SVC
 
-from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueEquality, ValueInequality
+from ..svm import (
+    GradientEquality,
+    GradientInequality,
+    GradientSVM,
+    ValueEquality,
+    ValueInequality,
+)
 from .gsvm_problems import two_basin_trajectories
 from .timing import per_call_us
 
@@ -130,8 +136,8 @@ def run_scaling(quick: bool, rng: np.random.Generator) -> tuple[list, dict[str, 
         if svc is not None:
             svc_row["objective"] = svc_dual_objective(svc, Xv, yv)
             if smo_v is not None:
-                svc_row["objective_rel_diff_smo"] = abs(
-                    svc_row["objective"] - smo_v.dual_objective_) / max(1.0, abs(svc_row["objective"]))
+                gap = abs(svc_row["objective"] - smo_v.dual_objective_)
+                svc_row["objective_rel_diff_smo"] = gap / max(1.0, abs(svc_row["objective"]))
                 svc_row["slowdown_smo"] = smo_v_row["fit_s"] / svc_row["fit_s"]
     summary = _scaling_summary(rows, sizes)
     return rows, summary

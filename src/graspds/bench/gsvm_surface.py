@@ -5,15 +5,17 @@ normals), i.e. 300 value-equality and 300 x 3 gradient-equality constraints; err
 (value, gradient) with and without normals. Our choices, where the text is silent:
 
 * The cup is :func:`graspds.data.synthetic_cup.synthetic_cup` (radius 1, height 2,
-  wall 0.15, handle on +x); training and held-out test points are independent
+  wall and bottom 0.25, handle on +x); training and held-out test points are independent
   area-uniform draws of the same generator.
 * Bias fixed, ``b = 2`` (``fit_bias=False``). With a learned bias the values-only
   problem is solved exactly by the constant ``h = 1`` (``w = 0``), which says nothing
   about the surface; and with ``b <= 1`` the level set ``h = 1`` grows a second, outer
   shell where ``h`` falls back to ``b`` away from the data. ``b = 2 > 1`` keeps
   ``h > 1`` everywhere off the object, so the 1-level set is the surface itself.
-* rbf width ``sigma = 0.25`` (about the spacing of 300 points on this cup's 30 square
-  units), tube ``epsilon = 0.01`` on values and gradient components, ``C = 100``.
+* rbf width ``sigma = 0.25`` (about the spacing of 300 points on this cup's ~30 square
+  units), tubes ``epsilon = 0.01`` on values and ``0.1`` on gradient components (the
+  wider gradient tube makes the gradient multipliers sparse, cf. the thesis' 374 of
+  900), ``C = 100`` on both.
 * Errors on held-out surface points: value RMSE ``sqrt(mean (h - 1)^2)`` and gradient
   RMSE ``sqrt(mean |grad h - n|^2)``.
 * The figure is the marching-cubes mesh (``skimage.measure.marching_cubes``) of ``h``

@@ -160,8 +160,8 @@ def _handle(cup_x0: float, z_c: float, rho: float, r_t: float, n_along: int, n_a
 def synthetic_cup(
     radius: float = 1.0,
     height: float = 2.0,
-    wall: float = 0.15,
-    bottom: float = 0.15,
+    wall: float = 0.25,
+    bottom: float = 0.25,
     handle_radius: float = 0.6,
     tube_radius: float = 0.2,
     resolution: int = 96,

@@ -28,6 +28,31 @@ import numpy as np
 from .report import write_report
 
 
+def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
+    """The issue's targets as booleans (None where the figure is missing).
+
+    * sine few-data: with-gradient errors no worse than Table 4.1a (0.72, 0.73) and at
+      least 4x lower than without, for value and gradient;
+    * SMO at least 10x faster than the QP backend at 4,000 constraints;
+    * value-only SMO within 3x of libsvm;
+    * single-point ``decision_function`` + ``gradient`` <= 10 us with 20 SVs in 3-D.
+    """
+    def ok(value, test):
+        return None if value is None else bool(test(value))
+
+    s = summary
+    return {
+        "target_sine_few_met": bool(
+            s["sine_few_value_rmse_grad"] <= 0.72 and s["sine_few_grad_rmse_grad"] <= 0.73
+            and s["sine_few_value_rmse_nograd"] >= 4 * s["sine_few_value_rmse_grad"]
+            and s["sine_few_grad_rmse_nograd"] >= 4 * s["sine_few_grad_rmse_grad"]),
+        "target_smo_vs_qp_met": ok(s.get("smo_vs_qp_speedup_at_4000"), lambda v: v >= 10),
+        "target_smo_vs_libsvm_met": ok(s.get("smo_vs_libsvm_slowdown_value_only"),
+                                       lambda v: v <= 3),
+        "target_query_met": ok(s.get("query_us_p50_20sv"), lambda v: v <= 10),
+    }
+
+
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
         quick: bool = False, seed: int = 0) -> dict[str, Any]:
     """Run the four gsvm applications and write the report.
@@ -58,19 +83,27 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
     rows: list[dict[str, Any]] = []
     summary: dict[str, Any] = {"quick": quick, "seed": seed}
-    t0 = time.perf_counter()
 
+    stamps = [time.perf_counter()]
     sine_rows, sine_summary, sine_examples = run_sine(quick, rng_sine)
+    stamps.append(time.perf_counter())
     surface_rows, surface_summary, surface_plot = run_surface(quick, rng_surface)
+    stamps.append(time.perf_counter())
     energy_rows, energy_summary, energy_plot = run_energy(quick, rng_energy)
+    stamps.append(time.perf_counter())
     scaling_rows, scaling_summary = run_scaling(quick, rng_scaling)
+    stamps.append(time.perf_counter())
     query_summary = run_query_timing()
+    stamps.append(time.perf_counter())
+    for name, a, b in zip(("sine", "surface", "energy", "scaling", "query"), stamps, stamps[1:]):
+        summary[f"{name}_wall_s"] = b - a
     for part_rows, part_summary in ((sine_rows, sine_summary), (surface_rows, surface_summary),
                                     (energy_rows, energy_summary),
                                     (scaling_rows, scaling_summary), ([], query_summary)):
         rows.extend(part_rows)
         summary.update(part_summary)
-    summary["wall_s"] = time.perf_counter() - t0
+    summary.update(target_checks(summary))
+    summary["wall_s"] = time.perf_counter() - stamps[0]
 
     if plots_dir is not None:
         from .gsvm_plots import plot_scaling, plot_sine, plot_surface, plot_two_basin

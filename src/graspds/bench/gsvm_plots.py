@@ -101,7 +101,8 @@ def plot_surface(panels: list[tuple[str, np.ndarray, np.ndarray]], points: np.nd
         if len(faces):
             _shaded_mesh(ax, verts, faces, ("tab:blue", "tab:orange")[k % 2])
         _box(ax, bounds, title)
-    fig.suptitle("Implicit surface h(x) = 1 of a synthetic cup (thesis Sec. 4.4.2, Fig. 4.4)")
+    fig.suptitle(f"Implicit surface h(x) = 1 of a synthetic cup from {len(points)} points "
+                 "(thesis Sec. 4.4.2, Fig. 4.4)")
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.92))
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -18,6 +18,7 @@ normals), i.e. 300 value-equality and 300 x 3 gradient-equality constraints; err
   900), ``C = 100`` on both.
 * Errors on held-out surface points: value RMSE ``sqrt(mean (h - 1)^2)`` and gradient
   RMSE ``sqrt(mean |grad h - n|^2)``.
+* Quick mode: 150 training points, 300 test points, a 36^3 grid (full: 300, 2,000, 72^3).
 * The figure is the marching-cubes mesh (``skimage.measure.marching_cubes``) of ``h``
   at level 1 on a regular grid over the cup's bounding box plus a margin.
 """
@@ -79,7 +80,7 @@ def level_set(model: GradientSVM, bounds: np.ndarray, resolution: int):
 def run_surface(quick: bool, rng: np.random.Generator):
     """Fit with and without normals; rows, summary and the plot inputs."""
     cup = synthetic_cup()
-    points, normals = sample_synthetic_cup(300, cup=cup, random_state=rng)
+    points, normals = sample_synthetic_cup(150 if quick else 300, cup=cup, random_state=rng)
     test_p, test_n = sample_synthetic_cup(300 if quick else 2000, cup=cup, random_state=rng)
     margin = 0.3
     bounds = np.array([points.min(axis=0) - margin, points.max(axis=0) + margin])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graspds.ds._gmr_kernels import gmr_velocity_many, gmr_velocity_one
+from graspds.ds._gmr_kernels import gmr_velocity_many, gmr_velocity_one, pack_field
 from graspds.mixtures import GMR
 
 
@@ -15,7 +15,7 @@ def _mixture(rng, K, d):
 
 def _kernel_args(g):
     log_norm = g.log_weights + np.log(np.diagonal(g.in_inv_chol, axis1=1, axis2=2)).sum(1)
-    return log_norm, g.in_means, g.in_inv_chol, g.slopes, g.offsets
+    return pack_field(log_norm, g.in_means, g.in_inv_chol, g.slopes, g.offsets)
 
 
 @pytest.mark.parametrize("K, d", [(1, 2), (4, 2), (10, 2), (3, 3), (5, 4)])
@@ -26,16 +26,16 @@ def test_kernels_match_reference(K, d):
     X[:5] *= 100.0  # far from every component: log-sum-exp keeps the result finite
     ref = g.predict(X)
     args = _kernel_args(g)
-    np.testing.assert_allclose(gmr_velocity_many(X, *args), ref, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(gmr_velocity_many(X, args), ref, rtol=1e-10, atol=1e-10)
     for x, r in zip(X[:20], ref[:20]):
-        np.testing.assert_allclose(gmr_velocity_one(np.ascontiguousarray(x), *args), r, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(gmr_velocity_one(np.ascontiguousarray(x), args), r, rtol=1e-10, atol=1e-10)
 
 
 def test_far_states_follow_the_nearest_component():
     rng = np.random.default_rng(1)
     g = GMR(*_mixture(rng, 3, 2), [0, 1], [2, 3])
     x = np.array([1e4, -1e4])
-    v = gmr_velocity_one(x, *_kernel_args(g))
+    v = gmr_velocity_one(x, _kernel_args(g))
     assert np.all(np.isfinite(v))
     k = int(np.argmax(g.responsibilities(x[None])[0]))
     np.testing.assert_allclose(v, g.slopes[k] @ x + g.offsets[k], rtol=1e-9)

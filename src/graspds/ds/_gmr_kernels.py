@@ -1,7 +1,7 @@
 """Compiled GMR velocity kernels (numba): the fast paths of mixture-based DS.
 
 They evaluate ``f(x) = sum_k h_k(x) (A_k x + b_k)`` (thesis Eqs. (2.5)-(2.6)) from
-precomputed per-component arrays:
+precomputed per-component arrays, packed into one vector by :func:`pack_field`:
 
 - ``log_norm`` (K,): ``log pi_k + sum_i log W_k[i, i]`` (the ``-d/2 log 2 pi`` term is
   common to all components and cancels in ``h_k``);
@@ -49,9 +49,37 @@ def _velocity_into(x, log_norm, means, inv_chol, slopes, offsets, logw, out):
         out[i] /= total
 
 
+def pack_field(log_norm: np.ndarray, means: np.ndarray, inv_chol: np.ndarray, slopes: np.ndarray,
+               offsets: np.ndarray) -> np.ndarray:
+    """All per-component arrays in one flat float64 vector ``[K, d, log_norm, means,
+    inv_chol, slopes, offsets]`` (C order): one argument per kernel call keeps the
+    numba dispatch cheap on the 1 kHz path."""
+    K, d = means.shape
+    return np.concatenate([[K, d]] + [np.ascontiguousarray(a, dtype=np.float64).ravel()
+                                      for a in (log_norm, means, inv_chol, slopes, offsets)])
+
+
 @njit(cache=True, nogil=True)
-def gmr_velocity_one(x, log_norm, means, inv_chol, slopes, offsets):
-    """Velocity at one state ``x`` (d,) -> (d,)."""
+def _unpack(field):
+    K = int(field[0])
+    d = int(field[1])
+    o = 2
+    log_norm = field[o:o + K]
+    o += K
+    means = field[o:o + K * d].reshape(K, d)
+    o += K * d
+    inv_chol = field[o:o + K * d * d].reshape(K, d, d)
+    o += K * d * d
+    slopes = field[o:o + K * d * d].reshape(K, d, d)
+    o += K * d * d
+    offsets = field[o:o + K * d].reshape(K, d)
+    return log_norm, means, inv_chol, slopes, offsets
+
+
+@njit(cache=True, nogil=True)
+def gmr_velocity_one(x, field):
+    """Velocity at one state ``x`` (d,) -> (d,); ``field`` from :func:`pack_field`."""
+    log_norm, means, inv_chol, slopes, offsets = _unpack(field)
     out = np.empty(x.shape[0])
     logw = np.empty(log_norm.shape[0])
     _velocity_into(x, log_norm, means, inv_chol, slopes, offsets, logw, out)
@@ -59,8 +87,9 @@ def gmr_velocity_one(x, log_norm, means, inv_chol, slopes, offsets):
 
 
 @njit(cache=True, nogil=True)
-def gmr_velocity_many(X, log_norm, means, inv_chol, slopes, offsets):
+def gmr_velocity_many(X, field):
     """Velocities at states ``X`` (n, d) -> (n, d), one state after the other."""
+    log_norm, means, inv_chol, slopes, offsets = _unpack(field)
     n = X.shape[0]
     out = np.empty_like(X)
     logw = np.empty(log_norm.shape[0])

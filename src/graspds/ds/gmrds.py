@@ -17,7 +17,7 @@ from ..data import DemoSet
 from ..errors import DemoError, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, GaussianMixture
-from ._gmr_kernels import gmr_velocity_many, gmr_velocity_one
+from ._gmr_kernels import gmr_velocity_many, gmr_velocity_one, pack_field
 from .base import DynamicalSystem
 
 
@@ -105,10 +105,9 @@ class MixtureDS(DynamicalSystem):
         gmr = GMR(self.priors_, self.means_, self.covariances_, np.arange(d), np.arange(d, 2 * d))
         log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
         self._gmr = gmr
-        self._kernel = tuple(np.ascontiguousarray(a) for a in
-                             (log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets))
-        gmr_velocity_one(self.attractor_, *self._kernel)
-        gmr_velocity_many(self.attractor_[None, :], *self._kernel)
+        self._field = pack_field(log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)
+        gmr_velocity_one(self.attractor_, self._field)
+        gmr_velocity_many(self.attractor_[None, :], self._field)
 
     def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
         """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
@@ -125,14 +124,23 @@ class MixtureDS(DynamicalSystem):
 
     def _velocity_one(self, x: np.ndarray) -> np.ndarray:
         try:
-            kernel = self._kernel
+            return gmr_velocity_one(x, self._field)
         except AttributeError:  # only when unfitted: step() skips validation
             self.check_fitted()
             raise
-        return gmr_velocity_one(x, *kernel)
 
     def _velocity_many(self, X: np.ndarray) -> np.ndarray:
-        return gmr_velocity_many(X, *self._kernel)
+        return gmr_velocity_many(X, self._field)
+
+    def step(self, state: np.ndarray, dt: float) -> np.ndarray:
+        """Closed-loop policy step (see :meth:`DynamicalSystem.step`): the compiled
+        velocity at ``state`` (contiguous float64, shape ``(d,)``); ``dt`` is unused.
+        Calls the kernel directly, saving the Python frame of :meth:`_velocity_one`."""
+        try:
+            return gmr_velocity_one(state, self._field)
+        except AttributeError:
+            self.check_fitted()
+            raise
 
 
 def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:

@@ -146,3 +146,20 @@ def test_compiled_basis_pair_matches_numpy(p):
 def test_make_kernel_rejects_bad_parameters(kwargs):
     with pytest.raises(ParameterError):
         make_kernel(**kwargs)
+
+
+@pytest.mark.parametrize("kid, params", [("rbf", (0.6, 0.0, 1)), ("poly", (0.8, 0.5, 3))])
+def test_compiled_gram_column_matches_pairs(kid, params):
+    from graspds.svm.jit_kernels import fill_column
+
+    rng = np.random.default_rng(0)
+    P = rng.normal(size=(9, 3))
+    U = rng.normal(size=(9, 3))
+    isv = np.array([True, False] * 4 + [True])
+    U[isv] = 0.0
+    args = (KERNEL_IDS[kid], *params)
+    for b in range(9):
+        col = np.empty(9)
+        fill_column(col, b, P, U, isv, *args)
+        ref = [basis_pair(*args, P[c], U[c], isv[c], P[b], U[b], isv[b]) for c in range(9)]
+        np.testing.assert_allclose(col, ref, rtol=1e-13, atol=1e-14)

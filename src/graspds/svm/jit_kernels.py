@@ -78,6 +78,62 @@ def basis_pair(kid, gamma, coef0, degree, pa, ua, va, pb, ub, vb) -> float:
 
 
 @njit(cache=True)
+def fill_column(out, b, points, dirs, isv, kid, gamma, coef0, degree):
+    """out[c] = basis_pair(basis c, basis b) for every basis c (one Gram column, tight loop)."""
+    n, d = points.shape
+    vb = isv[b]
+    if kid == RBF:
+        for c in range(n):
+            sq = 0.0
+            ra = 0.0
+            rb = 0.0
+            uu = 0.0
+            vc = isv[c]
+            for m in range(d):
+                r = points[c, m] - points[b, m]
+                sq += r * r
+                if not vb:
+                    rb += r * dirs[b, m]
+                if not vc:
+                    ra += r * dirs[c, m]
+                    if not vb:
+                        uu += dirs[c, m] * dirs[b, m]
+            k = np.exp(-gamma * sq)
+            if vc and vb:
+                out[c] = k
+            elif vc:
+                out[c] = 2.0 * gamma * k * rb
+            elif vb:
+                out[c] = -2.0 * gamma * k * ra
+            else:
+                out[c] = 2.0 * gamma * k * (uu - 2.0 * gamma * ra * rb)
+        return
+    for c in range(n):
+        t = coef0
+        ua_pb = 0.0
+        pa_ub = 0.0
+        uu = 0.0
+        vc = isv[c]
+        for m in range(d):
+            t += gamma * points[c, m] * points[b, m]
+            if not vc:
+                ua_pb += dirs[c, m] * points[b, m]
+            if not vb:
+                pa_ub += points[c, m] * dirs[b, m]
+                if not vc:
+                    uu += dirs[c, m] * dirs[b, m]
+        k0, k1, k2, _ = poly_derivs(t, degree, gamma)
+        if vc and vb:
+            out[c] = k0
+        elif vc:
+            out[c] = k1 * pa_ub
+        elif vb:
+            out[c] = k1 * ua_pb
+        else:
+            out[c] = k1 * uu + k2 * ua_pb * pa_ub
+
+
+@njit(cache=True)
 def _accumulate(x, P, U, isv, coef, kid, gamma, coef0, degree, grad, hess, want_grad, want_hess) -> float:
     """h(x) - b; adds grad h(x) into ``grad`` and the Hessian into ``hess`` when asked."""
     d = x.shape[0]

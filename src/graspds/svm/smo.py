@@ -23,14 +23,36 @@ Every step exactly minimises the dual over its working set, so the objective nev
 increases (the thesis' argument for Eqs. 4.13/4.18). Stopping: the largest KKT
 violation (see :func:`graspds.svm.dual.kkt_violations`) falls to ``tol``.
 
+Two additions the thesis does not describe, both keeping the objective
+non-increasing:
+
+* *shrinking* (libsvm's heuristic): rows on a bound that cannot take part in a
+  violating step are skipped by the scans; they are brought back, and checked,
+  before the solver stops;
+* a *subspace Newton step* (:func:`_subspace_step`) on the free rows when SMO
+  zig-zags, i.e. when over a window of ``NEWTON_EVERY`` iterations fewer than one
+  distinct row per 8 iterations was updated. Gradient constraints at nearby points
+  with similar (or opposite) directions make the dual very ill-conditioned (the
+  Gram of their J(x) d features is nearly singular), and coordinate steps then
+  crawl; measured on 2,000 trajectory points (noise 0.15) the pure iterates needed
+  >300k updates, with the Newton step ~40k.
+
+Known limit: when labels and directions are close to random at the kernel's scale
+(e.g. position noise as large as the trajectories themselves), the active set is
+large and changes slowly, and convergence to a tight ``tol`` can take millions of
+updates (then a :class:`~graspds.errors.ConvergenceWarning`); the QP backend is the
+better tool there.
+
 Warm start: with ``warm_start`` the value rows are solved first with the gradient
 multipliers held at zero, i.e. the plain SVM solution (the thesis initialises its
 QP with the standard SVM solution, Sec. 3.4.1), then all rows are released.
 
 Kernel cache: Gram columns are computed on demand and kept in an LRU cache of
 ``cache_size`` MB (columns of n_b float64 each); memory is
-min(n_b, cache columns) * n_b * 8 bytes, and time per iteration is O(n_r) plus one
-or two column computations (O(n_b d) each) on a cache miss.
+min(n_b, cache columns) * n_b * 8 bytes, and time per iteration is O(active rows)
+plus O(n_b) for the update of F and one or two column computations (O(n_b d) each)
+on a cache miss. A Newton step costs O(n_free^3) and is skipped above
+``NEWTON_MAX_FREE`` free rows.
 """
 
 from __future__ import annotations
@@ -41,19 +63,19 @@ import numpy as np
 from numba import njit
 
 from .dual import DualProblem, initial_multipliers
-from .jit_kernels import basis_pair
+from .jit_kernels import basis_pair, fill_column
 
 TAU = 1e-12
 """Curvature floor for degenerate pairs/rows (libsvm's TAU)."""
 
-NEWTON_EVERY = 100
-"""Fewest SMO iterations between two subspace Newton steps (:func:`_subspace_step`); the
-gap grows with the cost of the step, so Newton work stays about equal to SMO work."""
+NEWTON_EVERY = 200
+"""Window (SMO iterations) of the zig-zag test: when fewer than 1/8 as many distinct rows
+as iterations were updated in it, a subspace Newton step (:func:`_subspace_step`) is taken."""
 NEWTON_MAX_FREE = 1500
 """Skip the Newton step when more rows than this are free (its cost grows as n_free^3)."""
 
 NEWTON_REPEATS = 3
-"""Projected Newton steps taken back to back each time (the free set changes between them)."""
+"""Newton steps taken back to back when zig-zag is detected (the free set changes between them)."""
 
 CONVERGED = 0
 MAX_ITER = 1
@@ -89,9 +111,7 @@ def _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gam
     base_of[s] = b
     slot_of[b] = s
     stamp[s] = meta[0]
-    pb, ub, vb = points[b], dirs[b], isv[b]
-    for c in range(points.shape[0]):
-        cache[s, c] = basis_pair(kid, gamma, coef0, degree, points[c], dirs[c], isv[c], pb, ub, vb)
+    fill_column(cache[s], b, points, dirs, isv, kid, gamma, coef0, degree)
     return s
 
 
@@ -166,6 +186,25 @@ def _block_step(beta, g, H, eps, U):
 
 
 @njit(cache=True)
+def _cholesky_solve(L, B):
+    """Solve (L L^T) X = B by forward and back substitution, L lower triangular."""
+    n, k = B.shape
+    X = B.copy()
+    for c in range(k):
+        for i in range(n):
+            acc = X[i, c]
+            for m in range(i):
+                acc -= L[i, m] * X[m, c]
+            X[i, c] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = X[i, c]
+            for m in range(i + 1, n):
+                acc -= L[m, i] * X[m, c]
+            X[i, c] = acc / L[i, i]
+    return X
+
+
+@njit(cache=True)
 def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q, g,
                       cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
     """Newton direction d on rows S[:n_s]: min 1/2 d^T Q d + g^T d s.t. the group sums of d are 0.
@@ -199,7 +238,7 @@ def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q
         for e in range(n_e):
             if group[S[a]] == groups[e]:
                 rhs[a, 1 + e] = gcoef[S[a]]
-    X = np.linalg.solve(L.T, np.linalg.solve(L, rhs))
+    X = _cholesky_solve(L, rhs)
     d = X[:, 0].copy()
     if n_e > 0:
         Et = np.ascontiguousarray(rhs[:, 1:])
@@ -219,10 +258,10 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
 
     Rows in an equality group keep inside their box by a ratio test (which keeps the
     group sums); the other rows are projected back onto their box, so a row reaching
-    C or 0 does not stop the step. The step length is halved until the exact change
-    of the dual, g^T D + 1/2 D^T Q D, is negative (it is for small steps, since the
-    Newton direction is a descent direction), so the dual never increases. Returns
-    the number of free rows (0: no step taken).
+    C or 0 does not stop the step. The step length is halved (up to 8 times) until
+    the exact change of the dual, g^T D + 1/2 D^T Q D, is negative; failing that, the
+    step goes along d up to the first bound (the active-set step). Either way the dual
+    never increases. Returns the number of free rows (0: no step taken).
     """
     n_r = lam.shape[0]
     n_s = 0
@@ -256,9 +295,7 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
                 theta = (upper[r] - lam[r]) / d[a]
     D = np.zeros(n_s)
     accepted = False
-    for _ in range(40):
-        if not theta > 0.0:
-            break
+    for _ in range(8):
         for a in range(n_s):
             r = S[a]
             D[a] = min(max(lam[r] + theta * d[a], 0.0), upper[r]) - lam[r]
@@ -273,7 +310,19 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
             break
         theta *= 0.5
     if not accepted:
-        return 0
+        # active-set step: along d up to the first bound (a descent for any theta <= 1,
+        # since d minimises the regularised quadratic); puts at least one row on its bound
+        theta = 1.0
+        for a in range(n_s):
+            r = S[a]
+            if d[a] < 0.0 and -lam[r] / d[a] < theta:
+                theta = -lam[r] / d[a]
+            elif d[a] > 0.0 and (upper[r] - lam[r]) / d[a] < theta:
+                theta = (upper[r] - lam[r]) / d[a]
+        if not theta > 0.0:
+            return 0
+        for a in range(n_s):
+            D[a] = theta * d[a]
     for a in range(n_s):
         r = S[a]
         if D[a] == 0.0:
@@ -342,10 +391,51 @@ def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F,
 
 
 @njit(cache=True)
+def _activate_all(act, eligible):
+    """Fill ``act`` with every eligible row; returns their number."""
+    n = 0
+    for r in range(eligible.shape[0]):
+        if eligible[r]:
+            act[n] = r
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin):
+    """Drop from the active rows those on a bound that cannot be part of a violating step now.
+
+    libsvm's shrinking heuristic: a group row that can only move up (down) is dropped
+    when its score -y G lies below the group's smallest I_low score (above its
+    largest I_up score); a row without a group is dropped when it sits on a bound
+    with its gradient pushing it there. F stays exact for every row, so bringing the
+    rows back (before stopping) costs nothing.
+    """
+    keep = 0
+    for q in range(n_act):
+        r = act[q]
+        G = sign[r] * F[base[r]] - lin[r]
+        at_low = lam[r] <= 0.0
+        at_up = lam[r] >= upper[r]
+        drop = False
+        if group[r] < 0:
+            drop = (at_low and G > 0.0) or (at_up and G < 0.0)
+        elif at_low or at_up:
+            y = gcoef[r]
+            g = group[r]
+            sc = -y * G
+            only_up = (y > 0) == at_low
+            drop = sc < gmin[g] if only_up else sc > gmax[g]
+        if not drop:
+            act[keep] = r
+            keep += 1
+    return keep
+
+
+@njit(cache=True)
 def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper, group, gcoef,
            n_groups, block, block_row0, block_base0, eligible, lam, F, tol, max_iter, n_iter0,
-           cache_cap, diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every,
-           newton_max_free):
+           diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every, newton_max_free):
     n_r = base.shape[0]
     N = points.shape[1]
     gmax = np.empty(n_groups)
@@ -364,20 +454,26 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
     for r in range(n_r):
         if not np.isfinite(upper[r]):
             has_hard = True
-    last_newton = n_iter0
-    wait = newton_every
+    act = np.empty(n_r, dtype=np.int64)
+    n_elig = _activate_all(act, eligible)
+    n_act = n_elig
+    shrink_every = min(n_r, 1000)
+    since_shrink = 0
+    unshrunk = False
+    touched = np.full(n_r, -1, dtype=np.int64)
+    window_start = it
+    distinct = 0
     while True:
-        if newton_every > 0 and it - last_newton >= wait:
-            last_newton = it
-            n_s = 0
-            for _ in range(NEWTON_REPEATS):
-                n_s = _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag,
-                                     newton_max_free, cache, slot_of, base_of, stamp, meta, points, dirs, isv,
-                                     kid, gamma, coef0, degree)
-                if n_s == 0:
-                    break
-            # keep the Newton work (n_s^3 / 3 flops per step) about equal to the SMO work in between
-            wait = max(newton_every, (n_s * n_s * n_s) // (3 * (n_r + points.shape[0])))
+        if newton_every > 0 and it - window_start >= newton_every:
+            # zig-zag test: few distinct rows updated over the window -> Newton on the free rows
+            if distinct * 8 <= it - window_start:
+                for _ in range(NEWTON_REPEATS):
+                    if _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag,
+                                      newton_max_free, cache, slot_of, base_of, stamp, meta, points, dirs, isv,
+                                      kid, gamma, coef0, degree) == 0:
+                        break
+            window_start = it
+            distinct = 0
         if has_hard and it > n_iter0 and (it - n_iter0) % window == 0:
             if _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F, kdiag, cache,
                               slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
@@ -391,9 +487,8 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
             gmax[g] = -np.inf
             gmin[g] = np.inf
             gmax_r[g] = -1
-        for r in range(n_r):
-            if not eligible[r]:
-                continue
+        for q in range(n_act):
+            r = act[q]
             G = sign[r] * F[base[r]] - lin[r]
             g = group[r]
             if g < 0:
@@ -425,6 +520,11 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
         else:
             gap = best_free
             worst_row = best_free_r
+        if n_act < n_elig and (gap <= tol or (not unshrunk and gap <= 10.0 * tol)):
+            # verify on every row before stopping, and once when close (libsvm's rule)
+            n_act = _activate_all(act, eligible)
+            unshrunk = True
+            continue
         if gap <= tol:
             status = CONVERGED
             break
@@ -432,6 +532,10 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
             status = MAX_ITER
             break
         it += 1
+        since_shrink += 1
+        if since_shrink >= shrink_every:
+            since_shrink = 0
+            n_act = _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin)
         if best_gap >= best_free:
             g = best_g
             i = gmax_r[g]
@@ -444,8 +548,9 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
             Qii = kdiag[bi]
             j = -1
             best = -np.inf
-            for t in range(n_r):
-                if group[t] != g or not eligible[t]:
+            for q in range(n_act):
+                t = act[q]
+                if group[t] != g:
                     continue
                 yt = gcoef[t]
                 can_down = lam[t] > 0.0 if yt > 0 else lam[t] < upper[t]
@@ -491,6 +596,10 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
                 lam[i] = upper[i] if yi > 0 else 0.0
             elif clip == 2:
                 lam[j] = 0.0 if yj > 0 else upper[j]
+            for t in (i, j):
+                if touched[t] < window_start:
+                    distinct += 1
+                touched[t] = it
             di = si * (lam[i] - old_i)
             dj = sj * (lam[j] - old_j)
             ci = _column(bi, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
@@ -507,6 +616,9 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
         else:
             r = best_free_r
             k = block[r]
+            if touched[r] < window_start:
+                distinct += 1
+            touched[r] = it
             if k < 0:
                 br = base[r]
                 G = sign[r] * F[br] - lin[r]
@@ -624,7 +736,7 @@ def solve_smo(
         n_iter, status, worst, gap = _solve(
             *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
             int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
-            lam, F, float(tol), int(max_iter), n_iter, cap, float(diverge_limit),
+            lam, F, float(tol), int(max_iter), n_iter, float(diverge_limit),
             cache, slot_of, base_of, stamp, meta, kdiag, NEWTON_EVERY, NEWTON_MAX_FREE,
         )
         if status != CONVERGED:

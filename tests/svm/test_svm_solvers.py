@@ -137,3 +137,24 @@ def test_bad_estimator_input_is_rejected(two_class_data):
         GradientSVM().fit([vi, (X, y)])
     with pytest.raises(ParameterError, match="tol"):
         GradientSVM(tol=0.0).fit([vi])
+
+
+def test_exact_polish_of_the_active_rows_reaches_the_qp_optimum(svm_problem):
+    from graspds.svm import make_kernel
+    from graspds.svm.jit_kernels import RBF
+    from graspds.svm.smo import _polish, solve_smo
+
+    sets, kw = svm_problem("asvm_thesis", np.random.default_rng(2))
+    prob = build_dual(sets, [None] * len(sets), True, 0.0)
+    kern = make_kernel("rbf", kw["gamma"], 3, 1.0)
+    early = solve_smo(prob, RBF, kw["gamma"], 0.0, 1, tol=1e-9, max_iter=5, cache_size=10.0,
+                      warm_start=False, diverge_limit=1e10)
+    lam, F = early.lam.copy(), early.F.copy()
+    f_before = objective(prob, lam, F)
+    assert _polish(prob, kern, lam, F, np.arange(prob.n_rows))
+    K = gram(prob, kern)
+    np.testing.assert_allclose(F, K @ np.bincount(prob.base, weights=prob.sign * lam, minlength=prob.n_bases),
+                               atol=1e-9)
+    qp = GradientSVM(solver="qp", **kw).fit(sets)
+    assert objective(prob, lam, F) < f_before
+    assert objective(prob, lam, F) == pytest.approx(qp.dual_objective_, rel=1e-7)

@@ -40,6 +40,17 @@ Notes for users of this API (where it differs from a plain reading of the thesis
   naming the set; an iteration limit gives a :class:`~graspds.errors.ConvergenceWarning`
   naming the set with the largest remaining KKT violation.
 
+Speed (measured on this machine, see the report of the session that wrote it):
+SMO reaches the QP backend's objective (to ~1e-10 relative) 75-135x faster than
+Clarabel on two-basin trajectory data with position noise 0.15 (1,000-2,000
+constraints; 4,000 in 0.6 s), is within 1.0-1.8x of libsvm's time on value-only
+problems, and answers one-point ``value_and_gradient`` in ~2 us (20 SVs, 3-D). On
+data whose labels/directions are nearly random at the kernel scale (position noise
+1.0) it is only 2-4x faster than Clarabel at 500-1,000 constraints and does not
+converge to tol=1e-6 at 2,000+ (ConvergenceWarning): see :mod:`.smo`.
+Compare timings at the same ``tol`` (the KKT-gap tolerance; 1e-3 can leave a
+relative objective error of 1e-4 on ill-conditioned gradient problems, 1e-6 does not).
+
 Module map: :mod:`.kernels` (NumPy kernels and derivative blocks), :mod:`.jit_kernels`
 (compiled pair/point routines), :mod:`.constraints`, :mod:`.dual` (layout, Gram,
 objective, KKT gap, bias), :mod:`.smo`, :mod:`.qp`, :mod:`.expansion` (NumPy

@@ -334,20 +334,26 @@ def build_dual(
     )
 
 
+def cross_gram(kernel: Kernel, Pa, Ua, va, Pb, Ub, vb) -> np.ndarray:
+    """Inner products of bases a (n_a) with bases b (n_b), shape (n_a, n_b) (Eqs. 3.16, 4.4)."""
+    K = np.empty((Pa.shape[0], Pb.shape[0]))
+    ia_v, ia_d = np.flatnonzero(va), np.flatnonzero(~va)
+    ib_v, ib_d = np.flatnonzero(vb), np.flatnonzero(~vb)
+    if ia_v.size and ib_v.size:
+        K[np.ix_(ia_v, ib_v)] = kernel(Pa[ia_v], Pb[ib_v])
+    if ia_d.size and ib_d.size:
+        K[np.ix_(ia_d, ib_d)] = kernel.cross_dir(Pa[ia_d], Ua[ia_d], Pb[ib_d], Ub[ib_d])
+    if ia_v.size and ib_d.size:
+        K[np.ix_(ia_v, ib_d)] = kernel.grad_z_dir(Pa[ia_v], Pb[ib_d], Ub[ib_d])
+    if ia_d.size and ib_v.size:
+        K[np.ix_(ia_d, ib_v)] = kernel.grad_z_dir(Pb[ib_v], Pa[ia_d], Ua[ia_d]).T
+    return K
+
+
 def gram(problem: DualProblem, kernel: Kernel) -> np.ndarray:
     """Dense Gram matrix of the bases, (n_b, n_b) (blocks of Eq. 3.16 / 4.7, each once)."""
     P, U, v = problem.points, problem.dirs, problem.is_value
-    iv, idr = np.flatnonzero(v), np.flatnonzero(~v)
-    K = np.empty((problem.n_bases, problem.n_bases))
-    if iv.size:
-        K[np.ix_(iv, iv)] = kernel(P[iv], P[iv])
-    if idr.size:
-        K[np.ix_(idr, idr)] = kernel.cross_dir(P[idr], U[idr], P[idr], U[idr])
-    if iv.size and idr.size:
-        G = kernel.grad_z_dir(P[iv], P[idr], U[idr])
-        K[np.ix_(iv, idr)] = G
-        K[np.ix_(idr, iv)] = G.T
-    return K
+    return cross_gram(kernel, P, U, v, P, U, v)
 
 
 def basis_coefficients(problem: DualProblem, lam: np.ndarray) -> np.ndarray:

@@ -37,11 +37,19 @@ non-increasing:
   crawl; measured on 2,000 trajectory points (noise 0.15) the pure iterates needed
   >300k updates, with the Newton step ~40k.
 
+* an *exact polish* (:func:`_polish`): the iterates run in chunks of
+  max(POLISH_CHUNK, 20 n_r) updates; when a chunk did not shrink the KKT gap
+  tenfold and at most ``POLISH_MAX_ROWS`` rows are active (not shrunk), the dual
+  over the active rows (the others fixed) is solved by the Clarabel backend and the
+  iterates continue from there (kept only if the dual decreased). This ends the
+  slow tail where rows keep swapping between free and C.
+
 Known limit: when labels and directions are close to random at the kernel's scale
 (e.g. position noise as large as the trajectories themselves), the active set is
-large and changes slowly, and convergence to a tight ``tol`` can take millions of
-updates (then a :class:`~graspds.errors.ConvergenceWarning`); the QP backend is the
-better tool there.
+large and changes slowly; measured on such data (two-basin trajectories with
+position noise 1.0), 1,000 constraints reach tol=1e-6 in 0.7 s (QP 1.4 s) but
+2,000 and more do not within 10^6 updates (a
+:class:`~graspds.errors.ConvergenceWarning`); the QP backend is the better tool there.
 
 Warm start: with ``warm_start`` the value rows are solved first with the gradient
 multipliers held at zero, i.e. the plain SVM solution (the thesis initialises its
@@ -62,8 +70,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .dual import DualProblem, initial_multipliers
-from .jit_kernels import basis_pair, fill_column
+from .dual import DualProblem, cross_gram, initial_multipliers
+from .jit_kernels import RBF, basis_pair, fill_column
+from .kernels import make_kernel
+from .qp import solve_qp
 
 TAU = 1e-12
 """Curvature floor for degenerate pairs/rows (libsvm's TAU)."""
@@ -76,6 +86,13 @@ NEWTON_MAX_FREE = 1500
 
 NEWTON_REPEATS = 3
 """Newton steps taken back to back when zig-zag is detected (the free set changes between them)."""
+
+POLISH_CHUNK = 20_000
+"""SMO iterations between two stall checks (at least 20 per row)."""
+POLISH_MAX_ROWS = 1500
+"""Largest active set handed to the exact sub-problem solve (:func:`_polish`)."""
+POLISH_MAX = 10
+"""Most exact sub-problem solves per run."""
 
 CONVERGED = 0
 MAX_ITER = 1
@@ -435,7 +452,8 @@ def _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin
 @njit(cache=True)
 def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper, group, gcoef,
            n_groups, block, block_row0, block_base0, eligible, lam, F, tol, max_iter, n_iter0,
-           diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every, newton_max_free):
+           diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every, newton_max_free,
+           act, state):
     n_r = base.shape[0]
     N = points.shape[1]
     gmax = np.empty(n_groups)
@@ -454,12 +472,14 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
     for r in range(n_r):
         if not np.isfinite(upper[r]):
             has_hard = True
-    act = np.empty(n_r, dtype=np.int64)
-    n_elig = _activate_all(act, eligible)
-    n_act = n_elig
+    n_elig = 0
+    for r in range(n_r):
+        if eligible[r]:
+            n_elig += 1
+    n_act = state[0]
+    unshrunk = state[1] != 0
     shrink_every = min(n_r, 1000)
-    since_shrink = 0
-    unshrunk = False
+    since_shrink = state[2]
     touched = np.full(n_r, -1, dtype=np.int64)
     window_start = it
     distinct = 0
@@ -661,6 +681,9 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
                         status = DIVERGED
                 if status == DIVERGED:
                     break
+    state[0] = n_act
+    state[1] = 1 if unshrunk else 0
+    state[2] = since_shrink
     return it, status, worst_row, gap
 
 
@@ -730,15 +753,76 @@ def solve_smo(
     phases = [np.ones(problem.n_rows, dtype=bool)]
     if warm_start and value_rows.any() and not value_rows.all():
         phases.insert(0, value_rows.copy())
+    kern = make_kernel("rbf" if kernel_id == RBF else "poly", gamma, degree, coef0)
     n_iter = 0
     status, worst, gap = CONVERGED, -1, 0.0
+    chunk = max(POLISH_CHUNK, 20 * problem.n_rows)
     for eligible in phases:
-        n_iter, status, worst, gap = _solve(
-            *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
-            int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
-            lam, F, float(tol), int(max_iter), n_iter, float(diverge_limit),
-            cache, slot_of, base_of, stamp, meta, kdiag, NEWTON_EVERY, NEWTON_MAX_FREE,
-        )
+        act = np.flatnonzero(eligible).astype(np.int64)
+        act = np.concatenate([act, np.zeros(problem.n_rows - act.size, dtype=np.int64)])
+        state = np.array([np.count_nonzero(eligible), 0, 0], dtype=np.int64)
+        polishes = 0
+        gap_before = np.inf
+        while True:
+            stop = min(int(max_iter), n_iter + chunk)
+            n_iter, status, worst, gap = _solve(
+                *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
+                int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
+                lam, F, float(tol), stop, n_iter, float(diverge_limit),
+                cache, slot_of, base_of, stamp, meta, kdiag, NEWTON_EVERY, NEWTON_MAX_FREE, act, state,
+            )
+            if status != MAX_ITER or n_iter >= max_iter:
+                break
+            n_act = int(state[0])
+            if polishes < POLISH_MAX and gap > 0.1 * gap_before and n_act <= POLISH_MAX_ROWS:
+                polishes += 1
+                _polish(problem, kern, lam, F, act[:n_act].copy())
+            gap_before = gap
         if status != CONVERGED:
             break
     return SMOResult(lam=lam, F=F, n_iter=int(n_iter), status=int(status), worst_row=int(worst), gap=float(gap))
+
+
+def _polish(problem: DualProblem, kernel, lam: np.ndarray, F: np.ndarray, rows: np.ndarray) -> bool:
+    """Solve the dual over ``rows`` exactly (Clarabel), all other rows fixed; update lam and F.
+
+    The sub-problem keeps every group sum; its linear term carries the fixed rows'
+    contribution, c'_r = c_r - s_r (K a_fixed)_{b_r}. The result is kept only if it
+    does not increase the dual. Returns True when lam changed.
+    """
+    bases, inv = np.unique(problem.base[rows], return_inverse=True)
+    P, U, v = problem.points[bases], problem.dirs[bases], problem.is_value[bases]
+    K = cross_gram(kernel, P, U, v, P, U, v)
+    sign = problem.sign[rows]
+    old = lam[rows].copy()
+    a_old = np.bincount(inv, weights=sign * old, minlength=bases.size)
+    own = K @ a_old
+    lin = problem.lin[rows] - sign * (F[bases] - own)[inv]
+    groups, gnew = np.unique(problem.group[rows], return_inverse=True)
+    in_group = groups >= 0
+    remap = np.where(in_group, np.cumsum(in_group) - 1, -1)[gnew]
+    gcoef = problem.gcoef[rows]
+    n_g = int(in_group.sum())
+    rhs = np.zeros(n_g)
+    np.add.at(rhs, remap[remap >= 0], (gcoef * old)[remap >= 0])
+    n = rows.size
+    sub = DualProblem(
+        points=P, dirs=U, is_value=v, base=inv.astype(np.int64), sign=sign, lin=lin,
+        upper=problem.upper[rows], group=remap.astype(np.int64), gcoef=gcoef, group_rhs=rhs,
+        group_kind=problem.group_kind[groups[in_group]], row_set=np.zeros(n, dtype=np.int64),
+        row_item=np.zeros(n, dtype=np.int64), row_comp=np.zeros(n, dtype=np.int64),
+        block=np.full(n, -1, dtype=np.int64), block_row0=np.zeros(0, dtype=np.int64),
+        block_base0=np.zeros(0, dtype=np.int64), fit_bias=problem.fit_bias, bias=problem.bias,
+    )
+    res = solve_qp(sub, K)
+    if res.status not in ("Solved", "AlmostSolved"):
+        return False
+    new = res.lam
+    a_new = np.bincount(inv, weights=sign * new, minlength=bases.size)
+    f_old = 0.5 * a_old @ own - lin @ old
+    f_new = 0.5 * a_new @ (K @ a_new) - lin @ new
+    if not f_new < f_old:
+        return False
+    lam[rows] = new
+    F += cross_gram(kernel, problem.points, problem.dirs, problem.is_value, P, U, v) @ (a_new - a_old)
+    return True

@@ -40,16 +40,24 @@ Notes for users of this API (where it differs from a plain reading of the thesis
   naming the set; an iteration limit gives a :class:`~graspds.errors.ConvergenceWarning`
   naming the set with the largest remaining KKT violation.
 
-Speed (measured on this machine, see the report of the session that wrote it):
-SMO reaches the QP backend's objective (to ~1e-10 relative) 75-135x faster than
-Clarabel on two-basin trajectory data with position noise 0.15 (1,000-2,000
-constraints; 4,000 in 0.6 s), is within 1.0-1.8x of libsvm's time on value-only
-problems, and answers one-point ``value_and_gradient`` in ~2 us (20 SVs, 3-D). On
-data whose labels/directions are nearly random at the kernel scale (position noise
-1.0) it is only 2-4x faster than Clarabel at 500-1,000 constraints and does not
-converge to tol=1e-6 at 2,000+ (ConvergenceWarning): see :mod:`.smo`.
-Compare timings at the same ``tol`` (the KKT-gap tolerance; 1e-3 can leave a
-relative objective error of 1e-4 on ill-conditioned gradient problems, 1e-6 does not).
+Speed (measured on this machine, 2 shared cores; see the session report):
+
+* ASVM-type problems (value + gradient inequalities, two-basin trajectories with
+  position noise 0.15, rbf sigma 0.8, C 10): SMO reaches Clarabel's objective to
+  ~1e-10 relative 75-135x faster at 1,000-2,000 constraints; 4,000 take 0.6 s
+  (Clarabel ~90 s at 4,000 on the earlier version of that data).
+* value-only problems: 1.0-1.8x libsvm's time (SVC and SVR, 1,000-4,000 points).
+* one point, 20 SVs, 3-D: ``value_and_gradient`` ~2 us, ``decision_function`` +
+  ``gradient`` ~3.3 us.
+* slow cases for SMO (use ``solver="qp"`` there at these sizes): nearly random
+  labels/directions at the kernel scale (the same data with position noise 1.0:
+  only 2-4x faster than Clarabel at 500-1,000 constraints, no convergence to
+  tol=1e-6 within 10^6 updates at 2,000+), and dense-SV regression with strongly
+  coupled gradient blocks (the 300-point cup with normals, sigma 0.25: SMO ~3 s at
+  tol=1e-3 with 1.3e-4 relative objective error, ~15 s at 1e-6; Clarabel 1.8 s).
+
+Compare solvers at the same ``tol`` (the KKT-gap tolerance); on ill-conditioned
+gradient problems tol=1e-3 can leave a 1e-4 relative objective error, 1e-6 does not.
 
 Module map: :mod:`.kernels` (NumPy kernels and derivative blocks), :mod:`.jit_kernels`
 (compiled pair/point routines), :mod:`.constraints`, :mod:`.dual` (layout, Gram,

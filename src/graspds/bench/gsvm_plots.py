@@ -154,7 +154,7 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
               "qp": ("tab:red", "s-", "QP (Clarabel), value + gradient"),
               "smo_value_only": ("tab:cyan", "o--", "SMO, value only"),
               "libsvm_value_only": ("k", "^--", "libsvm (sklearn SVC), value only")}
-    for method, (color, style, label) in styles.items():
+    for k, (method, (color, style, label)) in enumerate(styles.items()):
         pts = [(r["n_constraints"], r["fit_s"]) for r in rows
                if r.get("method") == method and r.get("fit_s") is not None]
         if pts:
@@ -162,9 +162,10 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
             ax.loglog(n, t, style, color=color, label=label)
         skipped = [r["n_constraints"] for r in rows
                    if r.get("method") == method and r.get("fit_s") is None]
-        for n in skipped:
-            ax.annotate("skipped:\nover budget", (n, budget_s), color=color, fontsize=7,
-                        ha="center")
+        if skipped:
+            # staggered below the budget line so markers of several methods stay visible
+            ax.plot(skipped, [budget_s * 0.8**k] * len(skipped), "x", color=color, ms=10, mew=2)
+    ax.plot([], [], "x", color="gray", ms=10, mew=2, label="skipped: over the time budget")
     ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"time budget {budget_s:g} s")
     sizes = sorted({r["n_constraints"] for r in rows if "n_constraints" in r})
     ax.set_xticks(sizes)

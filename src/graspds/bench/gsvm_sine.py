@@ -16,11 +16,13 @@ Setup (what the thesis gives, and what we had to choose):
   the unit interval: ``sigma_x = 0.3 * 2 pi``, ``gamma = 1 / (2 sigma_x^2)``. Points are
   stratified (one per fifth of the domain, see :func:`~.gsvm_problems.sine_sample`).
 * Large-noise case: noise 10.0 / 5.0; "sufficient data" is not quantified, we use 100
-  i.i.d. uniform points (40 in quick mode) and, since the thesis gives no parameters
-  for it, the rules of Cherkassky & Ma (2004) per constraint set:
+  i.i.d. uniform points (40 in quick mode), the same kernel width, and, since the
+  thesis gives no ``C`` or ``epsilon`` for it, the rules of Cherkassky & Ma (2004) per
+  constraint set:
   ``epsilon = 3 s sqrt(ln n / n)`` with ``s`` the noise std, and
   ``C = max(|mean(t) + 3 std(t)|, |mean(t) - 3 std(t)|)`` with ``t`` the noisy targets.
-* Both cases are averaged over repeated draws from one seeded generator.
+* Both cases are averaged over repeated draws from one seeded generator (30 and 10
+  draws; 4 and 2 in quick mode).
 * Width sweep (Fig. 4.3c): the few-data errors for ``sigma_x`` from 0.3 (the thesis
   number read on the raw domain) to 3.0, same draws for every width.
 * nu sweep (Table 4.1b): its lower bounds (2 and 18 for nu = 0.1, 0.9) imply

@@ -53,7 +53,7 @@ def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
         ax_g.set_ylim(-lim, lim)
         for ax in (ax_v, ax_g):
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8, loc="lower left")
+            ax.legend(fontsize=8, loc="best", framealpha=0.85)
     fig.suptitle("Gradient-constrained SVM on 10 sin(x) (thesis Sec. 4.4.1, first draw)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -148,34 +148,42 @@ def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray
 
 
 def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> None:
-    """Log-log training time against the number of constraints for each method."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    """Log-log training time against the number of constraints, one panel per family."""
+    families = list(dict.fromkeys(r["family"] for r in rows))
+    fig, axes = plt.subplots(1, len(families), figsize=(7.0 * len(families), 5.5),
+                             squeeze=False, sharey=True)
     styles = {"smo": ("tab:blue", "o-", "SMO, value + gradient"),
               "qp": ("tab:red", "s-", "QP (Clarabel), value + gradient"),
               "smo_value_only": ("tab:cyan", "o--", "SMO, value only"),
               "libsvm_value_only": ("k", "^--", "libsvm (sklearn SVC), value only")}
-    for k, (method, (color, style, label)) in enumerate(styles.items()):
-        pts = [(r["n_constraints"], r["fit_s"]) for r in rows
-               if r.get("method") == method and r.get("fit_s") is not None]
-        if pts:
-            n, t = np.array(pts).T
-            ax.loglog(n, t, style, color=color, label=label)
-        skipped = [r["n_constraints"] for r in rows
-                   if r.get("method") == method and r.get("fit_s") is None]
-        if skipped:
-            # staggered below the budget line so markers of several methods stay visible
-            ax.plot(skipped, [budget_s * 0.8**k] * len(skipped), "x", color=color, ms=10, mew=2)
-    ax.plot([], [], "x", color="gray", ms=10, mew=2, label="skipped: over the time budget")
-    ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"time budget {budget_s:g} s")
-    sizes = sorted({r["n_constraints"] for r in rows if "n_constraints" in r})
-    ax.set_xticks(sizes)
-    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
-    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
-    ax.set_xlabel("number of constraints")
-    ax.set_ylabel("training time [s] (median)")
-    ax.set_title("Training time vs problem size (two-basin trajectories, 2-D, rbf)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    notes = {"clean": "position noise 0.15 (demonstrations as recorded)",
+             "noisy": "position noise 1.0 (stress case: overlapping classes)"}
+    for ax, family in zip(axes[0], families):
+        fam = [r for r in rows if r["family"] == family]
+        for k, (method, (color, style, label)) in enumerate(styles.items()):
+            pts = [(r["n_constraints"], r["fit_s"]) for r in fam
+                   if r["method"] == method and r["fit_s"] is not None]
+            if pts:
+                n, t = np.array(pts).T
+                ax.loglog(n, t, style, color=color, label=label)
+            skipped = [r["n_constraints"] for r in fam
+                       if r["method"] == method and r["fit_s"] is None]
+            if skipped:
+                # staggered below the budget line so markers of several methods stay visible
+                ax.plot(skipped, [budget_s * 0.8**k] * len(skipped), "x", color=color, ms=10,
+                        mew=2)
+        ax.plot([], [], "x", color="gray", ms=10, mew=2, label="skipped: over the time budget")
+        ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"time budget {budget_s:g} s")
+        sizes = sorted({r["n_constraints"] for r in fam})
+        ax.set_xticks(sizes)
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        ax.set_xlabel("number of constraints")
+        ax.set_title(f"{family}: {notes.get(family, '')}", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[0, 0].set_ylabel("training time [s] (median)")
+    fig.suptitle("Training time vs problem size (two-basin trajectories, 2-D, rbf, C = 10)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -1,10 +1,15 @@
 """Application 4 of the gsvm bench: training time against the number of constraints.
 
-Problems: noisy two-basin trajectories (:func:`~.gsvm_problems.two_basin_trajectories`,
-position noise 1.0, so the classes overlap (~7 % training error) and many multipliers
-sit at ``C``, as with real noisy demonstrations), rbf ``sigma = 0.8``, ``C = 10`` on
-every set, learned bias, stopping tolerance ``1e-3`` (libsvm's default) for SMO and
-libsvm.
+Problems: two-basin trajectories (:func:`~.gsvm_problems.two_basin_trajectories`),
+rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, stopping tolerance
+``1e-3`` (libsvm's default) for SMO and libsvm, in two families:
+
+* ``clean`` (the summary's headline figures; 500 ... 8,000 constraints): position
+  noise 0.15, demonstrations as recorded, the regime of the ASVM/energy-map uses;
+* ``noisy`` (a stress case; 500 ... 2,000 constraints): position noise 1.0, as large
+  as the basins and the kernel width, so the classes overlap (~7 % training error),
+  the directions are nearly random at the kernel scale and many multipliers sit at
+  ``C``. Its figures carry a ``_noisy`` suffix.
 
 * value + gradient variant with ``M`` constraints: ``M / 2`` points, each with a
   value inequality and a gradient inequality; solved by SMO and by the QP backend on
@@ -42,18 +47,17 @@ from .timing import per_call_us
 SIGMA = 0.8
 C = 10.0
 TOL = 1e-3
-NOISE = 1.0
 BUDGET_S = 120.0
 REPEAT_BELOW_S = 5.0
-SIZES = (500, 1000, 2000, 4000, 8000)
-QUICK_SIZES = (200, 400)
+FAMILIES = {"clean": (0.15, (500, 1000, 2000, 4000, 8000)), "noisy": (1.0, (500, 1000, 2000))}
+QUICK_FAMILIES = {"clean": (0.15, (200, 400)), "noisy": (1.0, (200,))}
 
 
-def scaling_points(n_points: int, rng: np.random.Generator):
-    """``n_points`` noisy trajectory samples ``(X, Xdot, label)`` from both basins."""
+def scaling_points(n_points: int, noise: float, rng: np.random.Generator):
+    """``n_points`` trajectory samples ``(X, Xdot, label)`` from both basins."""
     per_traj = 50
     n_traj = max(1, int(np.ceil(n_points / (2 * per_traj))))
-    data = two_basin_trajectories(n_traj, per_traj, rng, noise=NOISE)
+    data = two_basin_trajectories(n_traj, per_traj, rng, noise=noise)
     pick = rng.permutation(len(data.X))[:n_points]
     return data.X[pick], data.Xdot[pick], data.label[pick]
 
@@ -106,45 +110,59 @@ class _Budget:
         return row, result
 
 
-def run_scaling(quick: bool, rng: np.random.Generator) -> tuple[list, dict[str, Any]]:
-    """Time SMO, QP and libsvm on growing problems; rows and summary."""
-    sizes = QUICK_SIZES if quick else SIZES
+def run_family(family: str, noise: float, sizes, rng: np.random.Generator) -> list:
+    """Time SMO, QP and libsvm on one problem family; rows."""
     rows: list[dict[str, Any]] = []
     budget = _Budget(BUDGET_S)
     gamma = 1.0 / (2.0 * SIGMA**2)
+    tag = {"family": family}
     for m in sizes:
-        X, Xdot, y = scaling_points(m // 2, rng)
+        X, Xdot, y = scaling_points(m // 2, noise, rng)
         sets = [ValueInequality(X, y, C=C), GradientInequality(X, y[:, None] * Xdot, C=C)]
-        smo_row, smo = budget.run("smo", m, lambda: _model("smo").fit(sets), rows)
-        qp_row, qp = budget.run("qp", m, lambda: _model("qp").fit(sets), rows)
+        smo_row, smo = budget.run("smo", m, lambda: _model("smo").fit(sets), rows, **tag)
+        qp_row, qp = budget.run("qp", m, lambda: _model("qp").fit(sets), rows, **tag)
         for row, model in ((smo_row, smo), (qp_row, qp)):
             if model is not None:
                 row.update(n_iter=int(model.n_iter_), objective=float(model.dual_objective_))
         if smo is not None and qp is not None:
-            qp_row["objective_rel_diff_smo"] = abs(smo.dual_objective_ - qp.dual_objective_) / max(
-                1.0, abs(qp.dual_objective_))
+            gap = abs(smo.dual_objective_ - qp.dual_objective_)
+            qp_row["objective_rel_diff_smo"] = gap / max(1.0, abs(qp.dual_objective_))
             qp_row["speedup_smo"] = qp_row["fit_s"] / smo_row["fit_s"]
-        Xv, _, yv = scaling_points(m, rng)
+        Xv, _, yv = scaling_points(m, noise, rng)
         value_sets = [ValueInequality(Xv, yv, C=C)]
         smo_v_row, smo_v = budget.run("smo_value_only", m,
-                                      lambda: _model("smo").fit(value_sets), rows)
+                                      lambda: _model("smo").fit(value_sets), rows, **tag)
         svc_row, svc = budget.run("libsvm_value_only", m,
                                   lambda: SVC(C=C, kernel="rbf", gamma=gamma, tol=TOL,
-                                              cache_size=1000).fit(Xv, yv), rows)
+                                              cache_size=1000).fit(Xv, yv), rows, **tag)
         if smo_v is not None:
             smo_v_row.update(n_iter=int(smo_v.n_iter_), objective=float(smo_v.dual_objective_))
         if svc is not None:
             svc_row["objective"] = svc_dual_objective(svc, Xv, yv)
+            svc_row["n_support"] = int(len(svc.support_))
             if smo_v is not None:
                 gap = abs(svc_row["objective"] - smo_v.dual_objective_)
                 svc_row["objective_rel_diff_smo"] = gap / max(1.0, abs(svc_row["objective"]))
                 svc_row["slowdown_smo"] = smo_v_row["fit_s"] / svc_row["fit_s"]
-    summary = _scaling_summary(rows, sizes)
+    return rows
+
+
+def run_scaling(quick: bool, rng: np.random.Generator) -> tuple[list, dict[str, Any]]:
+    """Both problem families; rows and summary (headline keys from ``clean``)."""
+    rows: list[dict[str, Any]] = []
+    summary: dict[str, Any] = {"scaling_budget_s": BUDGET_S}
+    for family, (noise, sizes) in (QUICK_FAMILIES if quick else FAMILIES).items():
+        family_rows = run_family(family, noise, sizes, rng)
+        rows.extend(family_rows)
+        part = _scaling_summary(family_rows, sizes)
+        if family != "clean":  # figures at its reference size, not at 4,000
+            part = {f"{k.replace('at_4000', 'at_ref')}_{family}": v for k, v in part.items()}
+        summary.update(part)
     return rows, summary
 
 
 def _scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
-    """Speed-up and slow-down figures at 4,000 constraints (largest size in quick mode)."""
+    """Speed-up and slow-down at 4,000 constraints (else the largest size: ``reference_n``)."""
     ref = 4000 if 4000 in sizes else max(sizes)
     get = {(r["method"], r["n_constraints"]): r for r in rows}
     rel = {method: [r["objective_rel_diff_smo"] for r in rows
@@ -157,7 +175,6 @@ def _scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
         "smo_qp_objective_rel_diff_max": max(rel["qp"]) if rel["qp"] else None,
         "smo_libsvm_objective_rel_diff_max": (max(rel["libsvm_value_only"])
                                               if rel["libsvm_value_only"] else None),
-        "scaling_budget_s": BUDGET_S,
     }
     for method in ("smo", "qp", "smo_value_only", "libsvm_value_only"):
         out[f"{method}_fit_s_at_4000"] = get[(method, ref)]["fit_s"]

@@ -33,7 +33,8 @@ def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
 
     * sine few-data: with-gradient errors no worse than Table 4.1a (0.72, 0.73) and at
       least 4x lower than without, for value and gradient;
-    * SMO at least 10x faster than the QP backend at 4,000 constraints;
+    * SMO at least 10x faster than the QP backend at 4,000 constraints, with the same
+      dual objective (largest relative difference over the sizes both solved <= 1e-6);
     * value-only SMO within 3x of libsvm;
     * single-point ``decision_function`` + ``gradient`` <= 10 us with 20 SVs in 3-D.
     """
@@ -46,7 +47,8 @@ def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
             s["sine_few_value_rmse_grad"] <= 0.72 and s["sine_few_grad_rmse_grad"] <= 0.73
             and s["sine_few_value_rmse_nograd"] >= 4 * s["sine_few_value_rmse_grad"]
             and s["sine_few_grad_rmse_nograd"] >= 4 * s["sine_few_grad_rmse_grad"]),
-        "target_smo_vs_qp_met": ok(s.get("smo_vs_qp_speedup_at_4000"), lambda v: v >= 10),
+        "target_smo_vs_qp_met": ok(s.get("smo_vs_qp_speedup_at_4000"), lambda v: v >= 10
+                                   and (s.get("smo_qp_objective_rel_diff_max") or 0.0) <= 1e-6),
         "target_smo_vs_libsvm_met": ok(s.get("smo_vs_libsvm_slowdown_value_only"),
                                        lambda v: v <= 3),
         "target_query_met": ok(s.get("query_us_p50_20sv"), lambda v: v <= 10),

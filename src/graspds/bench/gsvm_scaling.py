@@ -1,8 +1,7 @@
 """Application 4 of the gsvm bench: training time against the number of constraints.
 
 Problems: two-basin trajectories (:func:`~.gsvm_problems.two_basin_trajectories`),
-rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, stopping tolerance
-``1e-3`` (libsvm's default) for SMO and libsvm, in two families:
+rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, in two families:
 
 * ``clean`` (the summary's headline figures; 500 ... 8,000 constraints): position
   noise 0.15, demonstrations as recorded, the regime of the ASVM/energy-map uses;
@@ -12,11 +11,13 @@ rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, stopping tolerance
   ``C``. Its figures carry a ``_noisy`` suffix.
 
 * value + gradient variant with ``M`` constraints: ``M / 2`` points, each with a
-  value inequality and a gradient inequality; solved by SMO and by the QP backend on
-  the same data, their dual objectives compared (relative difference);
+  value inequality and a gradient inequality; solved by SMO (``tol = 1e-6``: at
+  libsvm's 1e-3 its objective stays up to ~1e-2 relative above the optimum on these
+  problems) and by the QP backend (Clarabel at 1e-9) on the same data, their dual
+  objectives compared (relative difference);
 * value-only variant with ``M`` constraints: ``M`` value inequalities, solved by SMO
-  and by libsvm (scikit-learn ``SVC``, same ``C``, ``gamma``, ``tol``) as the speed
-  anchor, objectives compared too.
+  and by libsvm (scikit-learn ``SVC``, same ``C``, ``gamma`` and ``tol = 1e-3``,
+  libsvm's default) as the speed anchor, objectives compared too.
 
 Timings are medians of 3 fits when one fit is predicted under ``REPEAT_BELOW_S``,
 else of 1. Time budget: before each size, every method's last time is extrapolated
@@ -47,6 +48,7 @@ from .timing import per_call_us
 SIGMA = 0.8
 C = 10.0
 TOL = 1e-3
+TOL_GRADIENT = 1e-6
 BUDGET_S = 120.0
 REPEAT_BELOW_S = 5.0
 FAMILIES = {"clean": (0.15, (500, 1000, 2000, 4000, 8000)), "noisy": (1.0, (500, 1000, 2000))}
@@ -62,9 +64,9 @@ def scaling_points(n_points: int, noise: float, rng: np.random.Generator):
     return data.X[pick], data.Xdot[pick], data.label[pick]
 
 
-def _model(solver: str) -> GradientSVM:
+def _model(solver: str, tol: float = TOL) -> GradientSVM:
     return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * SIGMA**2), fit_bias=True,
-                       solver=solver, tol=TOL, max_iter=10_000_000)
+                       solver=solver, tol=tol, max_iter=10_000_000)
 
 
 def _timed(fit, repeats: int):
@@ -119,7 +121,8 @@ def run_family(family: str, noise: float, sizes, rng: np.random.Generator) -> li
     for m in sizes:
         X, Xdot, y = scaling_points(m // 2, noise, rng)
         sets = [ValueInequality(X, y, C=C), GradientInequality(X, y[:, None] * Xdot, C=C)]
-        smo_row, smo = budget.run("smo", m, lambda: _model("smo").fit(sets), rows, **tag)
+        smo_row, smo = budget.run("smo", m, lambda: _model("smo", TOL_GRADIENT).fit(sets), rows,
+                                  **tag)
         qp_row, qp = budget.run("qp", m, lambda: _model("qp").fit(sets), rows, **tag)
         for row, model in ((smo_row, smo), (qp_row, qp)):
             if model is not None:

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueInequality
-from .gsvm_problems import TwoBasinData, support_counts, two_basin_trajectories
+from .gsvm_problems import TwoBasinData, two_basin_trajectories
 
 SIGMA = 0.8
 C = 100.0
@@ -76,7 +76,7 @@ def run_energy(quick: bool, rng: np.random.Generator):
         train_acc, train_rise = energy_scores(model, train)
         test_acc, test_rise = energy_scores(model, test)
         grad_at = float(np.max(np.linalg.norm(model.gradient(train.attractors), axis=1)))
-        n_alpha, n_beta = support_counts(model)
+        n_alpha, n_beta = model.n_support_value_, model.n_support_gradient_
         part = {
             f"energy_{variant}_train_accuracy": train_acc,
             f"energy_{variant}_train_rising_fraction": train_rise,
@@ -95,7 +95,5 @@ def run_energy(quick: bool, rng: np.random.Generator):
     h = model.decision_function(flat).reshape(xx.shape)
     g = model.gradient(flat)
     gx, gy = g[:, 0].reshape(xx.shape), g[:, 1].reshape(xx.shape)
-    beta = model.support_[1]
-    beta_dirs = train.label[beta, None] * train.Xdot[beta]
-    beta_dirs = beta_dirs / np.linalg.norm(beta_dirs, axis=1, keepdims=True)
-    return rows, summary, (xx, yy, h, gx, gy, train, train.X[beta], beta_dirs)
+    beta_points, beta_dirs = model.gradient_inequality_support_
+    return rows, summary, (xx, yy, h, gx, gy, train, beta_points, beta_dirs)

@@ -131,18 +131,3 @@ def two_basin_trajectories(
     return TwoBasinData(np.concatenate(X), np.concatenate(Xdot), np.concatenate(label),
                         np.concatenate(traj), attractors)
 
-
-def support_counts(model) -> tuple[int, int]:
-    """Non-zero value multipliers and non-zero scalar gradient multipliers of a fitted model.
-
-    Sums the per-set ``n_support_`` of a :class:`graspds.svm.GradientSVM` over its value
-    sets and over its gradient sets (a gradient-equality set counts non-zero entries of
-    its (m, N) multipliers, the count of Proposition 2).
-    """
-    value = gradient = 0
-    for n, kind in zip(model.n_support_, model.set_kinds_):
-        if kind.startswith("Value"):
-            value += int(n)
-        else:
-            gradient += int(n)
-    return value, gradient

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..svm import GradientEquality, GradientSVM, ValueEquality
-from .gsvm_problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth, support_counts
+from .gsvm_problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth
 
 FEW_SIGMA = 0.3 * (SINE_DOMAIN[1] - SINE_DOMAIN[0])
 FEW_C = 100.0
@@ -139,7 +139,7 @@ def run_nu_sweep(rng: np.random.Generator, n_points: int = 20) -> list[dict[str,
     rows = []
     for nu_a, nu_b in NU_GRID:
         model = fit_sine(sine_sets(sample, True, params), nu=(nu_a, nu_b))
-        m_alpha, m_beta = support_counts(model)
+        m_alpha, m_beta = model.n_support_value_, model.n_support_gradient_
         bound_a, bound_b = nu_a * n_points, nu_b * 1 * n_points
         rows.append({"app": "sine_nu", "nu_alpha": nu_a, "nu_beta": nu_b,
                      "bound_alpha": bound_a, "bound_beta": bound_b,

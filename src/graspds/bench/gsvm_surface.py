@@ -32,7 +32,6 @@ from skimage.measure import marching_cubes
 
 from ..data.synthetic_cup import sample_synthetic_cup, synthetic_cup
 from ..svm import GradientEquality, GradientSVM, ValueEquality
-from .gsvm_problems import support_counts
 
 SIGMA = 0.25
 BIAS = 2.0
@@ -93,7 +92,7 @@ def run_surface(quick: bool, rng: np.random.Generator):
         value_err, grad_err = surface_errors(model, test_p, test_n)
         verts, faces = level_set(model, bounds, resolution)
         tag = "with normals" if with_normals else "without normals"
-        n_alpha, n_beta = support_counts(model)
+        n_alpha, n_beta = model.n_support_value_, model.n_support_gradient_
         rows.append({"app": "surface", "normals": with_normals, "n_points": len(points),
                      "value_err": value_err, "grad_err": grad_err, "n_sv_alpha": n_alpha,
                      "n_sv_beta": n_beta, "n_iter": int(model.n_iter_),

@@ -19,6 +19,10 @@ def test_quick_sim_bench_writes_report_and_snapshots(tmp_path):
     for key in ("model_load_s", "mj_step_us", "ik_iteration_us", "collision_checks_per_s",
                 "realtime_factor_1khz"):
         assert summary[key] > 0, key
+    assert summary["scripted_grasp_trials"] >= 2
+    assert summary["scripted_grasp_success_rate"] == 1.0
+    assert {"scripted_grasp_push_rate", "scripted_grasp_swap_rate",
+            "scripted_grasp_drop_rate"} <= set(summary)
     report = json.loads((tmp_path / "sim.json").read_text())
     assert report["suite"] == "sim" and len(report["rows"]) >= 6
     assert sorted(p.name for p in (tmp_path / "plots").glob("*.png")) == [

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from graspds.errors import ParameterError
-from graspds.sim import Sphere, Stand, build_scene
+from graspds.sim import Sphere, build_scene
 from graspds.sim.episode import run_episode
 from graspds.sim.perturbations import (ChangeGraspType, DropObject, MoveObject,
                                        PushEndEffector, SwapTarget)
@@ -98,22 +98,3 @@ def test_run_episode_validates_its_inputs(ball_scene):
         run_episode(Bad(), ball_scene, duration=0.1)
     with pytest.raises(ParameterError, match="finger_target"):
         Command(finger_target=np.zeros(3))
-
-
-@pytest.mark.sim
-@pytest.mark.slow
-def test_scripted_reach_and_grasp_of_a_sphere_succeeds():
-    from graspds.sim.kinematics import Kinematics, solve_ik
-    from graspds.sim.policies import OVERHAND, ReachGraspPolicy
-
-    radius = 0.035
-    stand = Stand("stand", position=(0.55, 0.0, 0.0), cup_radius=0.6 * radius)
-    scene = build_scene(objects=[Sphere("ball", position=stand.ball_position(radius),
-                                        radius=radius), stand])
-    q0 = solve_ik(Kinematics(scene), np.array([0.5, 0.0, 0.3]), OVERHAND).q
-    ep = run_episode(ReachGraspPolicy(), scene, rate_hz=100, duration=5.0, q0=q0,
-                     lift_test=True)
-    assert ep.grasp.success, ep.grasp
-    assert ep.grasp.enclosed and len(ep.grasp.fingers) >= 2
-    assert ep.grasp.object_rise > 0.08
-    assert any(e.kind == "begin" and e.object == "ball" for e in ep.contact_events)

@@ -1,11 +1,14 @@
-"""Bench ``sim``: costs of the simulated-robot layer (MuJoCo Panda + Inspire hand).
+"""Bench ``sim``: costs of the simulated-robot layer (MuJoCo Panda + Inspire hand) and
+the success rate of the scripted reach-and-grasp.
 
 Reports the model load time (compose + compile a scene), one ``mj_step``, one DLS IK
 iteration, collision checks per second at random configurations, and the real-time
-factor of a 1 kHz closed loop with a trivial (hold) policy; plus one scripted
-reach-and-grasp episode (outcome and policy compute time) and PNG snapshots.
-Timings are medians (see :mod:`graspds.bench.timing`); other processes on the machine
-make them noisy.
+factor of a 1 kHz closed loop with a trivial (hold) policy; then the scripted top grasp
+(:class:`graspds.sim.reach_grasp.ReachGraspPolicy`) over randomized trials
+(:mod:`graspds.sim.grasp_trials`: balls of 3-4.5 cm on the table at random reachable
+places, plus pushed hands, switched targets and dropped balls), with its policy compute
+time; and PNG snapshots. Timings are medians (see :mod:`graspds.bench.timing`); other
+processes on the machine make them noisy.
 """
 
 from __future__ import annotations
@@ -20,59 +23,113 @@ from .timing import median_seconds, per_call_us
 
 TARGET_CHECKS_PER_S = 20_000
 TARGET_REALTIME_FACTOR = 3.0
+TARGET_GRASP_SUCCESS = 0.98
+GRASP_TRIALS = {"plain": 50, "push": 20, "swap": 20, "drop": 20}
+QUICK_GRASP_TRIALS = {"plain": 2, "push": 1, "swap": 1, "drop": 1}
+DEMO_BALL = ((0.55, 0.1, 0.04), 0.04)  # centre (m), radius (m)
 
 
 def _demo_scene():
-    from ..sim import Sphere, Stand, build_scene
+    from ..sim.grasp_trials import BallTrial, ball_scene
 
-    radius = 0.035
-    stand = Stand("stand", position=(0.55, 0.0, 0.0), height=0.12, cup_radius=0.6 * radius)
-    ball = Sphere("ball", position=stand.ball_position(radius), radius=radius)
-    return build_scene("panda", "inspire", objects=[ball, stand])
+    return ball_scene([BallTrial(*DEMO_BALL)])
 
 
-def _grasp_start(scene) -> np.ndarray:
-    from ..sim.kinematics import Kinematics, solve_ik
-    from ..sim.policies import OVERHAND
-
-    result = solve_ik(Kinematics(scene), np.array([0.5, 0.0, 0.3]), OVERHAND, restarts=0)
-    return result.q
+def _contact_sheet(frames: list[np.ndarray], columns: int = 2) -> np.ndarray:
+    """Frames (each (h, w, 3)) tiled row by row into one image."""
+    rows = [np.concatenate(frames[i:i + columns], axis=1) for i in range(0, len(frames), columns)]
+    return np.concatenate(rows, axis=0)
 
 
 def render_demo_episode(out_dir: Path) -> list[Path]:
-    """Run one scripted reach-and-grasp of a ball (Panda + Inspire hand) and write
-    ``sim_grasp.png`` (four key frames) and ``sim_grasp.gif`` into ``out_dir``.
+    """Run one scripted reach-and-grasp of a ball on the table (Panda + Inspire hand) and
+    write ``sim_grasp.png`` (six key frames: the reach from the front, then close-ups of
+    the hand at the grasp and after the lift) and ``sim_grasp.gif`` into ``out_dir``.
 
     Returns the written paths.
     """
-    from ..sim import save_clip, save_png
+    from ..sim import SceneRenderer, save_clip, save_png
     from ..sim.episode import Recording, run_episode
-    from ..sim.policies import ReachGraspPolicy
+    from ..sim.reach_grasp import ReachGraspPolicy
 
     out_dir = Path(out_dir)
     scene = _demo_scene()
-    episode = run_episode(ReachGraspPolicy(), scene, rate_hz=100.0, duration=5.0,
-                          q0=_grasp_start(scene), lift_test=True,
-                          record=Recording(fps=5.0, width=400, height=300, view="front"))
+    stills: list[np.ndarray] = []
+
+    class Snapshots:
+        """The policy, plus close-ups at its phase changes."""
+
+        def __init__(self, policy, renderer) -> None:
+            self.policy, self.renderer, self.seen = policy, renderer, set()
+
+        @property
+        def phase(self) -> str:
+            return self.policy.phase
+
+        def step(self, state, dt):
+            command = self.policy.step(state, dt)
+            if self.policy.phase in ("close", "hold") and self.policy.phase not in self.seen:
+                self.seen.add(self.policy.phase)
+                stills.append(self.renderer.render("hand"))
+            return command
+
+    with SceneRenderer(scene, 400, 300) as renderer:
+        policy = Snapshots(ReachGraspPolicy.for_scene(scene), renderer)
+        episode = run_episode(policy, scene, rate_hz=100.0, duration=5.0, lift_test=True,
+                              record=Recording(fps=10.0, width=400, height=300, view="front"))
+        stills.append(renderer.render("hand"))
     frames = episode.frames
-    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, 4).astype(int)]
-    sheet = np.concatenate([np.concatenate(picks[:2], axis=1),
-                            np.concatenate(picks[2:], axis=1)], axis=0)
+    reach = [frames[i] for i in np.linspace(0, len(frames) - 1, 6).astype(int)[[0, 2, 5]]]
+    sheet = _contact_sheet(reach + stills[:3], columns=3)
     png = save_png(sheet, out_dir / "sim_grasp.png")
-    gif = save_clip(frames, out_dir / "sim_grasp.gif", fps=10.0)
+    gif = save_clip(frames[::2], out_dir / "sim_grasp.gif", fps=5.0)
     return [png, gif]
+
+
+def _grasp_rows(quick: bool) -> tuple[list[dict], dict]:
+    """Randomized scripted-grasp trials of every kind: rows and summary entries."""
+    from ..sim.grasp_trials import run_trial, sample_trials
+
+    counts = QUICK_GRASP_TRIALS if quick else GRASP_TRIALS
+    rows, summary, policy_times = [], {}, []
+    for kind, n in counts.items():
+        results = []
+        for setup in sample_trials(n, kind, random_state=0):
+            result, episode, _ = run_trial(setup)
+            results.append(result)
+            policy_times.append(episode.policy_time[np.isfinite(episode.policy_time)])
+        rate = sum(r.success for r in results) / n
+        failed = [f"r={r.setup.balls[0].radius * 100:.1f} cm at "
+                  f"{np.round(r.setup.balls[0].centre[:2], 2).tolist()}: "
+                  f"enclosed={r.outcome.enclosed}, fingers={len(r.outcome.fingers)}, "
+                  f"slip={r.outcome.hand_rise - r.outcome.object_rise:.3f} m"
+                  for r in results if not r.success]
+        margins = [r.outcome.enclosure_margin for r in results]
+        rows.append({"measure": f"scripted_grasp_{kind}", "value": rate, "unit": "fraction",
+                     "trials": n, "min_enclosure_margin_mm": float(np.min(margins)) * 1e3,
+                     "what": f"{kind} trials, seed 0; failures: {'; '.join(failed) or 'none'}"})
+        key = "scripted_grasp_success_rate" if kind == "plain" else f"scripted_grasp_{kind}_rate"
+        summary[key] = rate
+        summary["scripted_grasp_trials" if kind == "plain" else f"scripted_grasp_{kind}_trials"] = n
+    policy_us = float(np.median(np.concatenate(policy_times)) * 1e6)
+    rows.append({"measure": "scripted_grasp_policy_step", "value": policy_us, "unit": "us",
+                 "what": "median policy.step time over all scripted-grasp trials"})
+    summary["policy_step_us"] = policy_us
+    summary["grasp_target_met"] = summary["scripted_grasp_success_rate"] >= TARGET_GRASP_SUCCESS
+    return rows, summary
 
 
 def run(json_path, plots_dir=None, quick: bool = False) -> dict:
     """Run the bench, write the JSON report to ``json_path`` and PNGs to ``plots_dir``.
 
-    ``quick`` shortens every measurement (for tests); the numbers are then rougher.
+    ``quick`` shortens every measurement and runs a handful of grasp trials (for tests);
+    the numbers are then rougher.
     """
     from ..sim import build_scene, save_png  # sets MUJOCO_GL before MuJoCo loads
     from ..sim.collision import PlannerRobot
     from ..sim.episode import run_episode
     from ..sim.kinematics import Kinematics, ik_iteration
-    from ..sim.policies import OVERHAND, HoldPolicy, ReachGraspPolicy
+    from ..sim.policies import HoldPolicy
     from ..sim.render import SceneRenderer
 
     import mujoco
@@ -84,11 +141,11 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
 
     scene = _demo_scene()
     m, d = scene.model, scene.data
-    scene.reset(_grasp_start(scene))
+    scene.reset()
     step_us = per_call_us(lambda: mujoco.mj_step(m, d), calls=200 if quick else 2000,
                           rounds=3 if quick else 7)
     rows.append({"measure": "mj_step", "value": step_us, "unit": "us",
-                 "what": "one physics step (1 ms), arm + hand + ball on a stand"})
+                 "what": "one physics step (1 ms), arm + hand + ball on the table"})
 
     kin = Kinematics(scene)
     target_p, target_q = kin.fk(scene.home)
@@ -128,17 +185,12 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
     rows.append({"measure": "realtime_factor_1khz", "value": rtf, "unit": "x",
                  "what": f"hold policy, 1 kHz control and physics, {loop_duration} s episodes"})
 
-    grasp_ep = run_episode(ReachGraspPolicy(orientation=OVERHAND), scene, rate_hz=100.0,
-                           duration=5.0, q0=_grasp_start(scene), lift_test=True)
-    policy_us = float(np.nanmedian(grasp_ep.policy_time) * 1e6)
-    rows.append({"measure": "scripted_grasp_success", "value": int(grasp_ep.grasp.success),
-                 "unit": "bool", "what": f"fingers in contact: {list(grasp_ep.grasp.fingers)}"})
-    rows.append({"measure": "scripted_grasp_policy_step", "value": policy_us, "unit": "us",
-                 "what": "median policy.step time of the scripted reach-and-grasp"})
+    grasp_rows, grasp_summary = _grasp_rows(quick)
+    rows += grasp_rows
 
     if plots_dir is not None:
         plots = Path(plots_dir)
-        scene.reset(_grasp_start(scene))
+        scene.reset()
         with SceneRenderer(scene, 640, 480) as renderer:
             for view in ("front", "side", "hand"):
                 save_png(renderer.render(view), plots / f"sim_scene_{view}.png")
@@ -152,10 +204,11 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
         "collision_checks_per_s": checks_per_s,
         "collision_checks_free_per_s": checks_free_per_s,
         "realtime_factor_1khz": rtf,
-        "scripted_grasp_success": bool(grasp_ep.grasp.success),
-        "policy_step_us": policy_us,
+        **grasp_summary,
+        "scripted_grasp_success": grasp_summary["scripted_grasp_success_rate"] == 1.0,
         "target_collision_checks_per_s": TARGET_CHECKS_PER_S,
         "target_realtime_factor_1khz": TARGET_REALTIME_FACTOR,
+        "target_grasp_success_rate": TARGET_GRASP_SUCCESS,
         "collision_target_met": checks_per_s >= TARGET_CHECKS_PER_S,
         "realtime_target_met": rtf >= TARGET_REALTIME_FACTOR,
         "quick": quick,

@@ -15,6 +15,7 @@ checked against the robots' convex collision meshes.
 from __future__ import annotations
 
 import copy
+from collections.abc import Mapping
 
 import mujoco
 import numpy as np
@@ -93,6 +94,18 @@ class PlannerRobot:
         self.data.mocap_quat[:] = s.data.mocap_quat
         f = s.finger_state() if fingers is None else np.asarray(fingers, float)
         self.data.qpos[s.fingers.qpos_adr] = s.fingers.joint_targets(f, s.grasp_type)
+
+    def place_objects(self, poses: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Put free objects at new poses for the checks: ``poses`` maps an object name to
+        (position (3,) m, quaternion (4,)), e.g. from a policy's view of the world."""
+        s = self.scene
+        for name, (position, quat) in poses.items():
+            h = s.handles.get(name)
+            if h is None or h.qpos_adr is None:
+                raise ParameterError(f"place_objects: {name!r} is not a free object of the "
+                                     f"scene; free objects are {list(s.free_objects)}")
+            self.data.qpos[h.qpos_adr:h.qpos_adr + 3] = position
+            self.data.qpos[h.qpos_adr + 3:h.qpos_adr + 7] = quat
 
     def fk(self, q: np.ndarray, site: str | int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and quaternion (4,) of ``site`` (default grasp site)."""

@@ -35,6 +35,13 @@ from .state import Command
 MODES = ("ik", "impedance")
 
 
+def clip_norm(v: np.ndarray, limit: float) -> np.ndarray:
+    """``v`` scaled down to Euclidean norm ``limit`` if it is longer (the speed clip
+    policies apply to their commands)."""
+    n = float(np.linalg.norm(v))
+    return v * (limit / n) if n > limit else v
+
+
 def _rotate_world(quat: np.ndarray, rotvec: np.ndarray) -> None:
     """Rotate ``quat`` (4,) in place by the world-frame rotation vector ``rotvec`` (3,)."""
     angle = float(np.linalg.norm(rotvec))

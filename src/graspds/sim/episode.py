@@ -6,9 +6,10 @@ times the policy's ``step``, hands the command to the arm and finger controllers
 integrates ``dt / timestep`` physics steps; the arm's torque law runs at every physics
 step (servo rate), the policy at ``rate_hz``.
 
-With ``lift_test=True`` a scripted lift follows the policy's ``duration``: the grasp
-frame rises by 10 cm at 0.1 m/s with the last finger target held, then holds still for
-0.5 s; the :class:`~graspds.sim.grasp.GraspOutcome` of the target object is judged then.
+With ``lift_test=True`` the scripted lift of :mod:`graspds.sim.lift` follows the
+policy's ``duration``: the grasp frame rises by 10 cm at 0.1 m/s with the last finger
+target held, then holds still for 0.5 s; the :class:`~graspds.sim.grasp.GraspOutcome` of
+the target object is judged then.
 """
 
 from __future__ import annotations
@@ -23,16 +24,15 @@ import numpy as np
 
 from ..errors import ParameterError
 from .control import ArmController, FingerController
-from .grasp import LIFT_HEIGHT, GraspOutcome, contact_pairs
+from .grasp import GraspOutcome, contact_pairs
 from .kinematics import Kinematics
+from .lift import LIFT_DURATION, LiftTest
+from .observation import StateReader
 from .perturbations import Perturbation
 from .render import CameraView, SceneRenderer
 from .robots import FINGER_DIM
 from .scene import Scene
-from .state import Command, ObjectState, RobotState
-
-LIFT_SPEED = 0.1  # m/s
-LIFT_HOLD = 0.5  # s
+from .state import Command, RobotState
 
 
 class Policy(Protocol):
@@ -146,59 +146,6 @@ class EpisodeContext:
         self.scene.data.xfrc_applied[self.palm_body, :3] = total
 
 
-class _Lift:
-    """The scripted lift of the grasp test (internal)."""
-
-    def __init__(self, start: float) -> None:
-        self.start = start
-
-    def step(self, state: RobotState, dt: float) -> Command:
-        moving = state.time - self.start < LIFT_HEIGHT / LIFT_SPEED
-        return Command(linear_velocity=(0.0, 0.0, LIFT_SPEED if moving else 0.0))
-
-
-class _StateReader:
-    """Builds RobotStates with few allocations (internal)."""
-
-    def __init__(self, scene: Scene) -> None:
-        self.scene = scene
-        m, d = scene.model, scene.data
-        self._vel = np.zeros(6)
-        self._quat = np.empty(4)
-        self._static = {}
-        for name, h in scene.handles.items():
-            if h.qpos_adr is None:
-                self._static[name] = ObjectState(d.xpos[h.body].copy(), d.xquat[h.body].copy(),
-                                                 np.zeros(3))
-        self._free = [(n, h.body, h.dof_adr) for n, h in scene.handles.items()
-                      if h.qpos_adr is not None]
-        self._prev_fingers: np.ndarray | None = None
-        del m
-
-    def read(self, dt: float, pairs: set[tuple[int, int]]) -> RobotState:
-        s = self.scene
-        m, d = s.model, s.data
-        mujoco.mju_mat2Quat(self._quat, d.site_xmat[s.ee_site])
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, s.ee_site, self._vel, 0)
-        fingers = s.finger_state()
-        prev = self._prev_fingers
-        fvel = np.zeros(FINGER_DIM) if prev is None else (fingers - prev) / dt
-        self._prev_fingers = fingers
-        objects = dict(self._static)
-        for name, body, dof in self._free:
-            objects[name] = ObjectState(d.xpos[body].copy(), d.xquat[body].copy(),
-                                        d.qvel[dof:dof + 3].copy())
-        table = s.object_names.index("table") if "table" in s.objects else -1
-        touching = frozenset(s.parts[p] for p, o in pairs if p > 0 and o != table)
-        return RobotState(
-            time=float(d.time), q=d.qpos[s.arm_qpos].copy(), qdot=d.qvel[s.arm_dof].copy(),
-            ee_position=d.site_xpos[s.ee_site].copy(), ee_quat=self._quat.copy(),
-            ee_linear_velocity=self._vel[3:].copy(), ee_angular_velocity=self._vel[:3].copy(),
-            fingers=fingers, finger_velocity=fvel, objects=objects, target=s.target,
-            grasp_type=s.grasp_type, contacts=touching,
-        )
-
-
 def run_episode(
     policy: Policy,
     scene: Scene,
@@ -271,7 +218,7 @@ def run_episode(
     frame_every = max(1, int(round(rate_hz / record.fps))) if record else 0
 
     n_policy = int(round(duration * rate_hz))
-    n_lift = int(round((LIFT_HEIGHT / LIFT_SPEED + LIFT_HOLD) * rate_hz)) if lift_test else 0
+    n_lift = int(round(LIFT_DURATION * rate_hz)) if lift_test else 0
     n = n_policy + n_lift
     free = [name for name in scene.object_names if scene.handles[name].qpos_adr is not None]
     ep = Episode(
@@ -283,12 +230,11 @@ def run_episode(
         phase=np.array(["policy"] * n_policy + ["lift"] * n_lift, dtype=object),
         policy_time=np.full(n, np.nan), rate_hz=rate_hz, timestep=h,
     )
-    reader = _StateReader(scene)
+    reader = StateReader(scene)
     m, d = scene.model, scene.data
     active: set[tuple[int, int]] = set()
     next_event = 0
-    lift_start = lift_z = obj_z = None
-    driver = policy
+    lift: LiftTest | None = None
     t_wall = _time.perf_counter()
     try:
         for k in range(n):
@@ -298,9 +244,6 @@ def run_episode(
                 ep.events.append((float(t), event.apply(ctx)))
                 next_event += 1
             ctx.update_forces(t)
-            if k == n_policy and lift_test:
-                driver = _Lift(t)
-                lift_start = t
             mujoco.mj_step1(m, d)
             pairs = contact_pairs(scene)
             for kind, changed in (("begin", pairs - active), ("end", active - pairs)):
@@ -310,9 +253,8 @@ def run_episode(
             active = pairs
             state = reader.read(dt, pairs)
             if k == n_policy and lift_test:
-                lift_z = state.ee_position[2]
-                obj_z = state.objects[scene.target].position[2]
-            if driver is policy:
+                lift = LiftTest(state, scene.target)
+            if lift is None:
                 t0 = _time.perf_counter()
                 command = policy.step(state, dt)
                 ep.policy_time[k] = _time.perf_counter() - t0
@@ -320,7 +262,7 @@ def run_episode(
                     raise ParameterError(
                         f"policy.step returned {type(command).__name__}, expected Command")
             else:
-                command = driver.step(state, dt)
+                command = lift.step(state, dt)
             arm.set_command(command)
             fingers.set_command(command, dt)
             ep.time[k] = t
@@ -341,12 +283,9 @@ def run_episode(
                 arm.apply(h)
                 mujoco.mj_step2(m, d)
         ep.wall_time = _time.perf_counter() - t_wall
-        if lift_test:
+        if lift is not None:
             mujoco.mj_forward(m, d)
-            hand_rise = d.site_xpos[scene.ee_site][2] - lift_z
-            obj_rise = d.xpos[scene.handles[scene.target].body][2] - obj_z
-            ep.grasp = GraspOutcome.evaluate(scene, scene.target, obj_rise, hand_rise)
-            del lift_start
+            ep.grasp = lift.outcome(scene)
     finally:
         if renderer is not None:
             renderer.close()

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull, QhullError
 
 from .scene import Scene
 
@@ -72,15 +72,22 @@ def hand_hull_points(scene: Scene) -> np.ndarray:
     return np.vstack(out)
 
 
+def enclosure_margin(scene: Scene, name: str) -> float:
+    """Signed distance (m) of the centre of mass of object ``name`` inside the convex hull
+    of the hand's bounding-box corners (:func:`hand_hull_points`): positive inside,
+    negative outside; ``-inf`` if the hull is degenerate."""
+    centre = scene.data.xipos[scene.model.body(name).id]
+    try:
+        hull = ConvexHull(hand_hull_points(scene))
+    except QhullError:
+        return float("-inf")
+    return float(-np.max(hull.equations[:, :3] @ centre + hull.equations[:, 3]))
+
+
 def is_enclosed(scene: Scene, name: str) -> bool:
     """Whether the centre of object ``name`` lies inside the hand: in the convex hull of
     the bounding boxes of the palm and phalanges (the hollow a closed hand forms)."""
-    centre = scene.data.xipos[scene.model.body(name).id]
-    try:
-        hull = Delaunay(hand_hull_points(scene))
-    except Exception:  # degenerate point set: nothing is enclosed
-        return False
-    return bool(hull.find_simplex(centre) >= 0)
+    return enclosure_margin(scene, name) >= 0.0
 
 
 @dataclass(frozen=True)
@@ -98,6 +105,8 @@ class GraspOutcome:
         Vertical displacement (m) of object and grasp frame during the lift test.
     success : bool
         enclosed, >= 2 fingers in contact and the object rose with the hand.
+    enclosure_margin : float
+        :func:`enclosure_margin` at the end of the lift, m (diagnostic).
     """
 
     object: str
@@ -106,14 +115,16 @@ class GraspOutcome:
     object_rise: float
     hand_rise: float
     success: bool
+    enclosure_margin: float = float("nan")
 
     @classmethod
     def evaluate(cls, scene: Scene, name: str, object_rise: float,
                  hand_rise: float) -> GraspOutcome:
         """Judge the current scene after a lift of ``hand_rise`` m."""
-        enclosed = is_enclosed(scene, name)
+        margin = enclosure_margin(scene, name)
+        enclosed = margin >= 0.0
         fingers = tuple(f for f in fingers_touching(scene, name) if f != "palm")
         lifted = (hand_rise >= LIFT_HEIGHT - LIFT_TOLERANCE
                   and abs(object_rise - hand_rise) <= LIFT_TOLERANCE)
         return cls(name, enclosed, fingers, float(object_rise), float(hand_rise),
-                   bool(enclosed and len(fingers) >= 2 and lifted))
+                   bool(enclosed and len(fingers) >= 2 and lifted), margin)

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .rotations import quat_from_axes
+
 FINGER_COMPONENTS = (
     "thumb_curl",
     "index_proximal",
@@ -113,9 +115,19 @@ class HandSpec:
     grasp_site_pos, grasp_site_quat : tuple
         Pose of the grasp frame in the root body frame: x along the fingers, z out of the
         palm (the approach direction); its origin is where a grasped object's centre sits.
+    palm_point : tuple of 3 float
+        Grasp-frame point (m) on the palm (or between the jaws' bases) that a grasped
+        sphere rests against: a sphere of radius r is grasped with its centre at
+        ``palm_point + r e_z`` (see :mod:`graspds.sim.grasp_pose`).
     kp : float or None
         Position gain (N m/rad or N/m) given to every finger actuator; ``None`` keeps the
         file's gains.
+    force_limit : float or None
+        Largest force (N m or N) of every finger actuator; ``None`` keeps the file's limit.
+        Together with ``kp`` this sets how hard a finger presses on what it closes on.
+    joint_damping : float or None
+        Viscous damping (N m s/rad or N s/m) of every hand joint; ``None`` keeps the
+        file's. With the force limit it caps the closing speed (limit / damping).
     open_at_upper : tuple of str
         Actuated joints whose *open* position is the upper limit (curl 0 maps to the
         upper limit, curl 1 to the lower one).
@@ -128,8 +140,11 @@ class HandSpec:
     fingers: dict[str, tuple[str, ...]]
     grasp_site_pos: tuple[float, float, float]
     grasp_site_quat: tuple[float, float, float, float]
+    palm_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
     mount_quat: tuple[float, float, float, float] | None = None
     kp: float | None = None
+    force_limit: float | None = None
+    joint_damping: float | None = None
     open_at_upper: tuple[str, ...] = ()
 
     def grasp_type(self, name: str) -> GraspType:
@@ -143,32 +158,13 @@ class HandSpec:
         )
 
 
-def _quat_from_axes(x: tuple[float, float, float], z: tuple[float, float, float]) -> tuple:
-    """Quaternion (w, x, y, z) of the frame with the given x and z axes (y = z cross x)."""
-    xa, za = np.asarray(x, float), np.asarray(z, float)
-    R = np.column_stack([xa, np.cross(za, xa), za])
-    w = np.sqrt(max(0.0, 1.0 + np.trace(R))) / 2.0
-    if w > 1e-6:
-        q = np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
-                      (R[1, 0] - R[0, 1]) / (4 * w)])
-    else:  # rotation by pi: pick the largest diagonal element
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = np.sqrt(max(0.0, 1.0 + R[i, i] - R[j, j] - R[k, k])) * 2.0
-        q = np.zeros(4)
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = s / 4.0
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    return tuple(float(v) for v in q / np.linalg.norm(q))
-
-
 ARMS: dict[str, ArmSpec] = {
     "panda": ArmSpec(
         name="panda",
         joints=tuple(f"joint{i}" for i in range(1, 8)),
         home=(0.0, -0.35, 0.0, -2.3, 0.0, 1.95, np.pi / 4),
         wrist_links=("link6", "link7"),
+        excluded_pairs=(("link0", "link1"),),
     ),
     "iiwa": ArmSpec(
         name="iiwa",
@@ -215,8 +211,11 @@ HANDS: dict[str, HandSpec] = {
             "little": ("r_pinky_proximal", "r_pinky_distal"),
         },
         grasp_site_pos=(-0.045, -0.09, -0.005),
-        grasp_site_quat=_quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
+        grasp_site_quat=quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
+        palm_point=(0.01, 0.0, -0.033),
         kp=5.0,
+        force_limit=0.5,
+        joint_damping=0.2,
     ),
     "jaco3": HandSpec(
         name="jaco3",
@@ -230,7 +229,7 @@ HANDS: dict[str, HandSpec] = {
             "middle": ("pinky_proximal", "pinky_distal"),
         },
         grasp_site_pos=(0.0, 0.0, 0.16),
-        grasp_site_quat=_quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
     ),
     "panda_gripper": HandSpec(
         name="panda_gripper",
@@ -243,7 +242,7 @@ HANDS: dict[str, HandSpec] = {
             "index": ("rightfinger", "finger_joint2_tip"),
         },
         grasp_site_pos=(0.0, 0.0, 0.1),
-        grasp_site_quat=_quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
         open_at_upper=("finger_joint1",),
     ),
 }

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .assets import arm_file, hand_file
+from .contact import apply_contact_model
 from .fingers import FingerMap
 from .objects import SceneObject, Table
 from .robots import ARMS, FINGER_DIM, HANDS, ArmSpec, HandSpec
@@ -87,10 +88,16 @@ def _mount_hand(spec: mujoco.MjSpec, arm: ArmSpec, hand: HandSpec) -> None:
     for material in hspec.materials:  # the Inspire file colours everything black
         if material.rgba[0] + material.rgba[1] + material.rgba[2] < 0.05:
             material.rgba = [0.22, 0.25, 0.32, 1.0]
-    if hand.kp is not None:
-        for act in hspec.actuators:
+    for act in hspec.actuators:
+        if hand.kp is not None:
             act.gainprm[0] = hand.kp
             act.biasprm[1] = -hand.kp
+        if hand.force_limit is not None:
+            act.forcelimited = 1
+            act.forcerange = [-hand.force_limit, hand.force_limit]
+    if hand.joint_damping is not None:
+        for joint in hspec.joints:
+            joint.damping = [hand.joint_damping, 0.0, 0.0]
     root = hspec.body(hand.root)
     if root is None:
         raise ParameterError(f"hand {hand.name!r}: root body {hand.root!r} not in its file")
@@ -181,6 +188,7 @@ def build_scene(
         obj.build(spec)
         if obj.held:
             _add_held_anchor(spec, obj)
+    apply_contact_model(spec)
     model = spec.compile()
     return Scene(model, arm_s, hand_s, all_objects, grasp_type=grasp_type, target=target)
 

@@ -6,7 +6,8 @@ import pytest
 import graspds
 from graspds.data import load_lasa
 from graspds.ds import SEDS
-from graspds.errors import ConvergenceWarning, DemoError, NotFittedError, ParameterError
+from graspds.ds.seds_selection import reproduction_error
+from graspds.errors import DemoError, NotFittedError, ParameterError
 
 
 @pytest.fixture(scope="module")
@@ -16,9 +17,7 @@ def sine():
 
 @pytest.fixture(scope="module")
 def seds_sine(sine):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        return SEDS(4, max_iter=150, random_state=0).fit(sine)
+    return SEDS(4, max_iter=150, n_init=1, random_state=0).fit(sine)
 
 
 def _assert_stable_structure(model, margin_rel=0.0):
@@ -34,9 +33,7 @@ def test_fit_satisfies_the_stability_constraints(seds_sine):
 
 
 def test_mse_fit_beats_its_initial_guess_and_fits_the_data(sine, seds_sine):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        start = SEDS(4, max_iter=1, random_state=0).fit(sine)
+    start = SEDS(4, max_iter=1, n_init=1, random_state=0).fit(sine)
     assert seds_sine.loss_ < 0.7 * start.loss_
     V = sine.velocities()
     rel = np.sqrt(np.mean((seds_sine.velocity(sine.positions()) - V) ** 2) / np.mean(V ** 2))
@@ -44,10 +41,8 @@ def test_mse_fit_beats_its_initial_guess_and_fits_the_data(sine, seds_sine):
 
 
 def test_likelihood_objective(sine):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        start = SEDS(3, objective="likelihood", max_iter=1, random_state=0).fit(sine)
-        m = SEDS(3, objective="likelihood", max_iter=150, random_state=0).fit(sine)
+    start = SEDS(3, objective="likelihood", max_iter=1, n_init=1, random_state=0).fit(sine)
+    m = SEDS(3, objective="likelihood", max_iter=150, n_init=1, random_state=0).fit(sine)
     assert m.loss_ < start.loss_
     _assert_stable_structure(m)
     # the stored joint mixture is the one whose likelihood was optimised
@@ -65,7 +60,7 @@ def test_likelihood_objective(sine):
 
 def test_fit_on_arrays_puts_the_attractor_at_the_origin(spiral):
     X, V = spiral
-    m = SEDS(2, max_iter=300, random_state=0).fit(X, V)
+    m = SEDS(2, max_iter=300, n_init=1, random_state=0).fit(X, V)
     np.testing.assert_array_equal(m.attractor, [0.0, 0.0])
     _assert_stable_structure(m)
     assert m.converged_
@@ -83,17 +78,30 @@ def test_fast_paths_match_the_reference(seds_sine):
 def test_bic_chooses_k_and_seed_reproduces(spiral):
     X, V = spiral
     kw = dict(max_components=4, max_iter=30, random_state=5)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        a, b = SEDS(**kw).fit(X, V), SEDS(**kw).fit(X, V)
+    a, b = SEDS(**kw).fit(X, V), SEDS(**kw).fit(X, V)
     assert 1 <= a.n_components_ <= 4
     np.testing.assert_array_equal(a.means_, b.means_)
 
 
-def test_iteration_limit_warns(sine):
-    with pytest.warns(ConvergenceWarning, match="max_iter=2"):
-        m = SEDS(2, max_iter=2, random_state=0).fit(sine)
+def test_iteration_budget_ends_the_fit_quietly(sine):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = SEDS(2, max_iter=2, n_init=1, random_state=0).fit(sine)
     assert not m.converged_ and m.n_iter_ == 2
+
+
+def test_restarts_keep_the_best_reproduction(sine):
+    one = SEDS(3, max_iter=60, n_init=1, random_state=2).fit(sine)
+    three = SEDS(3, max_iter=60, n_init=3, random_state=2).fit(sine)
+    # restart 0 of the three is the single-restart model
+    assert reproduction_error(three, sine) <= reproduction_error(one, sine)
+
+
+def test_restarts_on_arrays_keep_the_lowest_loss(sine):
+    X, V = sine.positions() - sine.attractor, sine.velocities()
+    one = SEDS(3, max_iter=40, n_init=1, random_state=4).fit(X, V)
+    three = SEDS(3, max_iter=40, n_init=3, random_state=4).fit(X, V)
+    assert three.loss_ <= one.loss_
 
 
 def test_save_load_round_trip(tmp_path, seds_sine):
@@ -115,6 +123,7 @@ def test_save_load_round_trip(tmp_path, seds_sine):
     (dict(reg_covar=-1.0), "reg_covar"),
     (dict(tol=float("nan")), "tol"),
     (dict(max_iter=0), "max_iter"),
+    (dict(n_init=0), "n_init"),
 ])
 def test_bad_parameters(spiral, kwargs, match):
     X, V = spiral

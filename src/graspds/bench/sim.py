@@ -35,29 +35,49 @@ def _demo_scene():
     return ball_scene([BallTrial(*DEMO_BALL)])
 
 
-def _contact_sheet(frames: list[np.ndarray], columns: int = 2) -> np.ndarray:
-    """Frames (each (h, w, 3)) tiled row by row into one image."""
-    rows = [np.concatenate(frames[i:i + columns], axis=1) for i in range(0, len(frames), columns)]
-    return np.concatenate(rows, axis=0)
+def _save_sheet(images: list[np.ndarray], titles: list[str], title: str, path: Path,
+                columns: int = 3) -> Path:
+    """Tile RGB images (each (h, w, 3) uint8) with a caption each into a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = -(-len(images) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.0 * columns, 3.2 * rows + 0.4),
+                             squeeze=False)
+    for ax in axes.flat:
+        ax.axis("off")
+    for ax, image, caption in zip(axes.flat, images, titles):
+        ax.imshow(image)
+        ax.set_title(caption, fontsize=10)
+    fig.suptitle(title, fontsize=12)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def render_demo_episode(out_dir: Path) -> list[Path]:
     """Run one scripted reach-and-grasp of a ball on the table (Panda + Inspire hand) and
-    write ``sim_grasp.png`` (six key frames: the reach from the front, then close-ups of
-    the hand at the grasp and after the lift) and ``sim_grasp.gif`` into ``out_dir``.
+    write ``sim_grasp.png`` (six captioned key frames: the reach from the front, then
+    close-ups of the hand and the ball while closing, holding and after the lift) and
+    ``sim_grasp.gif`` into ``out_dir``.
 
     Returns the written paths.
     """
-    from ..sim import SceneRenderer, save_clip, save_png
+    from ..sim import SceneRenderer, save_clip
     from ..sim.episode import Recording, run_episode
     from ..sim.reach_grasp import ReachGraspPolicy
 
     out_dir = Path(out_dir)
     scene = _demo_scene()
-    stills: list[np.ndarray] = []
+    stills: list[tuple[str, np.ndarray]] = []
 
     class Snapshots:
-        """The policy, plus close-ups at its phase changes."""
+        """The policy, plus a close-up when the fingers start closing and one when they
+        hold (the frame shown is the state the policy saw)."""
 
         def __init__(self, policy, renderer) -> None:
             self.policy, self.renderer, self.seen = policy, renderer, set()
@@ -70,18 +90,23 @@ def render_demo_episode(out_dir: Path) -> list[Path]:
             command = self.policy.step(state, dt)
             if self.policy.phase in ("close", "hold") and self.policy.phase not in self.seen:
                 self.seen.add(self.policy.phase)
-                stills.append(self.renderer.render("hand"))
+                label = "fingers closing" if self.policy.phase == "close" else "holding"
+                stills.append((f"{label}, t = {state.time:.1f} s",
+                               self.renderer.render("hand")))
             return command
 
     with SceneRenderer(scene, 400, 300) as renderer:
         policy = Snapshots(ReachGraspPolicy.for_scene(scene), renderer)
         episode = run_episode(policy, scene, rate_hz=100.0, duration=5.0, lift_test=True,
                               record=Recording(fps=10.0, width=400, height=300, view="front"))
-        stills.append(renderer.render("hand"))
-    frames = episode.frames
-    reach = [frames[i] for i in np.linspace(0, len(frames) - 1, 6).astype(int)[[0, 2, 5]]]
-    sheet = _contact_sheet(reach + stills[:3], columns=3)
-    png = save_png(sheet, out_dir / "sim_grasp.png")
+        stills.append((f"after the 10 cm lift: success = {episode.grasp.success}",
+                       renderer.render("hand")))
+    frames, times = episode.frames, episode.frame_times
+    picks = [0, len(frames) // 4, len(frames) // 2]
+    images = [frames[i] for i in picks] + [image for _, image in stills[:3]]
+    titles = [f"front view, t = {times[i]:.1f} s" for i in picks] + [t for t, _ in stills[:3]]
+    png = _save_sheet(images, titles, "Scripted top grasp of a 4 cm ball (Panda + Inspire hand)",
+                      out_dir / "sim_grasp.png")
     gif = save_clip(frames[::2], out_dir / "sim_grasp.gif", fps=5.0)
     return [png, gif]
 

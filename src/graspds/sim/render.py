@@ -29,28 +29,59 @@ class CameraView:
     elevation: float
 
 
-def default_view(scene: Scene, kind: str = "front") -> CameraView:
-    """A view framing the robot and the objects it works on.
+def _robot_points(scene: Scene) -> np.ndarray:
+    """World positions (k, 3) of the robot's body origins (the arm's base and below)."""
+    m, d = scene.model, scene.data
+    base = m.body("base").id
+    bodies = [b for b in range(m.nbody) if b == base or m.body_rootid[b] == m.body_rootid[base]]
+    return d.xpos[bodies]
 
-    ``kind`` is ``"front"`` (from the front-left, above the table), ``"side"``,
-    ``"top"`` or ``"hand"`` (close-up of the hand).
+
+def hand_view(scene: Scene, elevation: float = -20.0) -> CameraView:
+    """A close-up framing the hand and the current target object.
+
+    It looks at the midpoint of the grasp frame and the target, across the fingers
+    (along the grasp frame's y axis, horizontally), from the side away from the arm's
+    base so that the arm stays behind the hand; the distance grows with the separation
+    of hand and target so that both stay in view.
     """
     d = scene.data
-    hand = d.site_xpos[scene.ee_site]
-    pts = [np.zeros(3) + d.xpos[scene.model.body("base").id], hand]
-    pts += [d.xpos[scene.handles[n].body] for n in scene.free_objects]
-    pts = np.array(pts)
+    hand = d.site_xpos[scene.ee_site].copy()
+    target = hand if scene.target is None else d.xpos[scene.handles[scene.target].body]
+    lookat = 0.5 * (hand + target)
+    across = d.site_xmat[scene.ee_site].reshape(3, 3)[:, 1].copy()
+    across[2] = 0.0
+    if np.linalg.norm(across) < 1e-6:  # fingers vertical: look along the finger plane
+        across = d.site_xmat[scene.ee_site].reshape(3, 3)[:, 2].copy()
+        across[2] = 0.0
+    across /= np.linalg.norm(across)
+    if across @ (lookat - d.xpos[scene.model.body("base").id]) < 0:
+        across = -across
+    distance = 0.35 + 1.6 * float(np.linalg.norm(hand - target))
+    azimuth = float(np.degrees(np.arctan2(-across[1], -across[0])))
+    return CameraView(tuple(lookat), distance, azimuth, elevation)
+
+
+def default_view(scene: Scene, kind: str = "front") -> CameraView:
+    """A view framing the whole robot and the objects it works on.
+
+    ``kind`` is ``"front"`` (from the front-left, above the table), ``"side"``,
+    ``"top"`` or ``"hand"`` (close-up of the hand and the target, :func:`hand_view`).
+    """
+    if kind == "hand":
+        return hand_view(scene)
+    d = scene.data
+    pts = np.vstack([_robot_points(scene)] + [d.xpos[scene.handles[n].body][None]
+                                              for n in scene.free_objects])
     centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
     extent = float(np.max(pts.max(axis=0) - pts.min(axis=0)))
-    distance = max(0.9, 1.2 * extent + 0.4)
+    distance = max(1.0, 1.3 * extent + 0.5)
     if kind == "front":
-        return CameraView(tuple(centre + [0, 0, 0.1]), distance, 145.0, -22.0)
+        return CameraView(tuple(centre), distance, 145.0, -22.0)
     if kind == "side":
-        return CameraView(tuple(centre + [0, 0, 0.1]), distance, 90.0, -12.0)
+        return CameraView(tuple(centre), distance, 90.0, -12.0)
     if kind == "top":
         return CameraView(tuple(centre), distance, 180.0, -80.0)
-    if kind == "hand":
-        return CameraView(tuple(hand), 0.45, 150.0, -25.0)
     raise ParameterError(f"view kind={kind!r} is unknown; choose front, side, top or hand")
 
 

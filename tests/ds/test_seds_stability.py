@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspds.data import load_lasa
+from graspds.data import load_lasa, subsample
 from graspds.ds import SEDS
 
 SHAPES = ("Angle", "Leaf_2", "Sshape")
@@ -13,10 +13,10 @@ SHAPES = ("Angle", "Leaf_2", "Sshape")
 
 @pytest.fixture(scope="module")
 def fitted():
-    """Default SEDS (K by BIC) fitted on training demos 1-4 of each shape."""
+    """Default SEDS (K by BIC) fitted on demos 1-4 of each shape, sub-sampled x2 (dsopt)."""
     models = {}
     for name in SHAPES:
-        demos = load_lasa(name)[0:4]
+        demos = subsample(load_lasa(name)[0:4], 2)
         models[name] = (demos, SEDS(random_state=0).fit(demos))
     return models
 
@@ -36,10 +36,10 @@ def test_random_starts_in_three_times_the_box_all_converge(fitted, name):
     A, _ = model.local_linear_systems()
     for k in range(model.n_components_):
         assert np.linalg.eigvalsh(A[k] + A[k].T).max() < 0.0
-    out = model.rollout_batch(X0, dt=0.01, max_steps=20_000, tol=0.1, method="rk4")
+    out = model.rollout_batch(X0, dt=0.01, max_steps=6000, tol=0.1, method="rk4")
     far = np.linalg.norm(out.x_final - model.attractor, axis=1)
     assert out.converged.all(), f"{(~out.converged).sum()} of 1000 starts did not converge (max dist {far.max():.3g} mm)"
-    assert out.steps.max() < 20_000
+    assert out.steps.max() < 6000
 
 
 @pytest.mark.slow

@@ -6,8 +6,7 @@ from graspds.sim import HANDS, Sphere, Stand, build_scene
 from graspds.sim.episode import run_episode
 from graspds.sim.grasp import enclosure_margin, is_enclosed
 from graspds.sim.grasp_planner import TopGraspPlanner
-from graspds.sim.grasp_pose import (DEFAULT_YAW_OFFSET, sphere_hold_point, sphere_top_grasp,
-                                    top_grasp_quat)
+from graspds.sim.grasp_pose import sphere_hold_point, sphere_top_grasp, top_grasp_quat
 from graspds.sim.grasp_trials import (HAND_GAP, RADIUS_RANGE, TRIAL_KINDS, BallTrial,
                                       ball_scene, run_trial, sample_trials)
 from graspds.sim.lift import LIFT_HEIGHT
@@ -24,7 +23,7 @@ def test_top_grasp_puts_the_palm_on_top_of_the_ball():
     np.testing.assert_allclose(R[:, 2], [0, 0, -1], atol=1e-12)  # palm faces down
     np.testing.assert_allclose(p + R @ sphere_hold_point(hand, r), centre, atol=1e-12)
     heading = np.arctan2(R[1, 0], R[0, 0])
-    np.testing.assert_allclose(heading, np.arctan2(0.2, 0.5) + DEFAULT_YAW_OFFSET, atol=1e-12)
+    np.testing.assert_allclose(heading, np.arctan2(0.2, 0.5) + hand.top_grasp_yaw, atol=1e-12)
     # the palm surface (palm_point) is r above the centre: the palm just touches the top
     palm = p + R @ np.asarray(hand.palm_point)
     np.testing.assert_allclose(palm[2] - centre[2], r, atol=1e-12)
@@ -105,13 +104,14 @@ def test_planner_turns_the_wrist_away_from_the_other_ball():
     target = BallTrial((0.609, -0.188, 0.0378), 0.0378)
     scene = ball_scene([first, target])
     planner = TopGraspPlanner(scene)
-    assert not planner.is_clear("ball2", target.centre, target.radius, DEFAULT_YAW_OFFSET)
+    default = scene.hand.top_grasp_yaw
+    assert not planner.is_clear("ball2", target.centre, target.radius, default)
     poses = {n: scene.object_pose(n) for n in scene.free_objects}
     offset = planner.yaw_offset("ball2", target.centre, target.radius, poses)
-    assert offset != DEFAULT_YAW_OFFSET
+    assert offset != default
     assert planner.is_clear("ball2", target.centre, target.radius, offset)
     alone = TopGraspPlanner(ball_scene([target]))
-    assert alone.yaw_offset("ball", target.centre, target.radius, {}) == DEFAULT_YAW_OFFSET
+    assert alone.yaw_offset("ball", target.centre, target.radius, {}) == default
 
 
 def test_reach_grasp_policy_validates_its_inputs():
@@ -121,3 +121,13 @@ def test_reach_grasp_policy_validates_its_inputs():
         ReachGraspPolicy(hand="claw")
     with pytest.raises(ParameterError, match="radius"):
         ReachGraspPolicy(radius={"ball": 0.04}).target_radius("cube")
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("hand,radius", [("panda_gripper", 0.03), ("jaco3", 0.04)])
+def test_other_hands_grasp_a_ball_from_above(hand, radius):
+    """The parallel-jaw gripper opens 7.8 cm (balls up to r = 3.9 cm); the Jaco's three
+    long fingers hold balls from r = 3.3 cm (smaller ones slip between the fingertips)."""
+    result, _, scene = run_trial(BallTrial((0.5, -0.1, radius), radius), hand=hand)
+    assert result.success, result.outcome
+    assert len(result.outcome.fingers) == len(scene.hand.fingers) - 1  # every finger

@@ -26,7 +26,9 @@ def test_jacobian_matches_finite_differences(kin):
 
 
 @pytest.mark.sim
-def test_ik_reaches_95_of_100_random_reachable_poses(kin):
+@pytest.mark.parametrize("arm,hand", [("panda", "inspire"), ("iiwa", "inspire")])
+def test_ik_reaches_95_of_100_random_reachable_poses(arm, hand):
+    kin = Kinematics(build_scene(arm, hand, table=None))
     rng = np.random.default_rng(1)
     hits = 0
     for i in range(100):

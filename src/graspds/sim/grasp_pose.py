@@ -3,7 +3,7 @@
 The grasp frame (x along the fingers, z out of the palm) is turned palm down,
 ``z = -e_z``, with the fingers along the horizontal heading
 
-    psi = atan2(c_y - b_y, c_x - b_x) + yaw_offset,
+    psi = atan2(c_y - b_y, c_x - b_x) + yaw_offset     (default HandSpec.top_grasp_yaw),
 
 where ``c`` is the sphere's centre and ``b`` the arm's base. A sphere of radius ``r`` is
 held against the palm: its centre sits at the grasp-frame point
@@ -16,13 +16,17 @@ on the table leaves no room for a thumb or fingers under it, so only a grasp fro
 can wrap it; with the fingers pointing radially away from the base the wrist has to be
 held flat and low, and IK from the home pose reaches 10 % of those poses, while turning
 the fingers 45-90 degrees clockwise (seen from above) lets the forearm come in from the
-side: 100 % reached and collision free. ``DEFAULT_YAW_OFFSET`` = -60 degrees sits in
-the middle of that range; offsets from -105 to -20 degrees still reach 97.5-100 %.
+side: 100 % reached and collision free. The Inspire hand's ``top_grasp_yaw`` = -60
+degrees sits in the middle of that range; offsets from -105 to -20 degrees (the default
+plus ``YAW_STEPS``) still reach 97.5-100 %. A hand that is symmetric about its approach
+axis (``HandSpec.grasp_symmetry``, the parallel-jaw gripper) takes the equivalent
+heading nearest a reference, the hand's heading when the reach starts, so that the
+wrist does not run into its joint limit.
 
 With other objects on the table the hand and forearm, which lie flat over the table
 behind the fingers, can land on one of them;
 :class:`graspds.sim.grasp_planner.TopGraspPlanner` then turns the heading within that
-range (``YAW_OFFSETS``) to one whose arm configuration is collision free.
+range to one whose arm configuration is collision free.
 """
 
 from __future__ import annotations
@@ -32,9 +36,8 @@ import numpy as np
 from .robots import HandSpec
 from .rotations import quat_from_axes, quat_to_matrix
 
-DEFAULT_YAW_OFFSET = -np.pi / 3  # rad
-#: Candidate offsets (rad), reachable from the home pose (see the module docstring).
-YAW_OFFSETS = tuple(np.deg2rad(np.arange(-105.0, -19.0, 5.0)))
+#: Steps (rad) from a hand's default heading offset to candidate offsets, smallest first.
+YAW_STEPS = tuple(sorted(np.deg2rad(np.arange(-45.0, 41.0, 5.0)), key=abs))
 
 
 def top_grasp_quat(heading: float) -> np.ndarray:
@@ -54,8 +57,14 @@ def _heading(centre: np.ndarray, base_position) -> float:
     return float(np.arctan2(rel[1], rel[0]))
 
 
+def yaw_candidates(hand: HandSpec) -> tuple[float, ...]:
+    """Heading offsets (rad) to try for a top grasp, the hand's default first."""
+    return tuple(float(hand.top_grasp_yaw + step) for step in YAW_STEPS)
+
+
 def sphere_top_grasp(hand: HandSpec, centre, radius: float, base_position=(0.0, 0.0, 0.0),
-                     yaw_offset: float = DEFAULT_YAW_OFFSET) -> tuple[np.ndarray, np.ndarray]:
+                     yaw_offset: float | None = None,
+                     reference_heading: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Grasp-frame pose for a top grasp of a sphere (see the module docstring).
 
     Parameters
@@ -67,8 +76,11 @@ def sphere_top_grasp(hand: HandSpec, centre, radius: float, base_position=(0.0, 
         Sphere radius, m.
     base_position : array-like (3,)
         The arm base's position, m (world).
-    yaw_offset : float
-        Heading of the fingers relative to the base-to-sphere direction, rad.
+    yaw_offset : float, optional
+        Heading of the grasp frame's x axis relative to the base-to-sphere direction, rad
+        (default ``hand.top_grasp_yaw``).
+    reference_heading : float, optional
+        For a symmetric hand: the heading (rad) the result should be nearest to.
 
     Returns
     -------
@@ -78,5 +90,11 @@ def sphere_top_grasp(hand: HandSpec, centre, radius: float, base_position=(0.0, 
         Grasp-frame orientation (w, x, y, z).
     """
     c = np.asarray(centre, float)
-    quat = top_grasp_quat(_heading(c, base_position) + yaw_offset)
+    offset = hand.top_grasp_yaw if yaw_offset is None else yaw_offset
+    heading = _heading(c, base_position) + offset
+    if hand.grasp_symmetry > 1 and reference_heading is not None:
+        period = 2.0 * np.pi / hand.grasp_symmetry
+        heading = reference_heading + (heading - reference_heading + period / 2) % period \
+            - period / 2
+    quat = top_grasp_quat(heading)
     return c - quat_to_matrix(quat) @ sphere_hold_point(hand, radius), quat

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .control import clip_norm
-from .grasp_pose import DEFAULT_YAW_OFFSET, sphere_hold_point, sphere_top_grasp
+from .grasp_pose import sphere_hold_point, sphere_top_grasp
 from .kinematics import orientation_error
 from .robots import FINGER_DIM, HANDS, HandSpec
 from .rotations import quat_to_matrix
@@ -85,8 +85,10 @@ class ReachGraspPolicy:
     base_position : array-like (3,)
         The arm base's position (m), for the grasp heading.
     yaw_offset : float, optional
-        Finger heading relative to the base-to-target direction (rad); ``None``: chosen
-        by ``planner``, or ``DEFAULT_YAW_OFFSET`` without one.
+        Heading of the grasp frame's x axis relative to the base-to-target direction
+        (rad); ``None``: chosen by ``planner``, or the hand's ``top_grasp_yaw`` without
+        one. A symmetric hand (``HandSpec.grasp_symmetry``) takes the equivalent heading
+        nearest the one it had at the first step.
     planner : TopGraspPlanner, optional
         Picks a heading whose arm configuration clears the other objects
         (:class:`~graspds.sim.grasp_planner.TopGraspPlanner`); asked again when the
@@ -132,6 +134,7 @@ class ReachGraspPolicy:
         self.planner = planner
         self._yaw_offset: float | None = None
         self._planned: dict[str, np.ndarray] = {}
+        self._reference_heading: float | None = None
         self.orientation_tolerance = orientation_tolerance
         self.phase = "approach"
         self._target: str | None = None
@@ -172,10 +175,14 @@ class ReachGraspPolicy:
         centre = state.target_state.position
         r = self.target_radius(state.target)
         if self.orientation is None:
+            if self._reference_heading is None:
+                x_axis = quat_to_matrix(state.ee_quat)[:, 0]
+                self._reference_heading = float(np.arctan2(x_axis[1], x_axis[0]))
             offset = self.yaw_offset
             if offset is None:
                 offset = self._planned_offset(state, centre, r)
-            p, quat = sphere_top_grasp(self.hand, centre, r, self.base_position, offset)
+            p, quat = sphere_top_grasp(self.hand, centre, r, self.base_position, offset,
+                                       self._reference_heading)
         else:
             quat = self.orientation
             p = centre - quat_to_matrix(quat) @ sphere_hold_point(self.hand, r)
@@ -184,7 +191,7 @@ class ReachGraspPolicy:
     def _planned_offset(self, state: RobotState, centre: np.ndarray, radius: float) -> float:
         """The planner's heading offset, asked again only when needed."""
         if self.planner is None:
-            return DEFAULT_YAW_OFFSET
+            return float(self.hand.top_grasp_yaw)
         free = self.planner.scene.free_objects
         now = {n: state.objects[n].position for n in free if n in state.objects}
         moved = (self._yaw_offset is None or self._planned.get("__target__") != state.target
@@ -192,8 +199,9 @@ class ReachGraspPolicy:
                         for n in now if n in self._planned))
         if moved:
             poses = {n: (state.objects[n].position, state.objects[n].quat) for n in now}
-            self._yaw_offset = self.planner.yaw_offset(state.target, centre, radius, poses,
-                                                       previous=self._yaw_offset)
+            self._yaw_offset = self.planner.yaw_offset(
+                state.target, centre, radius, poses, previous=self._yaw_offset,
+                reference_heading=self._reference_heading)
             self._planned = {n: p.copy() for n, p in now.items()}
             self._planned["__target__"] = state.target
         return self._yaw_offset

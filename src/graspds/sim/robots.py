@@ -119,6 +119,13 @@ class HandSpec:
         Grasp-frame point (m) on the palm (or between the jaws' bases) that a grasped
         sphere rests against: a sphere of radius r is grasped with its centre at
         ``palm_point + r e_z`` (see :mod:`graspds.sim.grasp_pose`).
+    top_grasp_yaw : float
+        Default heading (rad) of the grasp frame's x axis in a top grasp, relative to the
+        direction from the arm's base to the object.
+    grasp_symmetry : int
+        The hand grasps the same way after turning by ``2 pi / grasp_symmetry`` about its
+        approach axis (2 for a parallel-jaw gripper); a top grasp then takes the
+        equivalent heading nearest the hand's current one.
     kp : float or None
         Position gain (N m/rad or N/m) given to every finger actuator; ``None`` keeps the
         file's gains.
@@ -141,6 +148,8 @@ class HandSpec:
     grasp_site_pos: tuple[float, float, float]
     grasp_site_quat: tuple[float, float, float, float]
     palm_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    top_grasp_yaw: float = 0.0
+    grasp_symmetry: int = 1
     mount_quat: tuple[float, float, float, float] | None = None
     kp: float | None = None
     force_limit: float | None = None
@@ -213,6 +222,7 @@ HANDS: dict[str, HandSpec] = {
         grasp_site_pos=(-0.045, -0.09, -0.005),
         grasp_site_quat=quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
         palm_point=(0.01, 0.0, -0.033),
+        top_grasp_yaw=-np.pi / 3,
         kp=5.0,
         force_limit=0.5,
         joint_damping=0.2,
@@ -230,6 +240,8 @@ HANDS: dict[str, HandSpec] = {
         },
         grasp_site_pos=(0.0, 0.0, 0.16),
         grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        palm_point=(0.0, 0.0, -0.031),
+        open_at_upper=("joint_thumb", "joint_index", "joint_pinky"),
     ),
     "panda_gripper": HandSpec(
         name="panda_gripper",
@@ -243,6 +255,9 @@ HANDS: dict[str, HandSpec] = {
         },
         grasp_site_pos=(0.0, 0.0, 0.1),
         grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        palm_point=(0.0, 0.0, -0.029),
+        top_grasp_yaw=np.pi / 2,
+        grasp_symmetry=2,
         open_at_upper=("finger_joint1",),
     ),
 }

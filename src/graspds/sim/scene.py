@@ -85,6 +85,10 @@ def _add_visuals(spec: mujoco.MjSpec, floor_z: float) -> None:
 
 def _mount_hand(spec: mujoco.MjSpec, arm: ArmSpec, hand: HandSpec) -> None:
     hspec = mujoco.MjSpec.from_file(str(hand_file(hand.name)))
+    # robosuite writes every model file in radians (it merges grippers into robots that
+    # declare angle="radian"); files without a <compiler> tag would parse as degrees,
+    # which turned the Jaco's 1.51 rad finger range into 1.51 degrees.
+    hspec.compiler.degree = False
     for material in hspec.materials:  # the Inspire file colours everything black
         if material.rgba[0] + material.rgba[1] + material.rgba[2] < 0.05:
             material.rgba = [0.22, 0.25, 0.32, 1.0]

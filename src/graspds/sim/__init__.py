@@ -25,7 +25,15 @@ from .objects import (  # noqa: E402
     WallWithWindow,
 )
 from .render import CameraView, SceneRenderer, default_view, save_clip, save_png  # noqa: E402
-from .robots import ARMS, FINGER_COMPONENTS, FINGER_DIM, HANDS, ArmSpec, GraspType, HandSpec  # noqa: E402
+from .robots import (  # noqa: E402
+    ARMS,
+    FINGER_COMPONENTS,
+    FINGER_DIM,
+    HANDS,
+    ArmSpec,
+    GraspType,
+    HandSpec,
+)
 from .scene import Scene, build_scene  # noqa: E402
 
 __all__ = [

@@ -208,7 +208,8 @@ class ToolOnBoard(_FreeObject):
         bx, by, bz = self.board_half_size
         px, py, pz = self.position
         board = spec.worldbody.add_body(name=f"{self.name}_board", pos=[px, py, pz - bz])
-        board.add_geom(name=f"{self.name}_board/geom", group=VISIBLE_GROUP, type=_BOX, size=[bx, by, bz],
+        board.add_geom(name=f"{self.name}_board/geom", group=VISIBLE_GROUP, type=_BOX,
+                       size=[bx, by, bz],
                        rgba=[0.55, 0.4, 0.25, 1])
         board.add_site(name=f"{self.name}_board/top", pos=[0, 0, bz], size=[0.006, 0, 0],
                        group=3)
@@ -245,8 +246,8 @@ class Table(SceneObject):
         hx, hy = self.half_size
         t = self.thickness / 2
         body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
-        body.add_geom(name=f"{self.name}/top", group=VISIBLE_GROUP, type=_BOX, size=[hx, hy, t], pos=[0, 0, -t],
-                      rgba=list(self.rgba))
+        body.add_geom(name=f"{self.name}/top", group=VISIBLE_GROUP, type=_BOX,
+                      size=[hx, hy, t], pos=[0, 0, -t], rgba=list(self.rgba))
         leg = self.leg_height / 2
         for sx in (-1, 1):
             for sy in (-1, 1):
@@ -294,7 +295,8 @@ class WallWithWindow(SceneObject):
             "top": ((wy0, wy1), (wz1, z1)),
         }
         for part, ((ya, yb), (za, zb)) in panels.items():
-            body.add_geom(name=f"{self.name}/{part}", group=VISIBLE_GROUP, type=_BOX, rgba=list(self.rgba),
+            body.add_geom(name=f"{self.name}/{part}", group=VISIBLE_GROUP, type=_BOX,
+                          rgba=list(self.rgba),
                           size=[t, (yb - ya) / 2, (zb - za) / 2],
                           pos=[0, (ya + yb) / 2, (za + zb) / 2])
         body.add_site(name=f"{self.name}/window", pos=[0, cy, cz], size=[0.006, 0, 0],
@@ -345,7 +347,8 @@ class BoltSlot(SceneObject):
         body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
         h = self.bolt_height / 2
         for i, (x, y) in enumerate(self.bolt_positions()):
-            body.add_geom(name=f"{self.name}/bolt{i}", group=VISIBLE_GROUP, type=_CYLINDER, rgba=list(self.rgba),
+            body.add_geom(name=f"{self.name}/bolt{i}", group=VISIBLE_GROUP, type=_CYLINDER,
+                          rgba=list(self.rgba),
                           size=[self.bolt_radius, h, 0], pos=[x, y, h])
         (x0, y0), (x1, y1) = self.path[0], self.path[-1]
         body.add_site(name=f"{self.name}/entry", pos=[x0, y0, self.site_height],

@@ -107,7 +107,8 @@ class DSPolicy:
 
 def overhand_grasp(pitch: float = np.pi / 4) -> np.ndarray:
     """Grasp-frame orientation (w, x, y, z) of an overhand grasp: fingers pointing along
-    +x (away from the robot) tilted down by ``pitch`` rad, palm facing the object below."""
+    +x (away from the robot) tilted down by ``pitch`` rad, the palm facing down and back
+    towards the robot (``pitch = 0``: palm straight down)."""
     x = np.array([np.cos(pitch), 0.0, -np.sin(pitch)])
     z = np.array([-np.sin(pitch), 0.0, -np.cos(pitch)])
     return np.array(quat_from_axes(tuple(x), tuple(z)))

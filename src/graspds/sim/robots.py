@@ -16,9 +16,10 @@ The finger state (thesis Sec. 2.5.1) has six components, each a normalised curl 
 Each actuated hand joint follows one component (``component[j]``) through an affine
 map ``n_j = offset_j + gain_j s[c(j)]`` whose (offset, gain) the current grasp type may
 set (default (0, 1)); this is how the Inspire thumb's opposition, which the thesis state
-does not name, follows the thumb curl differently in a power and a pinch grasp. Components a hand lacks (the Jaco has three fingers, the Panda
-gripper two) are *virtual*: they are integrated from the command but move no joint, so
-a finger DS still sees the state it commands.
+does not name, follows the thumb curl differently in a power and a pinch grasp.
+Components a hand lacks (the Jaco has three fingers, the Panda gripper two) are
+*virtual*: they are integrated from the command but move no joint, so a finger DS still
+sees the state it commands.
 """
 
 from __future__ import annotations

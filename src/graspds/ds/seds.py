@@ -103,7 +103,7 @@ class SEDS(MixtureDS):
     _fitted_attributes = MixtureDS._fitted_attributes + ("loss_", "n_iter_", "converged_")
 
     def __init__(self, n_components: int | None = None, *, objective: str = "mse",
-                 max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 1e-2,
+                 max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 2e-2,
                  max_iter: int = 200, tol: float = 1e-9, n_init: int = 3, random_state: Any = None) -> None:
         self.n_components = n_components
         self.objective = objective

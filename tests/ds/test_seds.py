@@ -2,6 +2,8 @@ import warnings
 
 import numpy as np
 import pytest
+from scipy.special import logsumexp
+from scipy.stats import multivariate_normal
 
 import graspds
 from graspds.data import load_lasa
@@ -45,17 +47,14 @@ def test_likelihood_objective(sine):
     m = SEDS(3, objective="likelihood", max_iter=150, n_init=1, random_state=0).fit(sine)
     assert m.loss_ < start.loss_
     _assert_stable_structure(m)
-    # the stored joint mixture is the one whose likelihood was optimised
-    from graspds.mixtures import GaussianMixture
-
-    g = GaussianMixture(3)
-    g._set_state(dict(weights_=m.priors_, means_=m.means_, covariances_=m.covariances_, n_components_=3,
-                      converged_=True, n_iter_=0, lower_bound_=0.0, bic_scores_=None))
+    # the stored joint mixture (data units) is the one whose likelihood was optimised
+    # (normalised units): the two differ by the log-Jacobian of the normalisation only
     data = np.hstack([sine.positions(), sine.velocities()])
-    # normalisation changes the density by the constant log-Jacobian 2 d log(s) terms only
-    X = sine.positions() - sine.attractor
-    s_x, s_v = np.sqrt(np.mean(X ** 2)), np.sqrt(np.mean(sine.velocities() ** 2))
-    assert -g.score(data) - 2 * (np.log(s_x) + np.log(s_v)) == pytest.approx(m.loss_, rel=1e-8)
+    log_p = logsumexp(np.stack([np.log(m.priors_[k]) + multivariate_normal(m.means_[k], m.covariances_[k]).logpdf(data)
+                                for k in range(3)], axis=1), axis=1)
+    s_x = np.sqrt(np.mean((sine.positions() - sine.attractor) ** 2))
+    s_v = np.sqrt(np.mean(sine.velocities() ** 2))
+    assert -log_p.mean() - 2 * (np.log(s_x) + np.log(s_v)) == pytest.approx(m.loss_, rel=1e-8)
 
 
 def test_fit_on_arrays_puts_the_attractor_at_the_origin(spiral):

@@ -195,7 +195,6 @@ class SEDS(MixtureDS):
         self.n_iter_ = int(result.nit)
         self.converged_ = bool(result.status == 0)
         p = layout.unpack(result.x)
-        d = layout.d
         Sx = np.linalg.inv(p.W.transpose(0, 2, 1) @ p.W)
         Sx = 0.5 * (Sx + Sx.transpose(0, 2, 1))
         if p.V is not None:

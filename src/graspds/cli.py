@@ -141,14 +141,13 @@ def plot(
     data: Annotated[str | None, typer.Option(help="Also draw these demonstrations (.npz/.csv or lasa:NAME).")] = None,
 ) -> None:
     """Streamlines of a saved 2-D model over its training region (optionally with demonstrations)."""
-    from .bench.plots import plot_field
+    from .bench.plots import default_region, plot_field
     from .io import load
 
     model = load(model_path)
     _require_2d(model)
     demos = [d.x for d in _load_demos(data)] if data else []
-    region = getattr(model, "training_box_", None)
-    corners = [np.asarray(region)] if region is not None else [model.attractor[None, :] + [[-1, -1], [1, 1]]]
+    corners = [] if demos else [default_region(model)]
     out = output or model_path.with_suffix(".png")
     title = model_path.name + (f" with {data}" if data else "")
     plot_field(out, model, title=title, train=demos, frame=corners)

@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..ds import DynamicalSystem  # noqa: E402
+from ..ds.gmrds import MixtureDS  # noqa: E402
 
 
 def padded_box(points: np.ndarray, pad: float = 0.15) -> tuple[np.ndarray, np.ndarray]:
@@ -21,6 +22,24 @@ def padded_box(points: np.ndarray, pad: float = 0.15) -> tuple[np.ndarray, np.nd
     lo, hi = points.min(axis=0), points.max(axis=0)
     span = np.maximum(hi - lo, 1e-9)
     return lo - pad * span, hi + pad * span
+
+
+def default_region(ds: DynamicalSystem, n_std: float = 2.0) -> np.ndarray:
+    """Corners ``(2, d)`` of the region a field is worth drawing on, without data.
+
+    For a mixture-based DS: the attractor and every component's position mean
+    +- ``n_std`` standard deviations (the region the demonstrations covered); for any
+    other DS: the attractor +- 1 state unit.
+    """
+    x_star = ds.attractor
+    if isinstance(ds, MixtureDS):
+        d = ds.dim
+        mu = ds.means_[:, :d]
+        sd = np.sqrt(np.diagonal(ds.covariances_[:, :d, :d], axis1=1, axis2=2))
+        lo = np.minimum((mu - n_std * sd).min(axis=0), x_star)
+        hi = np.maximum((mu + n_std * sd).max(axis=0), x_star)
+        return np.vstack([lo, hi])
+    return np.vstack([x_star - 1.0, x_star + 1.0])
 
 
 def draw_streamlines(ax: plt.Axes, ds: DynamicalSystem, lo: np.ndarray, hi: np.ndarray,
@@ -33,8 +52,10 @@ def draw_streamlines(ax: plt.Axes, ds: DynamicalSystem, lo: np.ndarray, hi: np.n
     gx, gy = np.meshgrid(xs, ys)
     V = ds.velocity(np.column_stack([gx.ravel(), gy.ravel()]))
     u, v = V[:, 0].reshape(gx.shape), V[:, 1].reshape(gx.shape)
-    speed = np.hypot(u, v)
-    ax.streamplot(xs, ys, u, v, color=speed, cmap="Blues", density=1.3, linewidth=0.8, arrowsize=0.8)
+    log_speed = np.log10(np.hypot(u, v) + 1e-12)
+    # Colour by log speed on the darker 40-100 % of "Blues", so slow regions stay visible.
+    cmap = matplotlib.colors.ListedColormap(plt.get_cmap("Blues")(np.linspace(0.4, 1.0, 256)))
+    ax.streamplot(xs, ys, u, v, color=log_speed, cmap=cmap, density=1.3, linewidth=0.8, arrowsize=0.8)
     ax.plot(*ds.attractor, marker="*", color="k", markersize=14, zorder=5, label="attractor")
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])

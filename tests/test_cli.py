@@ -84,3 +84,14 @@ def test_rollout_rejects_wrong_dimension(tmp_path, capsys, monkeypatch):
 def test_bad_option_value_is_a_usage_error(capsys, monkeypatch):
     code, text = run(["fit", "--data", "lasa:Angle", "-o", "x.npz", "--method", "dmp"], capsys, monkeypatch)
     assert code == 2 and "Traceback" not in text
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("suite", ["gsvm", "sim"])
+def test_quick_benches_run_from_the_cli(suite, tmp_path, capsys, monkeypatch):
+    if suite == "sim":
+        pytest.importorskip("mujoco")
+    out = tmp_path / f"{suite}.json"
+    code, text = run(["bench", suite, "--quick", "--json", str(out)], capsys, monkeypatch)
+    assert code == 0, text
+    assert f"{suite} summary" in text and out.exists()

@@ -15,7 +15,8 @@ if importlib.util.find_spec("robosuite") is None:
 def test_quick_sim_bench_writes_report_and_snapshots(tmp_path):
     from graspds.bench.sim import run
 
-    summary = run(tmp_path / "sim.json", plots_dir=tmp_path / "plots", quick=True)
+    returned = run(tmp_path / "sim.json", plots_dir=tmp_path / "plots", quick=True)
+    summary = returned["summary"]
     for key in ("model_load_s", "mj_step_us", "ik_iteration_us", "collision_checks_per_s",
                 "realtime_factor_1khz"):
         assert summary[key] > 0, key
@@ -24,6 +25,7 @@ def test_quick_sim_bench_writes_report_and_snapshots(tmp_path):
     assert {"scripted_grasp_push_rate", "scripted_grasp_swap_rate",
             "scripted_grasp_drop_rate"} <= set(summary)
     report = json.loads((tmp_path / "sim.json").read_text())
+    assert report == returned
     assert report["suite"] == "sim" and len(report["rows"]) >= 6
     assert sorted(p.name for p in (tmp_path / "plots").glob("*.png")) == [
         "sim_scene_front.png", "sim_scene_hand.png", "sim_scene_side.png"]

@@ -145,7 +145,8 @@ def _grasp_rows(quick: bool) -> tuple[list[dict], dict]:
 
 
 def run(json_path, plots_dir=None, quick: bool = False) -> dict:
-    """Run the bench, write the JSON report to ``json_path`` and PNGs to ``plots_dir``.
+    """Run the bench, write the JSON report to ``json_path`` and PNGs to ``plots_dir``;
+    returns the report (as written, see :func:`graspds.bench.report.write_report`).
 
     ``quick`` shortens every measurement and runs a handful of grasp trials (for tests);
     the numbers are then rougher.
@@ -238,5 +239,4 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
         "realtime_target_met": rtf >= TARGET_REALTIME_FACTOR,
         "quick": quick,
     }
-    write_report("sim", rows, summary, json_path)
-    return summary
+    return write_report("sim", rows, summary, json_path)

@@ -193,7 +193,9 @@ def bench_sim(
     """Simulation layer: model load, mj_step, IK, collision checks, real-time factor."""
     from .bench import sim
 
-    _print_summary(sim.run(json_path, plots, quick=quick), json_path)
+    with console.status("sim bench: load, step, IK, collision checks, closed loop, grasp trials (~2 min)..."):
+        report = sim.run(json_path, plots, quick=quick)
+    _print_summary(report, json_path)
 
 
 @bench_app.command("gsvm")
@@ -205,7 +207,9 @@ def bench_gsvm(
     """Gradient-constrained SVM: sine, implicit cup surface, two basins, scaling."""
     from .bench import gsvm
 
-    _print_summary(gsvm.run(json_path, plots, quick=quick), json_path)
+    with console.status("gsvm bench: sine, cup surface, two basins, scaling (~2 min)..."):
+        report = gsvm.run(json_path, plots, quick=quick)
+    _print_summary(report, json_path)
 
 
 def _print_summary(report: dict, json_path: Path) -> None:

@@ -11,6 +11,7 @@ from hypothesis.extra.numpy import arrays
 from graspds.errors import ParameterError
 from graspds.metrics import (
     cosine_error,
+    dimensionless_jerk,
     dtw_distance,
     final_point_error,
     swept_error_area,
@@ -245,3 +246,34 @@ def test_time_to_converge_rejects_bad_input():
         time_to_converge([0, 1], x, [0, 0], tol=1.0)
     with pytest.raises(ParameterError, match="non-decreasing"):
         time_to_converge([0, 2, 1], x, [0, 0], tol=1.0)
+
+
+def _minimum_jerk(n=2001, duration=1.5, start=(0.0, 0.0), end=(3.0, 4.0)):
+    t = np.linspace(0.0, duration, n)
+    tau = t / duration
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    x = np.asarray(start) + np.outer(s, np.subtract(end, start))
+    return t, x
+
+
+def test_dimensionless_jerk_of_a_minimum_jerk_motion_is_720():
+    t, x = _minimum_jerk()
+    assert dimensionless_jerk(t, x) == pytest.approx(720.0, rel=1e-2)  # finite-difference ends
+
+
+def test_dimensionless_jerk_is_scale_free_and_ranks_a_jerky_motion_higher():
+    t, x = _minimum_jerk()
+    base = dimensionless_jerk(t, x)
+    assert dimensionless_jerk(2.5 * t, 7.0 * x) == pytest.approx(base, rel=1e-9)
+    wobbly = x + 0.05 * np.sin(40 * t)[:, None]
+    assert dimensionless_jerk(t, wobbly) > 10 * base
+
+
+def test_dimensionless_jerk_rejects_bad_input():
+    t, x = _minimum_jerk(n=50)
+    with pytest.raises(ParameterError, match="strictly increasing"):
+        dimensionless_jerk(t[::-1], x)
+    with pytest.raises(ParameterError, match="zero length"):
+        dimensionless_jerk(t, np.zeros_like(x))
+    with pytest.raises(ParameterError):
+        dimensionless_jerk(t[:-1], x)

@@ -9,7 +9,8 @@ inputs are checked and a malformed argument raises
 These are the measures of the LASA benchmark literature (Khansari-Zadeh & Billard
 2011, "SEDS"; Figueroa & Billard 2018, "LPV-DS" / ``ds-opt``): velocity RMSE,
 cosine error e-dot, DTW distance (DTWD), swept error area (SEA), plus the final-point
-error and time to converge used as success criteria.
+error and time to converge used as success criteria, and the dimensionless jerk as a
+smoothness measure.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .errors import ParameterError
 
 __all__ = [
     "cosine_error",
+    "dimensionless_jerk",
     "dtw_distance",
     "final_point_error",
     "swept_error_area",
@@ -366,3 +368,40 @@ def time_to_converge(t: ArrayLike, x: ArrayLike, attractor: ArrayLike, tol: floa
     last_out = np.flatnonzero(outside)
     k = 0 if last_out.size == 0 else int(last_out[-1]) + 1
     return float(times[k] - times[0])
+
+
+def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
+    """Smoothness of a trajectory: the dimensionless squared jerk (lower is smoother).
+
+    ``DJ = (T^5 / L^2) * integral_0^T |d^3 x / dt^3|^2 dt``, with ``T`` the duration
+    and ``L`` the path length (Hogan & Sternad 2009, with path length as the
+    amplitude). It does not change when time or space are rescaled; a minimum-jerk
+    point-to-point motion scores 720 in continuous time. Derivatives are second-order finite
+    differences on the samples (``numpy.gradient``, second-order at the ends), the
+    integral the trapezoidal rule: a minimum-jerk motion sampled 2,001 times scores
+    715 (the ends of the repeated differences cost 0.6 %).
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Strictly increasing time stamps in seconds (may be non-uniform).
+    x : array_like, shape (T, d)
+        Positions; the path must have non-zero length.
+    """
+    pts = _points(x, "x", min_rows=4)
+    times = np.asarray(t, dtype=np.float64)
+    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
+        raise ParameterError(
+            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
+        )
+    if np.any(np.diff(times) <= 0):
+        raise ParameterError("t must be strictly increasing")
+    length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    if length == 0.0:
+        raise ParameterError("the path has zero length; the dimensionless jerk is undefined")
+    jerk = pts
+    for _ in range(3):
+        jerk = np.gradient(jerk, times, axis=0, edge_order=2)
+    duration = float(times[-1] - times[0])
+    integral = float(np.trapezoid(np.sum(jerk**2, axis=1), times))
+    return duration**5 / length**2 * integral

@@ -277,3 +277,25 @@ def test_dimensionless_jerk_rejects_bad_input():
         dimensionless_jerk(t, np.zeros_like(x))
     with pytest.raises(ParameterError):
         dimensionless_jerk(t[:-1], x)
+
+
+def test_premature_closure_flags_fingers_closed_while_the_hand_is_far():
+    from graspds.metrics import premature_closure
+
+    d = np.linspace(1.0, 0.0, 11)
+    late = -d  # opening shrinks with the distance: closed only as the hand arrives
+    early = np.where(d > 0.5, -0.5, 0.0)  # closed with the hand still half-way
+    assert not premature_closure(d, late, closure_distance=0.15, closed_tol=0.05)
+    assert premature_closure(d, early, closure_distance=0.15, closed_tol=0.05)
+    # multi-finger rows are reduced to their norm
+    fingers = np.column_stack([late, late])
+    assert not premature_closure(d, fingers, closure_distance=0.15, closed_tol=0.05)
+
+
+def test_premature_closure_rejects_bad_input():
+    from graspds.metrics import premature_closure
+
+    with pytest.raises(ParameterError, match="same T"):
+        premature_closure(np.ones(3), np.ones(4), 0.1, 0.1)
+    with pytest.raises(ParameterError, match="closed_tol"):
+        premature_closure(np.ones(3), np.ones(3), 0.1, 0.0)

@@ -10,7 +10,8 @@ These are the measures of the LASA benchmark literature (Khansari-Zadeh & Billar
 2011, "SEDS"; Figueroa & Billard 2018, "LPV-DS" / ``ds-opt``): velocity RMSE,
 cosine error e-dot, DTW distance (DTWD), swept error area (SEA), plus the final-point
 error and time to converge used as success criteria, and the dimensionless jerk as a
-smoothness measure.
+smoothness measure; for reach-to-grasp, :func:`premature_closure` (thesis Sec. 2.4.3,
+Fig. 2.8: fingers that close before the hand has arrived).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ __all__ = [
     "dimensionless_jerk",
     "dtw_distance",
     "final_point_error",
+    "premature_closure",
     "swept_error_area",
     "time_to_converge",
     "velocity_rmse",
@@ -405,3 +407,48 @@ def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     duration = float(times[-1] - times[0])
     integral = float(np.trapezoid(np.sum(jerk**2, axis=1), times))
     return duration**5 / length**2 * integral
+
+
+def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
+                      closure_distance: float, closed_tol: float) -> bool:
+    """Whether the fingers closed before the hand arrived (thesis Sec. 2.4.3, Fig. 2.8).
+
+    The fingers count as closed at a sample when their distance to the grasp posture is
+    at most ``closed_tol``; the closure is premature when that happens while the hand is
+    still farther than ``closure_distance`` from the grasp point. In the thesis' terms,
+    the trajectory converges "from the top of the demonstration envelope": the fingers
+    converge faster than the hand, and a real grasp would close on air (or knock the
+    object away).
+
+    Parameters
+    ----------
+    hand_distance : array_like, shape (T,)
+        Distance of the hand to its grasp point at each sample (e.g. m), ``>= 0``.
+    finger_error : array_like, shape (T,) or (T, d_f)
+        Fingers relative to the grasp posture; rows are reduced to their Euclidean norm.
+    closure_distance : float
+        Largest hand distance at which closed fingers are acceptable (same unit as
+        ``hand_distance``), ``>= 0``; e.g. the largest distance at which the
+        demonstrations' fingers were closed.
+    closed_tol : float
+        Finger distance to the grasp posture below which the fingers count as closed, ``> 0``.
+
+    Returns
+    -------
+    bool
+    """
+    d = np.asarray(hand_distance, dtype=np.float64)
+    f = np.asarray(finger_error, dtype=np.float64)
+    if d.ndim != 1 or f.ndim not in (1, 2) or f.shape[0] != d.shape[0] or d.size == 0:
+        raise ParameterError(
+            f"hand_distance must be (T,) and finger_error (T,) or (T, d_f) with the same T; "
+            f"got {d.shape} and {f.shape}"
+        )
+    if not (np.all(np.isfinite(d)) and np.all(np.isfinite(f))):
+        raise ParameterError("hand_distance and finger_error must be finite")
+    if not closure_distance >= 0 or not closed_tol > 0:
+        raise ParameterError(
+            f"closure_distance must be >= 0 and closed_tol > 0, got {closure_distance!r}, {closed_tol!r}"
+        )
+    f_norm = np.abs(f) if f.ndim == 1 else np.linalg.norm(f, axis=1)
+    return bool(np.any((f_norm <= closed_tol) & (d > closure_distance)))

@@ -32,14 +32,18 @@ from .preprocessing import (
     subsample,
     trim_still,
 )
+from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
 
 __all__ = [
     "DEFAULT_END_TOL",
+    "FINGERS",
     "LASA_FRAME",
     "LASA_MULTI_SHAPES",
     "LASA_SHAPES",
     "LASA_SINGLE_SHAPES",
     "MIN_SAMPLES",
+    "ORIENTATION",
+    "ReachGraspDemoSet",
     "Demo",
     "DemoError",
     "DemoSet",

@@ -1,0 +1,337 @@
+"""Running a coupled arm-hand model (CDS, thesis Ch. 2) on the simulated robot.
+
+:class:`CoupledPolicy` drives the grasp frame, its orientation and the 6-D finger state
+with any model that has the joint-state layout of :class:`graspds.coupled.CDS`
+(``hand_slice``, ``orientation_slice``, ``finger_slice``, ``grasp_posture_``,
+``grasp_quat_``, ``step(s, dt) -> sdot``): a CDS, the single-GMM baseline
+(``ImplicitCouplingDS``) or a mapping key -> model (a ``CDSSet``) from which the model of
+the current target or grasp type is taken at every step (thesis Sec. 2.5.3: switching
+target or grasp type is a change of model, not a re-plan).
+
+Each target object has a frame (:class:`HeadingFrame`): its centre ``c`` (m, world) and a
+rotation ``R_f`` (heading about the world z axis), in which the model's grasp
+orientation ``grasp_quat_`` holds; ``R_g = R_f R(grasp_quat_)`` is the world grasp
+orientation and the object's centre sits at the grasp-frame point ``h`` (the hold
+point: ``palm_point + r e_z`` for a sphere of radius r, see
+:mod:`graspds.sim.grasp_pose`), so the grasp point is ``p_g = c - R_g h``. Per control
+step the policy builds the model state (thesis Sec. 2.4.3: hand in the object frame,
+finger zero at the grasp posture)::
+
+    x = R_f^T (p_ee - p_g)                     hand position (3,), m
+    o = log(R_g^T R_ee)                        orientation (3,), rad (if the model has one)
+    f = phi - grasp_posture_                   fingers (6,), curl units
+
+and turns the model's ``sdot`` into the command::
+
+    v = R_f xdot,   omega = R_g J_l(o) odot,   phi <- clip(phi + fdot dt, 0, 1)
+
+with ``J_l`` the left Jacobian of SO(3), so that ``d/dt log(R_g^T R_ee) = odot``
+exactly. ``phi`` is the policy's own finger reference (the commanded finger target,
+started at the measured finger state): the fingers are position controlled, as on the
+iCub, so the model sees the state it commands even when the fingers are stopped by the
+object they close on, and the clip is the hand's joint range (the same clip
+:class:`graspds.sim.control.FingerController` applies). Linear and angular speeds are
+clipped to ``max_speed``/``max_angular_speed`` (the command only; the model is not
+altered).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..errors import ParameterError
+from .control import clip_norm
+from .robots import FINGER_DIM, HANDS, HandSpec
+from .rotations import quat_to_matrix
+from .state import Command, RobotState
+
+_LAYOUT = ("hand_slice", "orientation_slice", "finger_slice", "grasp_posture_",
+           "grasp_quat_", "step")
+SELECT_MODES = ("target", "grasp_type")
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrix (3, 3) of ``v`` (3,)."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def left_jacobian(phi: np.ndarray) -> np.ndarray:
+    """Left Jacobian (3, 3) of SO(3) at the rotation vector ``phi`` (3,) rad.
+
+    For ``R(t) = exp([phi(t)])`` the angular velocity in the fixed frame is
+    ``omega = J_l(phi) phidot``, with
+    ``J_l = I + (1 - cos t)/t^2 [phi] + (t - sin t)/t^3 [phi]^2``, ``t = |phi|``.
+    """
+    t = float(np.linalg.norm(phi))
+    K = skew(phi)
+    if t < 1e-6:
+        return np.eye(3) + 0.5 * K + K @ K / 6.0
+    return np.eye(3) + (1.0 - np.cos(t)) / t**2 * K + (t - np.sin(t)) / t**3 * (K @ K)
+
+
+def relative_rotation_vector(grasp_quat: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """Rotation vector (3,) rad of ``R(grasp_quat)^T R(quat)`` (both w, x, y, z)."""
+    out = np.empty(3)
+    mujoco.mju_subQuat(out, np.asarray(quat, float), np.asarray(grasp_quat, float))
+    return out
+
+
+def heading_rotation(heading: float) -> np.ndarray:
+    """Rotation (3, 3) by ``heading`` rad about the world z axis."""
+    c, s = np.cos(heading), np.sin(heading)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class HeadingFrame:
+    """Object frames turned about the world z axis towards the arm's base.
+
+    The frame of object ``o`` is centred at its position plus ``offsets[o]`` (m, world;
+    default 0) and turned by ``psi = atan2(c_y - b_y, c_x - b_x) + yaw_offset``, the
+    heading of :func:`graspds.sim.grasp_pose.sphere_top_grasp`; with the model's grasp
+    orientation the top grasp ``top_grasp_quat(0)`` (fingers along x, palm down) this
+    frame gives exactly that module's top grasp.
+
+    Parameters
+    ----------
+    base_position : array-like (3,)
+        The arm base's position, m (world).
+    yaw_offset : float or mapping of str to float
+        Heading offset (rad), or offsets by object name.
+    offsets : mapping of str to array-like (3,), optional
+        Centre offsets (m, world) by object name, e.g. from a cylinder's body origin to
+        the part that is grasped.
+    """
+
+    def __init__(self, base_position=(0.0, 0.0, 0.0),
+                 yaw_offset: float | Mapping[str, float] = 0.0,
+                 offsets: Mapping[str, object] | None = None) -> None:
+        self.base_position = np.asarray(base_position, float)
+        self.yaw_offset = yaw_offset
+        self.offsets = {k: np.asarray(v, float) for k, v in (offsets or {}).items()}
+
+    def centre(self, position: np.ndarray, target: str) -> np.ndarray:
+        """Frame centre (3,) m of ``target`` whose body is at ``position`` (3,)."""
+        offset = self.offsets.get(target)
+        return position if offset is None else position + offset
+
+    def rotation(self, centre: np.ndarray, target: str) -> np.ndarray:
+        """Frame rotation (3, 3) of ``target`` centred at ``centre``."""
+        offset = self.yaw_offset
+        if isinstance(offset, Mapping):
+            if target not in offset:
+                raise ParameterError(f"HeadingFrame: no yaw_offset for {target!r}; offsets "
+                                     f"are given for {sorted(offset)}")
+            offset = offset[target]
+        rel = centre - self.base_position
+        return heading_rotation(float(np.arctan2(rel[1], rel[0])) + float(offset))
+
+    def __call__(self, state: RobotState, target: str) -> tuple[np.ndarray, np.ndarray]:
+        """Centre (3,) m and rotation (3, 3) of the frame of ``target`` in ``state``."""
+        c = self.centre(state.objects[target].position, target)
+        return c, self.rotation(c, target)
+
+
+def sphere_hold_points(hand: HandSpec | str, radii: Mapping[str, float],
+                       press: float = 0.0) -> dict[str, np.ndarray]:
+    """Hold points (3,) m, grasp frame, of spheres by name: ``palm_point + (r - press)
+    e_z``.
+
+    ``press`` (m) puts the grasp point that far into the sphere along the approach
+    axis, so that a model converging to it rests the palm on the sphere with some
+    force instead of creeping towards first contact (as the scripted grasp's ``press``,
+    :class:`graspds.sim.reach_grasp.ReachGraspPolicy`).
+    """
+    spec = HANDS[hand] if isinstance(hand, str) else hand
+    return {name: np.asarray(spec.palm_point, float) + np.array([0.0, 0.0, float(r) - press])
+            for name, r in radii.items()}
+
+
+def check_layout(model, what: str = "model") -> None:
+    """Raise ParameterError unless ``model`` has the CDS joint-state layout with a 3-D
+    hand and :data:`~graspds.sim.robots.FINGER_DIM` fingers."""
+    missing = [a for a in _LAYOUT if not hasattr(model, a)]
+    if missing:
+        raise ParameterError(f"{what} ({type(model).__name__}) lacks {missing}; CoupledPolicy "
+                             "needs the layout of graspds.coupled.CDS")
+    hand, fingers = model.hand_slice, model.finger_slice
+    if hand.stop - hand.start != 3:
+        raise ParameterError(f"{what}: hand_slice {hand} is not 3-D")
+    if fingers.stop - fingers.start != FINGER_DIM:
+        raise ParameterError(f"{what}: finger_slice {fingers} holds "
+                             f"{fingers.stop - fingers.start} fingers, the hand has {FINGER_DIM}")
+
+
+@dataclass(frozen=True)
+class CoupledTrace:
+    """What a :class:`CoupledPolicy` saw at each of its n steps.
+
+    Attributes
+    ----------
+    time : ndarray (n,)
+        s.
+    key : ndarray of object (n,)
+        Model key in use (None for a single model).
+    x : ndarray (n, 3)
+        Hand position in the object frame, m.
+    orientation : ndarray (n, 3)
+        Rotation vector o, rad (nan for a model without orientation).
+    fingers : ndarray (n, 6)
+        Absolute finger reference ``phi`` the step started from.
+    finger_state : ndarray (n, 6)
+        Model finger state ``f = phi - grasp_posture_``.
+    """
+
+    time: np.ndarray
+    key: np.ndarray
+    x: np.ndarray
+    orientation: np.ndarray
+    fingers: np.ndarray
+    finger_state: np.ndarray
+
+
+class CoupledPolicy:
+    """Drive arm, wrist and fingers with a coupled model (see the module docstring).
+
+    Parameters
+    ----------
+    model : CDS-like or mapping of key to CDS-like
+        One model, or models by key (a ``CDSSet`` or a dict) chosen per step by
+        ``select``.
+    hold_points : mapping of str to array-like (3,)
+        Per object name, the grasp-frame point (m) where its centre sits when grasped
+        (:func:`sphere_hold_points`).
+    frame : callable ``(state, target) -> (centre (3,), R_f (3, 3))``, optional
+        Object frames (default :class:`HeadingFrame` with no offsets).
+    select : {"target", "grasp_type"} or callable, optional
+        Key of the model to use, for a mapping: the state's target, its grasp type, or
+        ``select(state)``. Default "target".
+    grasp_types : mapping of key to str, optional
+        Grasp type (``"pinch"``, ``"power"``) commanded while the model of that key is
+        in use (default: leave the hand's grasp type alone).
+    max_speed : float
+        Clip of the commanded linear speed (m/s).
+    max_angular_speed : float
+        Clip of the commanded angular speed (rad/s).
+    record : bool
+        Keep a :class:`CoupledTrace` of every step (:meth:`trace`).
+    """
+
+    def __init__(self, model, hold_points: Mapping[str, object], frame: Callable | None = None,
+                 *, select: str | Callable | None = None,
+                 grasp_types: Mapping[object, str] | None = None, max_speed: float = 0.5,
+                 max_angular_speed: float = 3.0, record: bool = False) -> None:
+        self.single = all(hasattr(model, a) for a in _LAYOUT)
+        if self.single:
+            check_layout(model)
+        elif not callable(getattr(model, "__getitem__", None)):
+            raise ParameterError(f"model ({type(model).__name__}) must have the CDS layout "
+                                 "or map keys to models that do")
+        if select is not None and not callable(select) and select not in SELECT_MODES:
+            raise ParameterError(f"select={select!r} must be one of {SELECT_MODES} or a "
+                                 "callable(state) -> key")
+        if max_speed <= 0 or max_angular_speed <= 0:
+            raise ParameterError(f"max_speed={max_speed} and max_angular_speed="
+                                 f"{max_angular_speed} must be > 0")
+        self.model = model
+        self.hold_points = {k: np.asarray(v, float) for k, v in hold_points.items()}
+        for name, h in self.hold_points.items():
+            if h.shape != (3,) or not np.all(np.isfinite(h)):
+                raise ParameterError(f"hold_points[{name!r}] must be a finite (3,) point, "
+                                     f"got {h}")
+        self.frame = HeadingFrame() if frame is None else frame
+        self.select = "target" if select is None else select
+        self.grasp_types = dict(grasp_types or {})
+        self.max_speed, self.max_angular_speed = max_speed, max_angular_speed
+        self.record = record
+        self._checked: set[int] = set()
+        self._phi: np.ndarray | None = None
+        self._last_time = -np.inf
+        self._log: list[tuple] = []
+
+    def key(self, state: RobotState):
+        """Key of the model in use at ``state`` (None for a single model)."""
+        if self.single:
+            return None
+        if callable(self.select):
+            return self.select(state)
+        return state.target if self.select == "target" else state.grasp_type
+
+    def current_model(self, state: RobotState):
+        """The model (and its key) in use at ``state``."""
+        key = self.key(state)
+        if key is None:
+            return self.model, None
+        try:
+            model = self.model[key]
+        except KeyError:
+            raise ParameterError(f"CoupledPolicy: no model for key {key!r}") from None
+        if id(model) not in self._checked:
+            check_layout(model, f"model[{key!r}]")
+            self._checked.add(id(model))
+        return model, key
+
+    def grasp_frame(self, state: RobotState, model) -> tuple[np.ndarray, np.ndarray,
+                                                              np.ndarray]:
+        """Grasp point ``p_g`` (3,) m, frame rotation ``R_f`` and grasp orientation
+        ``R_g`` (3, 3) of the current target for ``model``."""
+        target = state.target
+        if target not in self.hold_points:
+            raise ParameterError(f"CoupledPolicy: no hold point for target {target!r}; hold "
+                                 f"points are given for {sorted(self.hold_points)}")
+        centre, R_f = self.frame(state, target)
+        R_g = R_f @ quat_to_matrix(np.asarray(model.grasp_quat_, float))
+        return centre - R_g @ self.hold_points[target], R_f, R_g
+
+    def model_state(self, state: RobotState, model) -> tuple[np.ndarray, np.ndarray,
+                                                              np.ndarray]:
+        """The model's joint state ``s`` (dim,), with ``R_f`` and ``R_g`` (3, 3)."""
+        if self._phi is None or state.time < self._last_time:
+            self._phi = np.clip(state.fingers, 0.0, 1.0)
+        p_g, R_f, R_g = self.grasp_frame(state, model)
+        s = np.zeros(model.finger_slice.stop)
+        s[model.hand_slice] = R_f.T @ (state.ee_position - p_g)
+        if model.orientation_slice is not None:
+            quat_g = np.empty(4)
+            mujoco.mju_mat2Quat(quat_g, R_g.ravel())
+            s[model.orientation_slice] = relative_rotation_vector(quat_g, state.ee_quat)
+        s[model.finger_slice] = self._phi - model.grasp_posture_
+        return s, R_f, R_g
+
+    def step(self, state: RobotState, dt: float) -> Command:
+        """One control step: model state, ``sdot = model.step(s, dt)``, command."""
+        model, key = self.current_model(state)
+        s, R_f, R_g = self.model_state(state, model)
+        self._last_time = state.time
+        sdot = np.asarray(model.step(s, dt), float)
+        v = R_f @ sdot[model.hand_slice]
+        omega = np.zeros(3)
+        if model.orientation_slice is not None:
+            o = s[model.orientation_slice]
+            omega = R_g @ (left_jacobian(o) @ sdot[model.orientation_slice])
+        if self.record:
+            o = s[model.orientation_slice] if model.orientation_slice is not None else \
+                np.full(3, np.nan)
+            self._log.append((state.time, key, s[model.hand_slice].copy(), o.copy(),
+                              self._phi.copy(), s[model.finger_slice].copy()))
+        self._phi = np.clip(self._phi + sdot[model.finger_slice] * dt, 0.0, 1.0)
+        return Command(linear_velocity=clip_norm(v, self.max_speed),
+                       angular_velocity=clip_norm(omega, self.max_angular_speed),
+                       finger_target=self._phi.copy(), grasp_type=self.grasp_types.get(key))
+
+    def trace(self) -> CoupledTrace:
+        """The recorded steps (``record=True``) as arrays."""
+        if not self.record:
+            raise ParameterError("CoupledPolicy: build it with record=True to keep a trace")
+        n = len(self._log)
+        cols = list(zip(*self._log)) if n else [()] * 6
+        key = np.empty(n, dtype=object)
+        key[:] = list(cols[1])
+        return CoupledTrace(np.array(cols[0], float), key,
+                            np.array(cols[2], float).reshape(n, 3),
+                            np.array(cols[3], float).reshape(n, 3),
+                            np.array(cols[4], float).reshape(n, FINGER_DIM),
+                            np.array(cols[5], float).reshape(n, FINGER_DIM))

@@ -1,0 +1,208 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graspds.errors import ParameterError
+from graspds.sim import Sphere, build_scene
+from graspds.sim.coupled_policy import (CoupledPolicy, HeadingFrame, heading_rotation,
+                                        left_jacobian, relative_rotation_vector,
+                                        sphere_hold_points)
+from graspds.sim.episode import run_episode
+from graspds.sim.grasp_pose import sphere_top_grasp, top_grasp_quat
+from graspds.sim.robots import HANDS
+from graspds.sim.rotations import quat_to_matrix
+from graspds.sim.state import ObjectState, RobotState
+
+
+class LayoutDS:
+    """Stand-in with the CDS joint-state layout: sdot = -gains * s (per block)."""
+
+    hand_slice = slice(0, 3)
+    finger_slice = slice(6, 12)
+
+    def __init__(self, posture=0.8, quat=None, gains=(2.0, 2.0, 1.0), orientation=True):
+        self.orientation_slice = slice(3, 6) if orientation else None
+        if not orientation:
+            self.finger_slice = slice(3, 9)
+        self.grasp_posture_ = np.full(6, posture)
+        self.grasp_quat_ = top_grasp_quat(0.0) if quat is None else np.asarray(quat)
+        self.gains = np.asarray(gains, float)
+        self.calls = []
+
+    def step(self, s, dt):
+        self.calls.append(s.copy())
+        out = -1.5 * s
+        out[self.hand_slice] = -self.gains * s[self.hand_slice]
+        return out
+
+
+def rotvec_matrix(phi):
+    t = np.linalg.norm(phi)
+    if t < 1e-12:
+        return np.eye(3)
+    k = phi / t
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+def matrix_quat(R):
+    import mujoco
+
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).ravel())
+    return q
+
+
+def make_state(ee=(0.4, 0.0, 0.3), quat=(1.0, 0.0, 0.0, 0.0), fingers=None, t=0.0,
+               target="ball", grasp_type="power", ball=(0.5, 0.1, 0.04)):
+    objects = {"ball": ObjectState(np.array(ball, float), np.array([1.0, 0, 0, 0]),
+                                   np.zeros(3)),
+               "ball2": ObjectState(np.array([0.5, -0.2, 0.04]), np.array([1.0, 0, 0, 0]),
+                                    np.zeros(3))}
+    z = np.zeros(7)
+    return RobotState(t, z, z, np.array(ee, float), np.array(quat, float), np.zeros(3),
+                      np.zeros(3), np.zeros(6) if fingers is None else np.array(fingers, float),
+                      np.zeros(6), objects, target, grasp_type, frozenset())
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(-2.5, 2.5), min_size=3, max_size=3),
+       st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
+def test_left_jacobian_maps_rotation_vector_rates_to_angular_velocity(phi, rate):
+    phi, rate = np.array(phi), np.array(rate)
+    h = 1e-6
+    Rdot = (rotvec_matrix(phi + h * rate) - rotvec_matrix(phi - h * rate)) / (2 * h)
+    W = Rdot @ rotvec_matrix(phi).T
+    omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
+    np.testing.assert_allclose(left_jacobian(phi) @ rate, omega, atol=1e-6)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
+       st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3))
+def test_relative_rotation_vector_is_log_of_grasp_transpose_times_hand(g, phi):
+    Rg = rotvec_matrix(np.array(g))
+    R = Rg @ rotvec_matrix(np.array(phi))
+    o = relative_rotation_vector(matrix_quat(Rg), matrix_quat(R))
+    np.testing.assert_allclose(o, phi, atol=1e-7)
+
+
+def test_heading_frame_reproduces_the_top_grasp_of_grasp_pose():
+    hand = HANDS["inspire"]
+    centre, r = np.array([0.55, 0.12, 0.04]), 0.04
+    frame = HeadingFrame(yaw_offset=hand.top_grasp_yaw)
+    c, R_f = frame(make_state(ball=centre), "ball")
+    R_g = R_f @ quat_to_matrix(top_grasp_quat(0.0))
+    p_g = c - R_g @ sphere_hold_points(hand, {"ball": r})["ball"]
+    p_ref, q_ref = sphere_top_grasp(hand, centre, r, yaw_offset=hand.top_grasp_yaw)
+    np.testing.assert_allclose(p_g, p_ref, atol=1e-12)
+    np.testing.assert_allclose(R_g, quat_to_matrix(q_ref), atol=1e-12)
+
+
+def test_press_moves_the_grasp_point_into_the_sphere_along_the_palm_normal():
+    hand = HANDS["inspire"]
+    h0 = sphere_hold_points(hand, {"b": 0.04})["b"]
+    h1 = sphere_hold_points(hand, {"b": 0.04}, press=0.01)["b"]
+    np.testing.assert_allclose(h0 - h1, [0.0, 0.0, 0.01])
+
+
+def test_model_state_and_command_follow_the_module_equations():
+    model = LayoutDS()
+    hold = {"ball": np.array([0.01, 0.0, 0.005])}
+    policy = CoupledPolicy(model, hold, HeadingFrame(yaw_offset=0.3), max_speed=10.0,
+                           max_angular_speed=10.0)
+    R_hand = rotvec_matrix(np.array([0.3, -0.2, 0.5]))
+    state = make_state(quat=matrix_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    command = policy.step(state, 0.01)
+    s = model.calls[-1]
+    R_f = heading_rotation(np.arctan2(0.1, 0.5) + 0.3)
+    R_g = R_f @ quat_to_matrix(model.grasp_quat_)
+    p_g = state.objects["ball"].position - R_g @ hold["ball"]
+    np.testing.assert_allclose(s[:3], R_f.T @ (state.ee_position - p_g), atol=1e-12)
+    o = s[3:6]
+    np.testing.assert_allclose(R_g @ rotvec_matrix(o), R_hand, atol=1e-9)
+    np.testing.assert_allclose(s[6:], state.fingers - 0.8, atol=1e-12)
+    np.testing.assert_allclose(command.linear_velocity, R_f @ (-model.gains * s[:3]))
+    np.testing.assert_allclose(command.angular_velocity, R_g @ left_jacobian(o) @ (-1.5 * o))
+    np.testing.assert_allclose(command.finger_target, state.fingers - 1.5 * s[6:] * 0.01)
+    assert command.grasp_type is None
+
+
+def test_finger_reference_integrates_the_model_and_ignores_blocked_fingers():
+    model = LayoutDS(orientation=False)
+    policy = CoupledPolicy(model, {"ball": np.zeros(3)})
+    first = policy.step(make_state(fingers=np.zeros(6), t=0.0), 0.01)
+    second = policy.step(make_state(fingers=np.zeros(6), t=0.01), 0.01)  # fingers stuck
+    np.testing.assert_allclose(first.finger_target, 1.5 * 0.8 * 0.01)
+    expected = first.finger_target + 0.01 * 1.5 * (0.8 - first.finger_target)
+    np.testing.assert_allclose(second.finger_target, expected)
+    assert model.finger_slice == slice(3, 9) and len(model.calls[-1]) == 9
+    restarted = policy.step(make_state(fingers=np.full(6, 0.5), t=0.0), 0.01)
+    np.testing.assert_allclose(restarted.finger_target, 0.5 + 0.01 * 1.5 * 0.3)
+
+
+def test_speeds_are_clipped_and_the_trace_records_every_step():
+    model = LayoutDS()
+    policy = CoupledPolicy(model, {"ball": np.zeros(3)}, max_speed=0.05,
+                           max_angular_speed=0.1, record=True)
+    for k in range(3):
+        command = policy.step(make_state(t=0.01 * k), 0.01)
+    assert np.linalg.norm(command.linear_velocity) == pytest.approx(0.05)
+    assert np.linalg.norm(command.angular_velocity) <= 0.1 + 1e-12
+    trace = policy.trace()
+    assert trace.x.shape == (3, 3) and trace.fingers.shape == (3, 6)
+    np.testing.assert_allclose(trace.time, [0.0, 0.01, 0.02])
+    np.testing.assert_allclose(trace.x[-1], model.calls[-1][:3])
+    np.testing.assert_allclose(trace.finger_state, trace.fingers - 0.8)
+
+
+def test_models_are_selected_by_target_or_grasp_type_and_set_the_grasp_type():
+    a, b = LayoutDS(posture=0.5), LayoutDS(posture=0.9)
+    hold = {"ball": np.zeros(3), "ball2": np.zeros(3)}
+    policy = CoupledPolicy({"ball": a, "ball2": b}, hold,
+                           grasp_types={"ball": "pinch", "ball2": "power"})
+    assert policy.step(make_state(target="ball"), 0.01).grasp_type == "pinch"
+    command = policy.step(make_state(target="ball2", t=0.01), 0.01)
+    assert command.grasp_type == "power" and len(a.calls) == 1 and len(b.calls) == 1
+    by_type = CoupledPolicy({"pinch": a, "power": b}, hold, select="grasp_type")
+    by_type.step(make_state(grasp_type="power"), 0.01)
+    assert len(b.calls) == 2
+    custom = CoupledPolicy({"k": a}, hold, select=lambda state: "k")
+    custom.step(make_state(), 0.01)
+    assert len(a.calls) == 2
+
+
+def test_bad_models_keys_and_targets_are_refused_by_name():
+    with pytest.raises(ParameterError, match="layout"):
+        CoupledPolicy(object(), {"ball": np.zeros(3)})
+    with pytest.raises(ParameterError, match="select"):
+        CoupledPolicy({"a": LayoutDS()}, {"ball": np.zeros(3)}, select="colour")
+    with pytest.raises(ParameterError, match="no model for key 'ball'"):
+        CoupledPolicy({"a": LayoutDS()}, {"ball": np.zeros(3)}).step(make_state(), 0.01)
+    with pytest.raises(ParameterError, match="no hold point for target 'ball'"):
+        CoupledPolicy(LayoutDS(), {"ball2": np.zeros(3)}).step(make_state(), 0.01)
+    with pytest.raises(ParameterError, match="hold_points"):
+        CoupledPolicy(LayoutDS(), {"ball": np.zeros(2)})
+    bad = LayoutDS()
+    bad.grasp_posture_ = np.zeros(5)
+    bad.finger_slice = slice(6, 11)
+    with pytest.raises(ParameterError, match="finger_slice"):
+        CoupledPolicy(bad, {"ball": np.zeros(3)})
+    with pytest.raises(ParameterError, match="record=True"):
+        CoupledPolicy(LayoutDS(), {"ball": np.zeros(3)}).trace()
+
+
+@pytest.mark.sim
+def test_closed_loop_reaches_the_top_grasp_pose_of_the_ball():
+    hand = HANDS["inspire"]
+    centre, r = (0.5, 0.1, 0.04), 0.04
+    scene = build_scene(objects=[Sphere("ball", position=centre, radius=r)])
+    policy = CoupledPolicy(LayoutDS(posture=0.0, gains=(3.0, 3.0, 3.0)),
+                           sphere_hold_points(hand, {"ball": r}, press=-0.03),
+                           HeadingFrame(yaw_offset=hand.top_grasp_yaw), record=True)
+    episode = run_episode(policy, scene, rate_hz=100.0, duration=3.0)
+    p_ref, q_ref = sphere_top_grasp(hand, centre, r, yaw_offset=hand.top_grasp_yaw)
+    assert np.linalg.norm(episode.ee_position[-1] - (p_ref + [0, 0, 0.03])) < 0.01
+    assert np.linalg.norm(relative_rotation_vector(q_ref, episode.ee_quat[-1])) < 0.05
+    assert np.linalg.norm(policy.trace().orientation[0]) > 1.0

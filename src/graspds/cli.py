@@ -217,7 +217,7 @@ def _print_summary(report: dict, json_path: Path) -> None:
 
     summary = report["summary"]
     nested = {k: v for k, v in summary.items() if isinstance(v, dict) and k != "protocol"}
-    if nested:
+    if nested and all(isinstance(v, dict) for v in summary.values()):
         keys = list(dict.fromkeys(k for v in nested.values() for k in v))
         table = Table(title=f"{report['suite']} summary")
         table.add_column("metric")
@@ -238,6 +238,10 @@ def _print_summary(report: dict, json_path: Path) -> None:
 def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items())
+    if isinstance(v, list):
+        return ", ".join(_fmt(x) for x in v)
     return "" if v is None else str(v)
 
 

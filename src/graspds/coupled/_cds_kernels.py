@@ -1,0 +1,165 @@
+"""Compiled CDS rates (numba): the 1 kHz path of :class:`graspds.coupled.CDS`.
+
+One flat float64 vector (:func:`pack_cds`) holds every mixture of a CDS, each as a
+conditional Gaussian mixture ``E[y | x] = sum_k h_k(x) (B_k x + c_k)``
+(thesis Eqs. (2.5)-(2.6)) of input size ``p`` and output size ``q``, packed as
+``[K, p, q, log_norm (K), means (K p), inv_chol (K p p), slopes (K q p), offsets (K q)]``
+with ``log_norm_k = log pi_k + sum_i log W_k[i, i]`` (see
+:mod:`graspds.mixtures.gaussian` for the inverse Cholesky factors ``W_k``).
+
+The CDS field starts with the header
+``[d_x, d_o, d_f, K_max, start_hand, start_finger_inference, start_fingers,
+start_orientation_inference, start_orientation]`` (``d_o = 0``: no orientation;
+starts are indices into the vector), followed by the packed mixtures.
+
+:func:`cds_rates` evaluates one iteration of thesis Algorithm 2.1 for the
+Euclidean coupling ``Psi(x) = |x|`` (:func:`slave_rates` is the part after the
+coupling, for any other coupling evaluated in Python). The NumPy reference is
+:meth:`graspds.coupled.CDS._rates_reference`; tests hold the two to 1e-10.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..mixtures import GMR
+
+HEADER = 9
+
+
+def pack_conditional(gmr: GMR) -> np.ndarray:
+    """One conditional mixture as a flat float64 vector (layout in the module docstring)."""
+    K, p = gmr.in_means.shape
+    q = gmr.offsets.shape[1]
+    log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
+    return np.concatenate([[K, p, q]] + [np.ascontiguousarray(a, dtype=np.float64).ravel() for a in
+                                         (log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)])
+
+
+def pack_cds(d_x: int, d_o: int, d_f: int, hand: GMR, finger_inference: GMR, fingers: GMR,
+             orientation_inference: GMR | None, orientation: GMR | None) -> np.ndarray:
+    """The CDS field: header and the packed mixtures (module docstring)."""
+    parts = [pack_conditional(g) for g in (hand, finger_inference, fingers)]
+    if d_o:
+        parts += [pack_conditional(orientation_inference), pack_conditional(orientation)]
+    starts = np.cumsum([HEADER] + [len(p) for p in parts])[:-1].tolist()
+    starts += [0] * (5 - len(starts))
+    k_max = max(int(p[0]) for p in parts)
+    return np.concatenate([[d_x, d_o, d_f, k_max] + starts] + parts)
+
+
+@njit(cache=True, nogil=True)
+def _conditional_into(x, field, start, logw, out):
+    """``out (q,) = E[y | x]`` of the mixture packed at ``field[start:]``; ``logw`` scratch (>= K)."""
+    K = int(field[start])
+    p = int(field[start + 1])
+    q = int(field[start + 2])
+    o_ln = start + 3
+    o_mu = o_ln + K
+    o_w = o_mu + K * p
+    o_b = o_w + K * p * p
+    o_c = o_b + K * q * p
+    top = -np.inf
+    for k in range(K):
+        m = 0.0
+        for i in range(p):
+            s = 0.0
+            for j in range(i + 1):
+                s += field[o_w + (k * p + i) * p + j] * (x[j] - field[o_mu + k * p + j])
+            m += s * s
+        logw[k] = field[o_ln + k] - 0.5 * m
+        if logw[k] > top:
+            top = logw[k]
+    for i in range(q):
+        out[i] = 0.0
+    total = 0.0
+    for k in range(K):
+        w = np.exp(logw[k] - top)
+        total += w
+        for i in range(q):
+            s = field[o_c + k * q + i]
+            for j in range(p):
+                s += field[o_b + (k * q + i) * p + j] * x[j]
+            out[i] += w * s
+    for i in range(q):
+        out[i] /= total
+
+
+@njit(cache=True, nogil=True)
+def _slave_into(s, u, field, alpha, beta, logw, scratch, out):
+    """Slave rates of Algorithm 2.1 given the coupling value ``u`` (1,) of the updated
+    hand position: ``alpha E[dxi | beta (xi - E[xi | u])]`` for fingers (and orientation)."""
+    d_x = int(field[0])
+    d_o = int(field[1])
+    d_f = int(field[2])
+    slaves = ((int(field[5]), int(field[6]), d_x + d_o, d_f), (int(field[7]), int(field[8]), d_x, d_o))
+    for n in range(2 if d_o else 1):
+        inference, dynamics, first, width = slaves[n]
+        target = scratch[:width]
+        _conditional_into(u, field, inference, logw, target)
+        error = scratch[width:2 * width]
+        for i in range(width):
+            error[i] = beta * (s[first + i] - target[i])
+        rate = out[first:first + width]
+        _conditional_into(error, field, dynamics, logw, rate)
+        for i in range(width):
+            rate[i] *= alpha
+
+
+@njit(cache=True, nogil=True)
+def _rates_into(s, dt, field, alpha, beta, logw, scratch, out):
+    d_x = int(field[0])
+    xdot = out[:d_x]
+    _conditional_into(s[:d_x], field, int(field[4]), logw, xdot)
+    r = 0.0
+    for i in range(d_x):
+        xi = s[i] + dt * xdot[i]
+        r += xi * xi
+    u = scratch[:1]
+    u[0] = np.sqrt(r)
+    _slave_into(s, u, field, alpha, beta, logw, scratch[1:], out)
+
+
+@njit(cache=True, nogil=True)
+def cds_rates(s, dt, field, alpha, beta):
+    """Rates ``sdot`` (dim,) of one Algorithm 2.1 iteration at ``s`` with ``Psi = |.|``:
+    hand velocity at ``x``, inference at ``x + dt xdot``, slave velocities times
+    ``alpha``. ``s + dt * sdot`` is the algorithm's next state; ``dt = 0`` gives the
+    continuous-time field."""
+    out = np.empty(s.shape[0])
+    logw = np.empty(int(field[3]))
+    scratch = np.empty(1 + 2 * s.shape[0])
+    _rates_into(s, dt, field, alpha, beta, logw, scratch, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def cds_rates_many(S, dt, field, alpha, beta):
+    """:func:`cds_rates` for each row of ``S`` (n, dim)."""
+    out = np.empty_like(S)
+    logw = np.empty(int(field[3]))
+    scratch = np.empty(1 + 2 * S.shape[1])
+    for r in range(S.shape[0]):
+        _rates_into(S[r], dt, field, alpha, beta, logw, scratch, out[r])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def hand_rates_many(X, field):
+    """Hand velocities ``E[xdot | x]`` at rows of ``X`` (n, d_x)."""
+    out = np.empty_like(X)
+    logw = np.empty(int(field[3]))
+    for r in range(X.shape[0]):
+        _conditional_into(X[r], field, int(field[4]), logw, out[r])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def slave_rates_many(S, U, field, alpha, beta, out):
+    """Fill the slave columns of ``out`` (n, dim) for states ``S`` (n, dim) and coupling
+    values ``U`` (n, 1) of the updated hand positions (any coupling)."""
+    logw = np.empty(int(field[3]))
+    scratch = np.empty(2 * S.shape[1])
+    for r in range(S.shape[0]):
+        _slave_into(S[r], U[r], field, alpha, beta, logw, scratch, out[r])

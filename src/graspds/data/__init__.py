@@ -32,7 +32,8 @@ from .preprocessing import (
     subsample,
     trim_still,
 )
-from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
+from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
+from .synthetic_reach_to_grasp import synthetic_reach_to_grasp
 
 __all__ = [
     "DEFAULT_END_TOL",
@@ -44,6 +45,7 @@ __all__ = [
     "MIN_SAMPLES",
     "ORIENTATION",
     "ReachGraspDemoSet",
+    "ReopeningStats",
     "Demo",
     "DemoError",
     "DemoSet",
@@ -55,11 +57,13 @@ __all__ = [
     "load_csv",
     "load_lasa",
     "load_npz",
+    "reopening_stats",
     "resample",
     "save_csv",
     "save_npz",
     "savgol_smooth",
     "shift_to_attractor",
     "subsample",
+    "synthetic_reach_to_grasp",
     "trim_still",
 ]

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import overload
 
 import numpy as np
+from scipy.signal import savgol_filter
 
 from ..errors import DemoError
 from .demo import Demo, finite_difference
@@ -123,7 +124,8 @@ class ReachGraspDemoSet:
                     f"reach-grasp set: channel {ORIENTATION!r} has {width} columns, expected 3 "
                     "(rotation vector of R_grasp^T R_hand, rad)"
                 )
-        for what, tol in (("finger_tol", self.finger_tol), ("orientation_tol", self.orientation_tol)):
+        tols = (("finger_tol", self.finger_tol), ("orientation_tol", self.orientation_tol))
+        for what, tol in tols:
             if not (isinstance(tol, (int, float, np.floating)) and tol >= 0):
                 raise DemoError(f"reach-grasp set: {what} must be a number >= 0, got {tol!r}")
         object.__setattr__(self, "grasp_posture", self._posture())
@@ -320,7 +322,9 @@ class ReachGraspDemoSet:
         """
         idx = [i for i, tp in enumerate(self.perturbation_times) if tp is None]
         if not idx:
-            raise DemoError("reach-grasp set: every demo is perturbed; there are no unperturbed ones")
+            raise DemoError(
+                "reach-grasp set: every demo is perturbed; there are no unperturbed ones"
+            )
         return self._subset(idx)
 
     def perturbed(self) -> ReachGraspDemoSet:
@@ -372,3 +376,90 @@ class ReachGraspDemoSet:
             f"n_fingers={self.n_fingers}, orientation={self.has_orientation}, "
             f"perturbed={n_pert})"
         )
+
+
+@dataclass(frozen=True)
+class ReopeningStats:
+    """How the fingers reopened after each target switch (thesis Fig. 2.11).
+
+    All arrays have one entry per perturbed demo, in set order.
+
+    Attributes
+    ----------
+    index : ndarray of int, shape (n,)
+        0-based index of the demo in the set.
+    perturbation_time : ndarray, shape (n,)
+        ``T_p``, s.
+    mean_hand_speed : ndarray, shape (n,)
+        ``vbar``: hand path length over ``[t_0, T_p]`` divided by ``T_p - t_0`` (the
+        trapezoid integral of ``||xdot||``), m/s.
+    amplitude : ndarray, shape (n,)
+        The largest drop of the mean finger curl ``fbar`` after ``T_p``:
+        ``max_{T_p <= t1 <= t2} fbar(t1) - fbar(t2)`` (peak to trough; the fingers may
+        keep closing for a moment before they reopen; ``fbar(T_p)`` is interpolated),
+        curl units.
+    peak_speed : ndarray, shape (n,)
+        Largest ``-dfbar/dt`` (finite differences) over ``[t1, t2]``, curl/s.
+    time_of_minimum : ndarray, shape (n,)
+        ``t2``, the end of the drop, s.
+    """
+
+    index: np.ndarray
+    perturbation_time: np.ndarray
+    mean_hand_speed: np.ndarray
+    amplitude: np.ndarray
+    peak_speed: np.ndarray
+    time_of_minimum: np.ndarray
+
+
+def reopening_stats(demos: ReachGraspDemoSet, smooth_window: int | None = None) -> ReopeningStats:
+    """Measure the pre-switch hand speed and the fingers' reopening of perturbed demos.
+
+    These are the quantities of thesis Fig. 2.11: (a) reopening amplitude against the
+    mean hand speed before the perturbation, (b) reopening speed against amplitude.
+
+    Parameters
+    ----------
+    demos : ReachGraspDemoSet
+        Demos with ``perturbation_times``; unperturbed demos are skipped.
+    smooth_window : int, optional
+        Odd window length (samples) of a cubic Savitzky-Golay filter applied to the
+        mean curl before measuring (for noisy recordings); ``None``: raw samples.
+
+    Returns
+    -------
+    ReopeningStats
+
+    Raises
+    ------
+    DemoError
+        If no demo is perturbed, or a demo has fewer than 3 samples after its ``T_p``.
+    """
+    rows = []
+    for i, (demo, t_p) in enumerate(zip(demos.demos, demos.perturbation_times)):
+        if t_p is None:
+            continue
+        t = demo.t
+        fbar = demo.channels[FINGERS].mean(axis=1)
+        if smooth_window is not None:
+            fbar = savgol_filter(fbar, smooth_window, 3)
+        after = np.flatnonzero(t >= t_p)
+        if after.size < 3:
+            raise DemoError(
+                f"reopening_stats: {_label(i)} has {after.size} samples after its "
+                f"perturbation time {t_p:g} s; at least 3 are needed"
+            )
+        speed = np.linalg.norm(demo.xdot, axis=1)
+        path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
+        vbar = float(np.interp(t_p, t, path)) / (t_p - t[0]) if t_p > t[0] else 0.0
+        tops = np.maximum.accumulate(np.maximum(fbar[after], np.interp(t_p, t, fbar)))
+        k2 = int(np.argmax(tops - fbar[after]))
+        k1 = int(np.argmax(fbar[after][: k2 + 1]))
+        rate = -finite_difference(t, fbar[:, None])[after, 0]
+        rows.append((i, t_p, vbar, float(tops[k2] - fbar[after][k2]),
+                     float(np.max(rate[k1:k2 + 1])), t[after][k2]))
+    if not rows:
+        raise DemoError("reopening_stats: no demo has a perturbation time")
+    cols = list(zip(*rows))
+    return ReopeningStats(np.array(cols[0], dtype=np.int64),
+                          *(np.array(c, dtype=np.float64) for c in cols[1:]))

@@ -1,0 +1,578 @@
+"""Synthetic human-like reach-to-grasp demonstrations, with optional target switches.
+
+There is no public human reach-to-grasp data set with perturbations, so this module
+generates demonstrations with the features thesis Sec. 2.5.2 reports for human
+subjects (and Sec. 2.3.2 recalls from the literature), in SI units and robot-like
+magnitudes. Everything is drawn from ``random_state``.
+
+Hand transport (minimum jerk)
+    A movement is a start position plus a sum of minimum-jerk segments
+    ``d_k m((t - t_k) / D_k)``, ``m(u) = 10 u^3 - 15 u^4 + 6 u^5`` (``u`` clipped to
+    [0, 1]; Flash and Hogan 1985), so position, velocity and acceleration are smooth
+    and the hand starts and stops at rest. Without an approach axis one segment brings
+    the start ``x0`` to the grasp point 0 in ``D`` seconds (straight line, bell-shaped
+    speed, peak at ``D / 2``). With an approach axis ``a`` (unit vector in the object
+    frame, the direction the hand moves in at the end, e.g. ``(0, 0, -1)``: from
+    above) two overlapping segments go through the pre-grasp point ``p = -h a``
+    (``h = approach_distance``): ``x0 -> p`` over ``[0, 0.75 D]`` and ``p -> 0`` over
+    ``[0.4 D, D]``; the last quarter of the motion runs exactly along ``a``.
+
+Fingers (biphasic aperture coupled to the hand's progress)
+    The hand's progress ``P(t)`` is its arc length travelled over the path length
+    (0 at the start, 1 at the grasp, monotone) and its phase is
+    ``phi(t) = m^{-1}(P(t))`` (:func:`hand_phase`; for a straight minimum-jerk reach
+    ``phi = t / D``, otherwise a monotone re-timing of the progress that spreads the
+    end of the motion, where the hand covers little ground). Each finger joint ``j``
+    (normalised curl, 0 open, 1 closed) is the piecewise minimum-jerk profile of the
+    phase::
+
+        g_j(phi) = r_j + (o_j - r_j) m(phi / phi*)                 phi <= phi*  (opening)
+        g_j(phi) = o_j + (c_j - o_j) m((phi - phi*) / (1 - phi*))  phi >  phi*  (closing)
+
+    from the rest posture ``r`` through the maximum aperture ``o`` (smallest curls) to
+    the grasp posture ``c``. ``phi*`` is the phase at the time of peak aperture
+    ``t* = t_v + lag D``, a subject-specific ``lag`` after the time ``t_v`` of peak
+    hand speed: a wide opening that peaks after peak hand velocity, then a slower
+    closure that ends with the hand (Sec. 2.2, 2.3.2). ``g`` is C2 and the fingers
+    are at rest at both ends; as a function of the hand's distance to the target the
+    curl tends to the grasp linearly.
+
+Orientation (optional, hand_dim 3)
+    ``o(t) = o_0 (1 - P(t))``: the rotation vector of ``R_grasp^T R_hand`` decays to 0
+    with the hand's progress (a geodesic rotation about a fixed axis), ``o_0`` drawn
+    around ``start_orientation``.
+
+Subjects
+    Demo ``i`` belongs to subject ``i % n_subjects``. Each subject has a mean duration
+    (uniform in ``duration``), a peak-aperture lag (uniform in ``peak_lag``) and a
+    maximum aperture (``open_posture`` plus a Gaussian offset of sd
+    ``aperture_spread``, the same for every joint); each demo jitters the duration by
+    a relative Gaussian of sd ``duration_jitter`` and draws its start around
+    ``start_mean`` (isotropic Gaussian, sd ``start_spread``).
+
+Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
+    In a perturbed demo the hand first reaches for target A, located at
+    ``switch_offset`` in the frame of the final target B; its start is drawn around
+    ``start_mean`` relative to A, so before the switch it is an unperturbed reach for
+    A. At ``T_p`` the target jumps to B and the hand re-aims by superposition of one
+    more reach by ``-switch_offset`` (through B's pre-grasp point if there is an
+    approach axis) that starts at ``T_p`` and lasts ``D_2 = switch_duration D``
+    (Flash and Henis 1991); it arrives at ``T_end = max(D, T_p + D_2)``. The fingers
+    follow ``g`` of the phase towards A until ``T_p``. Then, if they were closing,
+    they stop within ``reaction_time`` (a quintic that continues their curl and
+    velocity and ends at rest ``v_0 reaction_time / 2`` further), reopen: the mean
+    curl ``fbar = mean_j f_j`` falls by the amplitude ``A`` (every joint by
+    ``A w_j``, ``w_j = (c_j - o_j) / mean_k (c_k - o_k)``) along a minimum-jerk move of
+    duration ``D_r = 1.875 A / S``, whose peak speed is ``S``; and close to the grasp
+    posture in step with the hand, ``f(t) = f_min + (c - f_min) m(q(t))``, ``q`` the
+    phase of the hand's remaining path. (Fingers still opening at ``T_p`` go
+    straight into the reopening with a quintic of the same duration.) Amplitude and
+    speed follow the linear relations of thesis Fig. 2.11 (a) and (b)::
+
+        A = a_0 + a_1 vbar + N(0, sd_A)    vbar: mean hand speed over [0, T_p], m/s
+        S = s_0 + s_1 A    + N(0, sd_S)    (curl, curl/s)
+
+    with ``(a_0, a_1) = reopen_amplitude`` (default (0.25, -0.6); ``a_1 < 0``: the
+    faster the hand, the less the fingers reopen), ``(s_0, s_1) = reopen_speed``
+    (default (0.2, 4.0); ``s_1 > 0``: the faster the fingers reopen, the larger the
+    amplitude) and ``(sd_A, sd_S) = reopen_noise``. The fingers reopen towards, never
+    past, the aperture that fits the new distance (the closing branch of ``g`` at the
+    phase of a reach of the same length that is ``||x(T_p)||`` from its target): ``A``
+    is capped by it, raised to at least 0.01 (the fingers always reopen) and capped
+    so that curls stay >= 0; ``D_r`` is kept in ``[0.02 s, (T_end - T_p) / 2]``. With
+    the default parameters (switches at 75-90 % of the reach, in the closing phase)
+    no cap binds, and :func:`graspds.data.reach_grasp.reopening_stats` measures
+    ``vbar``, ``A`` and ``S`` back from the demos (exactly without sensor noise), so
+    a linear regression recovers the coefficients.
+    Perturbed demos are expressed in the frame of B and carry ``T_p``.
+
+Sensor noise
+    Independent Gaussian noise of sd ``hand_noise`` (m), ``finger_noise`` (curl) and
+    ``orientation_noise`` (rad) on every sample, including the last (noisy curls may
+    leave [0, 1] by a few sd); velocities are finite differences of the noisy hand
+    positions (:meth:`Demo.from_positions`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import ParameterError
+from .demo import Demo
+from .demoset import DemoSet
+from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
+
+APPROACH_FIRST_END = 0.75
+"""End of the segment to the pre-grasp point, as a fraction of the duration."""
+
+APPROACH_SECOND_START = 0.4
+"""Start of the segment from the pre-grasp point to the grasp, fraction of the duration."""
+
+MIN_AMPLITUDE = 0.01
+"""Smallest reopening amplitude (curl): the fingers always reopen (Sec. 2.5.2)."""
+
+MIN_REOPEN_DURATION = 0.02
+"""Shortest reopening phase, s."""
+
+MIN_JERK_PEAK = 1.875
+"""Peak of ``m'(u)``: a minimum-jerk move of size ``A`` in ``D`` s peaks at ``1.875 A / D``."""
+
+_DEFAULT_START = {1: (0.4,), 2: (-0.3, 0.25), 3: (-0.3, 0.2, 0.25)}
+_DEFAULT_OFFSET = {1: (0.15,), 2: (0.0, 0.2), 3: (0.0, 0.2, 0.0)}
+
+
+def min_jerk(u: ArrayLike, order: int = 0) -> np.ndarray:
+    """The minimum-jerk profile ``m(u) = 10 u^3 - 15 u^4 + 6 u^5`` or a derivative.
+
+    Parameters
+    ----------
+    u : array_like
+        Normalised time; clipped to [0, 1] (``m = 0`` before, 1 after, derivatives 0).
+    order : {0, 1, 2}
+        Derivative order with respect to ``u``.
+
+    Returns
+    -------
+    ndarray, shape of ``u``
+    """
+    u = np.asarray(u, dtype=np.float64)
+    inside = (u > 0.0) & (u < 1.0)
+    v = np.clip(u, 0.0, 1.0)
+    if order == 0:
+        return v**3 * (10.0 - 15.0 * v + 6.0 * v**2)
+    if order == 1:
+        return np.where(inside, 30.0 * v**2 * (1.0 - v) ** 2, 0.0)
+    if order == 2:
+        return np.where(inside, 60.0 * v * (1.0 - v) * (1.0 - 2.0 * v), 0.0)
+    raise ParameterError(f"min_jerk: order must be 0, 1 or 2, got {order}")
+
+
+@dataclass(frozen=True)
+class _Segment:
+    start: float
+    duration: float
+    displacement: np.ndarray
+
+
+def _hand(t: np.ndarray, x0: np.ndarray, segments: Sequence[_Segment], order: int) -> np.ndarray:
+    """Position (order 0), velocity (1) or acceleration (2) of a segment sum, (n, d)."""
+    out = np.zeros((t.shape[0], x0.shape[0])) + (x0 if order == 0 else 0.0)
+    for seg in segments:
+        u = (t - seg.start) / seg.duration
+        out += np.outer(min_jerk(u, order) / seg.duration**order, seg.displacement)
+    return out
+
+
+_PHASE_GRID = np.linspace(0.0, 1.0, 20001)
+
+
+def hand_phase(progress: ArrayLike) -> np.ndarray:
+    """The inverse of the minimum-jerk profile: ``phi`` with ``m(phi) = progress``.
+
+    For a single straight minimum-jerk reach the hand's progress (path fraction) is
+    ``m(t / D)``, so its phase is the normalised time ``t / D``; for other paths it
+    is a monotone re-timing of the progress that spreads the end of the motion (where
+    the hand covers little ground) as a human's fingers do.
+
+    Parameters
+    ----------
+    progress : array_like
+        Path fractions, clipped to [0, 1].
+
+    Returns
+    -------
+    ndarray, shape of ``progress``
+        Phases in [0, 1] (interpolated in a table of 20001 points).
+    """
+    return np.interp(np.clip(progress, 0.0, 1.0), min_jerk(_PHASE_GRID), _PHASE_GRID)
+
+
+def _arc_length(t: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Cumulative trapezoid integral of the speed, (n,), 0 at ``t[0]``."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
+
+
+def _profile(p: np.ndarray, rest: np.ndarray, opened: np.ndarray, grasp: np.ndarray,
+             p_peak: float, order: int = 0) -> np.ndarray:
+    """Biphasic finger profile ``g(p)`` (module docstring) or its p-derivative, (n, d_f)."""
+    p = np.atleast_1d(p)[:, None]
+    first = p <= p_peak
+    u1 = p / p_peak
+    u2 = (p - p_peak) / (1.0 - p_peak)
+    scale1, scale2 = p_peak**-order, (1.0 - p_peak) ** -order
+    m1, m2 = min_jerk(u1, order) * scale1, min_jerk(u2, order) * scale2
+    base1, base2 = (rest, opened) if order == 0 else (0.0, 0.0)
+    return np.where(first, base1 + (opened - rest) * m1, base2 + (grasp - opened) * m2)
+
+
+def _quintic(f0: np.ndarray, v0: np.ndarray, a0: np.ndarray, f1: np.ndarray,
+             duration: float, tau: np.ndarray) -> np.ndarray:
+    """Quintic from ``(f0, v0, a0)`` to ``(f1, 0, 0)`` over ``duration``, at ``tau`` in [0, 1].
+
+    Values and time derivatives are matched at both ends; returns shape (n, d_f).
+    """
+    c0, c1, c2 = f0, v0 * duration, 0.5 * a0 * duration**2
+    lhs = np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]])
+    rhs = np.stack([f1 - c0 - c1 - c2, -c1 - 2.0 * c2, -2.0 * c2])
+    c3, c4, c5 = np.linalg.solve(lhs, rhs)
+    tau = tau[:, None]
+    return c0 + c1 * tau + c2 * tau**2 + c3 * tau**3 + c4 * tau**4 + c5 * tau**5
+
+
+def _vector(value, n: int, name: str) -> np.ndarray:
+    arr = np.array(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,))) \
+        if np.ndim(value) == 0 else np.array(value, dtype=np.float64)
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be a finite number or a ({n},) array, got {value!r}")
+    return arr
+
+
+def _pair(value, name: str, positive: bool = False,
+          increasing: bool = False) -> tuple[float, float]:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be a pair of finite numbers, got {value!r}")
+    if positive and np.any(arr < 0):
+        raise ParameterError(f"{name} must be >= 0, got {value!r}")
+    if increasing and not arr[0] <= arr[1]:
+        raise ParameterError(f"{name} must be a (low, high) range with low <= high, got {value!r}")
+    return float(arr[0]), float(arr[1])
+
+
+def _nonneg(value, name: str) -> float:
+    if not (isinstance(value, (int, float, np.integer, np.floating)) and value >= 0):
+        raise ParameterError(f"{name} must be a number >= 0, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class _Subject:
+    duration: float
+    lag: float
+    opened: np.ndarray
+
+
+def synthetic_reach_to_grasp(
+    n_demos: int,
+    *,
+    random_state: int | np.random.Generator | None = None,
+    hand_dim: int = 3,
+    n_fingers: int = 6,
+    n_subjects: int = 5,
+    start_mean: ArrayLike | None = None,
+    start_spread: float = 0.04,
+    approach: ArrayLike | None = None,
+    approach_distance: float = 0.08,
+    duration: tuple[float, float] = (2.0, 4.0),
+    duration_jitter: float = 0.05,
+    sample_rate: float = 100.0,
+    grasp_posture: ArrayLike = 0.9,
+    rest_posture: ArrayLike = 0.2,
+    open_posture: ArrayLike = 0.05,
+    aperture_spread: float = 0.02,
+    peak_lag: tuple[float, float] = (0.03, 0.12),
+    orientation: bool = False,
+    start_orientation: ArrayLike = (0.0, 0.0, 0.6),
+    orientation_spread: float = 0.1,
+    grasp_quat: ArrayLike | None = None,
+    switch_probability: float = 0.0,
+    switch_times: Sequence[float | None] | None = None,
+    switch_window: tuple[float, float] = (0.75, 0.9),
+    switch_offset: ArrayLike | None = None,
+    switch_duration: float = 0.7,
+    reopen_amplitude: tuple[float, float] = (0.25, -0.6),
+    reopen_speed: tuple[float, float] = (0.2, 4.0),
+    reopen_noise: tuple[float, float] = (0.005, 0.02),
+    reaction_time: float = 0.1,
+    hand_noise: float = 1e-4,
+    finger_noise: float = 2e-3,
+    orientation_noise: float = 2e-3,
+) -> ReachGraspDemoSet:
+    """Generate human-like reach-to-grasp demonstrations (model: module docstring).
+
+    Parameters
+    ----------
+    n_demos : int
+        Number of demonstrations (>= 1); demo ``i`` is by subject ``i % n_subjects``.
+    random_state : int, numpy.random.Generator or None
+        Source of every random draw.
+    hand_dim : {1, 2, 3}
+        Dimension of the hand position (3 for a robot; 1 with ``n_fingers=1`` gives
+        the thesis' 2-D minimal example, Sec. 2.4.3).
+    n_fingers : int
+        Finger joints ``d_f`` (6 in the thesis: thumb, index prox/dist, middle
+        prox/dist, ring+little).
+    n_subjects : int
+        Number of simulated subjects (>= 1).
+    start_mean : array_like, shape (hand_dim,), optional
+        Mean start of the hand relative to the first-reached target, m. Default
+        (-0.3, 0.2, 0.25) (0.44 m away), (-0.3, 0.25) or (0.4,).
+    start_spread : float
+        Sd of the start around ``start_mean`` per axis, m.
+    approach : array_like, shape (3,), optional
+        Direction the hand moves in during the final part of the reach, object frame
+        (normalised here), e.g. ``(0, 0, -1)`` for a grasp from above. ``None``: a
+        straight reach. Needs ``hand_dim == 3``.
+    approach_distance : float
+        Distance of the pre-grasp point from the grasp point along ``-approach``, m.
+    duration : (float, float)
+        Range of the subjects' mean movement durations, s.
+    duration_jitter : float
+        Relative sd of each demo's duration around its subject's mean.
+    sample_rate : float
+        Samples per second (the last sample is the first at or after the arrival).
+    grasp_posture, rest_posture, open_posture : float or array_like, shape (n_fingers,)
+        Finger curls at the grasp, at rest (start) and at maximum aperture, in [0, 1].
+    aperture_spread : float
+        Sd of a subject's maximum-aperture curl around ``open_posture``.
+    peak_lag : (float, float)
+        Range of the subjects' delay of peak aperture after peak hand speed, as a
+        fraction of the duration.
+    orientation : bool
+        Add the ``"orientation"`` channel (needs ``hand_dim == 3``).
+    start_orientation : array_like, shape (3,)
+        Mean start rotation vector of ``R_grasp^T R_hand``, rad.
+    orientation_spread : float
+        Sd of the start rotation vector per axis, rad.
+    grasp_quat : array_like, shape (4,), optional
+        Grasp orientation (w, x, y, z) stored in the set (informational).
+    switch_probability : float
+        Probability that a demo has a target switch (ignored if ``switch_times``).
+    switch_times : sequence of (float or None), optional
+        Per demo, the switch time ``T_p`` in s (``0 < T_p < D`` of that demo) or
+        ``None``. Default: drawn, ``T_p = D U(switch_window)`` with probability
+        ``switch_probability``.
+    switch_window : (float, float)
+        Range of drawn ``T_p / D`` (the default starts after the latest peak aperture).
+    switch_offset : array_like, shape (hand_dim,), optional
+        Position of the first target A in the frame of the final target B, m.
+        Default (0, 0.2, 0), (0, 0.2) or (0.15,).
+    switch_duration : float
+        Duration of the re-aiming segment as a fraction of ``D`` (> 0).
+    reopen_amplitude : (float, float)
+        ``(a_0, a_1)``: reopening amplitude ``A = a_0 + a_1 vbar`` (curl; ``vbar`` in
+        m/s), thesis Fig. 2.11(a).
+    reopen_speed : (float, float)
+        ``(s_0, s_1)``: peak reopening speed ``S = s_0 + s_1 A`` (curl/s), Fig. 2.11(b).
+    reopen_noise : (float, float)
+        Sd of the trial-to-trial scatter of ``A`` and ``S`` around the lines.
+    reaction_time : float
+        Time the closing fingers take to stop after a switch before reopening, s (> 0).
+    hand_noise, finger_noise, orientation_noise : float
+        Sensor noise sd: m, curl, rad.
+
+    Returns
+    -------
+    ReachGraspDemoSet
+        Hand in the frame of the (final) target, attractor 0, frame ``"object"``;
+        channels ``"fingers"`` (T, n_fingers) and optionally ``"orientation"``;
+        ``grasp_posture`` as given; ``perturbation_times`` set for switched demos.
+
+    Raises
+    ------
+    ParameterError
+        Out-of-range or wrongly shaped parameters, a switch time outside ``(0, D)``
+        of its demo, or postures that do not open (``open_posture`` must be below
+        ``rest_posture`` and ``grasp_posture``).
+    """
+    if not isinstance(n_demos, (int, np.integer)) or n_demos < 1:
+        raise ParameterError(f"n_demos must be an int >= 1, got {n_demos!r}")
+    if hand_dim not in (1, 2, 3):
+        raise ParameterError(f"hand_dim must be 1, 2 or 3, got {hand_dim!r}")
+    for name, value in (("n_fingers", n_fingers), ("n_subjects", n_subjects)):
+        if not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(f"{name} must be an int >= 1, got {value!r}")
+    if orientation and hand_dim != 3:
+        raise ParameterError("orientation=True needs hand_dim=3 (a rotation of a 3-D hand)")
+    start = _vector(_DEFAULT_START[hand_dim] if start_mean is None else start_mean,
+                    hand_dim, "start_mean")
+    offset = _vector(_DEFAULT_OFFSET[hand_dim] if switch_offset is None else switch_offset,
+                     hand_dim, "switch_offset")
+    grasp = _vector(grasp_posture, n_fingers, "grasp_posture")
+    rest = _vector(rest_posture, n_fingers, "rest_posture")
+    opened = _vector(open_posture, n_fingers, "open_posture")
+    for name, arr in (("grasp_posture", grasp), ("rest_posture", rest), ("open_posture", opened)):
+        if np.any(arr < 0) or np.any(arr > 1):
+            raise ParameterError(f"{name} must hold curls in [0, 1], got {arr}")
+    if np.any(opened >= rest) or np.any(opened >= grasp):
+        raise ParameterError(
+            "open_posture (maximum aperture) must be below rest_posture and grasp_posture "
+            f"for every joint (curl 0 is open), got open {opened}, rest {rest}, grasp {grasp}"
+        )
+    pre_grasp = None
+    if approach is not None:
+        if hand_dim != 3:
+            raise ParameterError("approach needs hand_dim=3")
+        axis = _vector(approach, 3, "approach")
+        if np.linalg.norm(axis) == 0:
+            raise ParameterError("approach must be a non-zero (3,) vector")
+        pre_grasp = -_nonneg(approach_distance, "approach_distance") * axis / np.linalg.norm(axis)
+    dur_lo, dur_hi = _pair(duration, "duration", positive=True, increasing=True)
+    if dur_lo <= 0:
+        raise ParameterError(f"duration must be a range of positive times, got {duration!r}")
+    lag_lo, lag_hi = _pair(peak_lag, "peak_lag", positive=True, increasing=True)
+    win_lo, win_hi = _pair(switch_window, "switch_window", positive=True, increasing=True)
+    if not (0 < win_lo and win_hi < 1):
+        raise ParameterError(f"switch_window must lie inside (0, 1), got {switch_window!r}")
+    relation_a = _pair(reopen_amplitude, "reopen_amplitude")
+    relation_s = _pair(reopen_speed, "reopen_speed")
+    noise_a, noise_s = _pair(reopen_noise, "reopen_noise", positive=True)
+    if not (isinstance(sample_rate, (int, float, np.integer, np.floating)) and sample_rate > 0):
+        raise ParameterError(f"sample_rate must be > 0, got {sample_rate!r}")
+    if not (isinstance(switch_duration, (int, float, np.integer, np.floating))
+            and switch_duration > 0):
+        raise ParameterError(f"switch_duration must be > 0, got {switch_duration!r}")
+    if not 0 <= switch_probability <= 1:
+        raise ParameterError(f"switch_probability must be in [0, 1], got {switch_probability!r}")
+    if switch_times is not None and len(switch_times) != n_demos:
+        raise ParameterError(
+            f"switch_times has {len(switch_times)} entries for {n_demos} demos; give one per "
+            "demo (None for an unperturbed one)"
+        )
+    sds = {name: _nonneg(value, name) for name, value in (
+        ("start_spread", start_spread), ("duration_jitter", duration_jitter),
+        ("aperture_spread", aperture_spread), ("orientation_spread", orientation_spread),
+        ("hand_noise", hand_noise), ("finger_noise", finger_noise),
+        ("orientation_noise", orientation_noise),
+    )}  # fmt: skip
+    o_start = _vector(start_orientation, 3, "start_orientation")
+    reaction = _nonneg(reaction_time, "reaction_time")
+    if reaction == 0:
+        raise ParameterError("reaction_time must be > 0 (the closing fingers need time to stop)")
+
+    rng = np.random.default_rng(random_state)
+    subjects = [
+        _Subject(
+            duration=float(rng.uniform(dur_lo, dur_hi)),
+            lag=float(rng.uniform(lag_lo, lag_hi)),
+            opened=np.clip(opened + rng.normal(0.0, sds["aperture_spread"]), 0.0,
+                           np.minimum(rest, grasp) - 1e-3),
+        )
+        for _ in range(n_subjects)
+    ]
+    demos, times = [], []
+    for i in range(n_demos):
+        subject = subjects[i % n_subjects]
+        total = subject.duration * max(0.2, 1.0 + rng.normal(0.0, sds["duration_jitter"]))
+        y0 = start + rng.normal(0.0, sds["start_spread"], hand_dim)
+        o0 = o_start + rng.normal(0.0, sds["orientation_spread"], 3)
+        if switch_times is None:
+            t_p = total * rng.uniform(win_lo, win_hi) if rng.random() < switch_probability else None
+        else:
+            t_p = switch_times[i]
+            if t_p is not None and not 0 < t_p < total:
+                raise ParameterError(
+                    f"switch_times[{i}] = {t_p!r} s is outside (0, {total:.3g}) s, the duration "
+                    f"drawn for demo {i}; use earlier switch times or a longer duration range"
+                )
+        reopen = None if t_p is None else (
+            float(t_p), relation_a, relation_s, rng.normal(0.0, noise_a), rng.normal(0.0, noise_s),
+            reaction,
+        )  # fmt: skip
+        t, x, f, o = _demo(y0, total, subject, rest, grasp, pre_grasp, offset, float(sample_rate),
+                           switch_duration, reopen, o0 if orientation else None)
+        x = x + rng.normal(0.0, sds["hand_noise"], x.shape)
+        channels = {FINGERS: f + rng.normal(0.0, sds["finger_noise"], f.shape)}
+        if o is not None:
+            channels[ORIENTATION] = o + rng.normal(0.0, sds["orientation_noise"], o.shape)
+        demos.append(Demo.from_positions(t, x, channels))
+        times.append(None if t_p is None else float(t_p))
+    demo_set = DemoSet(tuple(demos), np.zeros(hand_dim), "object", "synthetic_reach_to_grasp")
+    return ReachGraspDemoSet(demo_set, grasp, grasp_quat, tuple(times))
+
+
+def _reach(start: float, total: float, displacement: np.ndarray,
+           pre_grasp: np.ndarray | None) -> list[_Segment]:
+    """Minimum-jerk segments of a reach by ``displacement`` that starts at ``start``.
+
+    Through the pre-grasp point (relative to the target) when it is given, so the last
+    part runs along the approach axis.
+    """
+    if pre_grasp is None:
+        return [_Segment(start, total, displacement)]
+    return [
+        _Segment(start, APPROACH_FIRST_END * total, displacement + pre_grasp),
+        _Segment(start + APPROACH_SECOND_START * total, (1 - APPROACH_SECOND_START) * total,
+                 -pre_grasp),
+    ]  # fmt: skip
+
+
+def _demo(y0, total, subject, rest, grasp, pre_grasp, offset, rate, switch_duration, reopen, o0):
+    """Noise-free ``t (T,), x (T, d), fingers (T, d_f), orientation (T, 3) or None``.
+
+    ``reopen`` is ``None`` or ``(T_p, (a0, a1), (s0, s1), noise_A, noise_S, reaction_time)``.
+    """
+    segments = _reach(0.0, total, -y0, pre_grasp)
+    first = np.zeros_like(y0) if reopen is None else offset
+    x0 = first + y0
+    all_segments = list(segments)
+    end = total
+    if reopen is not None:
+        t_p = reopen[0]
+        second = switch_duration * total
+        all_segments += _reach(t_p, second, -offset, pre_grasp)
+        end = max(total, t_p + second)
+    n = int(np.ceil(end * rate - 1e-9)) + 1
+    t = np.arange(n) / rate
+    x = _hand(t, x0, all_segments, 0)
+    # Progress towards the first target (the reach as planned before any switch).
+    plan_speed = np.linalg.norm(_hand(t, x0, segments, 1), axis=1)
+    plan_length = _arc_length(t, plan_speed)
+    phase = hand_phase(plan_length / plan_length[-1])
+    t_peak = float(t[np.argmax(plan_speed)]) + subject.lag * total
+    p_peak = float(np.interp(t_peak, t, phase))
+    fingers = _profile(phase, rest, subject.opened, grasp, p_peak)
+    length = _arc_length(t, np.linalg.norm(_hand(t, x0, all_segments, 1), axis=1))
+    if reopen is not None:
+        fingers = _switched_fingers(t, x0, segments, phase, length, plan_length[-1], fingers,
+                                    subject, rest, grasp, p_peak, end, reopen)
+    orient = None if o0 is None else o0 * (1.0 - length / length[-1])[:, None]
+    return t, x, fingers, orient
+
+
+def _switched_fingers(t, x0, segments, phase, length, plan_total, fingers, subject, rest,
+                      grasp, p_peak, end, reopen):
+    """Fingers of a perturbed demo: the profile until ``T_p``, reopening, then closing."""
+    t_p, (a0, a1), (s0, s1), noise_a, noise_s, reaction = reopen
+    vbar = float(np.interp(t_p, t, length)) / t_p
+    p_tp = np.array([float(np.interp(t_p, t, phase))])
+    # d phase / dt = (d progress / dt) / m'(phase), progress = arc length / plan_total
+    dp = float(np.linalg.norm(_hand(np.array([t_p]), x0, segments, 1)[0])) / plan_total
+    dp /= float(min_jerk(p_tp[0], 1))
+    f0 = _profile(p_tp, rest, subject.opened, grasp, p_peak)[0]
+    # The aperture that fits the new distance: the closing branch of g at the phase
+    # of a reach of the same length that is ||x(T_p)|| from its target.
+    gap = float(np.linalg.norm(_hand(np.array([t_p]), x0, segments, 0)[0]))
+    phase_fit = max(float(hand_phase(1.0 - gap / plan_total)), p_peak)
+    f_fit = _profile(np.array([phase_fit]), rest, subject.opened, grasp, p_peak)[0]
+    v0 = _profile(p_tp, rest, subject.opened, grasp, p_peak, 1)[0] * dp
+    zero = np.zeros_like(v0)
+    closing = float(v0.mean()) > 0.0
+    brake = reaction if closing else 0.0
+    f_b = f0 + 0.5 * v0 * brake if closing else f0
+    weights = (grasp - subject.opened) / np.mean(grasp - subject.opened)
+    amplitude = min(a0 + a1 * vbar + noise_a, float(np.min((f_b - f_fit) / weights)))
+    amplitude = min(max(amplitude, MIN_AMPLITUDE), float(np.min(f_b / weights)))
+    peak_speed = max(s0 + s1 * amplitude + noise_s, 1e-6)
+    f_min = f_b - amplitude * weights
+    d_r = float(np.clip(MIN_JERK_PEAK * amplitude / peak_speed, MIN_REOPEN_DURATION,
+                        0.5 * (end - t_p - brake)))
+    t_b, t_r = t_p + brake, t_p + brake + d_r
+    out = np.array(fingers)
+    if closing:
+        braking = (t > t_p) & (t < t_b)
+        out[braking] = _quintic(f0, v0, zero, f_b, brake, (t[braking] - t_p) / brake)
+        reopening = (t >= t_b) & (t < t_r)
+        out[reopening] = f_b + (f_min - f_b) * min_jerk((t[reopening] - t_b) / d_r)[:, None]
+    else:
+        reopening = (t > t_p) & (t < t_r)
+        out[reopening] = _quintic(f0, v0, zero, f_min, d_r, (t[reopening] - t_p) / d_r)
+    post = t >= t_r
+    l_r = float(np.interp(t_r, t, length))
+    q = hand_phase((length[post] - l_r) / (length[-1] - l_r))
+    out[post] = f_min + (grasp - f_min) * min_jerk(q)[:, None]
+    return out

@@ -33,6 +33,7 @@ from .preprocessing import (
     trim_still,
 )
 from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
+from .reach_grasp_files import load_reach_grasp, save_reach_grasp
 from .synthetic_reach_to_grasp import synthetic_reach_to_grasp
 
 __all__ = [
@@ -57,10 +58,12 @@ __all__ = [
     "load_csv",
     "load_lasa",
     "load_npz",
+    "load_reach_grasp",
     "reopening_stats",
     "resample",
     "save_csv",
     "save_npz",
+    "save_reach_grasp",
     "savgol_smooth",
     "shift_to_attractor",
     "subsample",

@@ -1,9 +1,10 @@
 """Small reach-to-grasp demonstrations with a known hand-finger coupling.
 
 The hand follows a minimum-jerk path to the grasp point (object frame, grasp at 0);
-the fingers are a fixed function of the distance ``d`` to the target,
-``f - posture = -A * r exp(1 - r)`` with ``r = d / d0`` (open widest at ``d = d0``,
-closed at the target), and the orientation shrinks with the distance.
+the fingers are a fixed function of the distance ``d`` to the target, with
+``r = d / d0``: biphasic ``f - posture = -A r exp(1 - r)`` (open widest at ``d = d0``,
+closed at the target) or monotone ``-A (1 - exp(-r))`` (closing all the way, as in
+the thesis' minimal example), and the orientation shrinks with the distance.
 """
 
 import numpy as np
@@ -18,13 +19,15 @@ D0 = 0.12
 SMALL_SEDS = dict(n_init=1, max_iter=60)
 
 
-def finger_curve(d, d_f):
+def finger_curve(d, d_f, shape="biphasic"):
     r = np.asarray(d)[..., None] / D0
+    if shape == "monotone":
+        return -APERTURE[:d_f] * (1.0 - np.exp(-r))
     return -APERTURE[:d_f] * r * np.exp(1.0 - r)
 
 
 def reach_grasp_demos(n_demos=4, hand_dim=3, n_fingers=6, orientation=True, n_samples=60, seed=0,
-                      duration=1.5, rest=0.3):
+                      duration=1.5, rest=0.3, shape="biphasic"):
     rng = np.random.default_rng(seed)
     demos = []
     for _ in range(n_demos):
@@ -40,7 +43,7 @@ def reach_grasp_demos(n_demos=4, hand_dim=3, n_fingers=6, orientation=True, n_sa
         phase = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
         x = x0 * (1.0 - phase)[:, None]
         d = np.linalg.norm(x, axis=1)
-        channels = {"fingers": POSTURE[:n_fingers] + finger_curve(d, n_fingers)}
+        channels = {"fingers": POSTURE[:n_fingers] + finger_curve(d, n_fingers, shape)}
         if orientation:
             channels["orientation"] = np.outer(d / d[0], [0.4, -0.2, 0.3])
         demos.append(Demo(t, x, np.gradient(x, t, axis=0, edge_order=2), channels))
@@ -59,9 +62,25 @@ def cds3d(demos3d):
 
 @pytest.fixture(scope="session")
 def demos1d():
-    return reach_grasp_demos(n_demos=4, hand_dim=1, n_fingers=1, orientation=False, n_samples=80)
+    return reach_grasp_demos(n_demos=4, hand_dim=1, n_fingers=1, orientation=False, n_samples=80, shape="monotone")
 
 
 @pytest.fixture(scope="session")
 def cds1d(demos1d):
     return CDS(2, 2, 3, orientation=False, seds_options=SMALL_SEDS, random_state=0).fit(demos1d)
+
+
+@pytest.fixture(scope="session")
+def make_demos():
+    """The generator :func:`reach_grasp_demos` (test modules cannot import conftest)."""
+    return reach_grasp_demos
+
+
+@pytest.fixture(scope="session")
+def small_seds():
+    return dict(SMALL_SEDS)
+
+
+@pytest.fixture(scope="session")
+def posture():
+    return POSTURE.copy()

@@ -1,0 +1,141 @@
+"""The implicit-coupling baseline: one mixture DS over the joint state (thesis Sec. 2.4.2).
+
+Gribovskaya & Billard (2009) learn reach and grasp as a single DS over
+``s = [x, o?, f]``, ``sdot = E[sdot | s]``, so hand and fingers are coupled only
+through the correlations of the joint mixture. It converges (with SEDS) but after a
+perturbation of the hand the fingers keep closing instead of reopening, which the
+thesis shows makes grasps fail (Figs. 2.7, 2.8, 2.13).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..data import Demo, DemoSet
+from ..ds import GMRDS, SEDS, DynamicalSystem, MixtureDS
+from ..errors import ParameterError
+from ..io import register_model
+from .cds import SEDS_OPTIONS
+from .layout import JointLayout, training_set
+
+ESTIMATORS = ("seds", "gmr")
+
+
+@register_model
+class ImplicitCouplingDS(JointLayout, DynamicalSystem):
+    """Single mixture DS over the joint reach-to-grasp state (the thesis' "single GMM").
+
+    Same state layout and attributes as :class:`graspds.coupled.CDS` (``hand_slice``,
+    ``orientation_slice``, ``finger_slice``, ``grasp_posture_``, ``grasp_quat_``,
+    ``step``), so robot adapters run either. Fitted on ``demos.joint_demos()``
+    (without the orientation columns when ``orientation=False``).
+
+    Parameters
+    ----------
+    n_components : int or None
+        Gaussians ``K``; None chooses ``K`` by BIC over ``1..max_components``.
+    estimator : {"seds", "gmr"}
+        :class:`graspds.ds.SEDS` (stable; default) or the unconstrained
+        :class:`graspds.ds.GMRDS`.
+    orientation : bool
+        Include the orientation in the state (the demos must carry it).
+    include_perturbed : bool
+        Also fit on perturbed demos (default: unperturbed only).
+    max_components : int
+        Largest ``K`` tried by BIC.
+    seds_options : dict or None
+        Keyword arguments of SEDS (keys in :data:`graspds.coupled.cds.SEDS_OPTIONS`);
+        with ``estimator="gmr"`` only ``reg_covar`` and ``max_iter`` apply.
+    random_state : int, Generator or None
+        Seed of the EM initialisation.
+
+    Attributes
+    ----------
+    ds_ : SEDS or GMRDS
+        The joint mixture DS.
+    grasp_posture_, grasp_quat_, hand_dim_, orientation_dim_, n_fingers_, attractor_
+        As for :class:`graspds.coupled.CDS`.
+    """
+
+    _fitted_attributes = ("ds_", "grasp_posture_", "grasp_quat_", "hand_dim_", "orientation_dim_",
+                          "n_fingers_", "attractor_")
+
+    def __init__(self, n_components: int | None = None, *, estimator: str = "seds", orientation: bool = True,
+                 include_perturbed: bool = False, max_components: int = 6, seds_options: dict | None = None,
+                 random_state: Any = None) -> None:
+        self.n_components = n_components
+        self.estimator = estimator
+        self.orientation = orientation
+        self.include_perturbed = include_perturbed
+        self.max_components = max_components
+        self.seds_options = seds_options
+        self.random_state = random_state
+
+    def _estimator(self) -> MixtureDS:
+        if self.estimator not in ESTIMATORS:
+            raise ParameterError(f"ImplicitCouplingDS: estimator must be one of {ESTIMATORS}, got {self.estimator!r}")
+        options = {} if self.seds_options is None else self.seds_options
+        allowed = SEDS_OPTIONS if self.estimator == "seds" else ("reg_covar", "max_iter")
+        if not isinstance(options, dict) or set(options) - set(allowed):
+            raise ParameterError(f"ImplicitCouplingDS: seds_options must be a dict with keys among {list(allowed)} "
+                                 f"for estimator={self.estimator!r}, got {self.seds_options!r}")
+        cls = SEDS if self.estimator == "seds" else GMRDS
+        return cls(self.n_components, max_components=self.max_components, random_state=self.random_state,
+                   **options)
+
+    def fit(self, demos: Any) -> ImplicitCouplingDS:
+        """Fit the joint mixture DS on a :class:`graspds.data.ReachGraspDemoSet`;
+        returns ``self``.
+
+        Raises
+        ------
+        ParameterError
+            A bad hyper-parameter.
+        DemoError
+            As :meth:`graspds.coupled.CDS.fit`.
+        """
+        model = self._estimator()
+        for name in ("orientation", "include_perturbed"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ParameterError(f"ImplicitCouplingDS: {name} must be True or False, got {getattr(self, name)!r}")
+        demos = training_set("ImplicitCouplingDS", demos, bool(self.include_perturbed), bool(self.orientation))
+        joint = demos.joint_demos()
+        d_x = demos.hand_dim
+        if demos.has_orientation and not self.orientation:
+            keep = np.r_[0:d_x, d_x + 3:joint.dim]
+            joint = DemoSet(tuple(Demo(d.t, d.x[:, keep], d.xdot[:, keep]) for d in joint),
+                            np.zeros(keep.size), joint.frame, joint.name, end_atol=joint.end_atol)
+        self.ds_ = model.fit(joint)
+        self.grasp_posture_ = np.array(demos.grasp_posture, dtype=np.float64)
+        self.grasp_quat_ = np.array(demos.grasp_quat, dtype=np.float64)
+        self.hand_dim_ = int(d_x)
+        self.orientation_dim_ = 3 if self.orientation else 0
+        self.n_fingers_ = int(demos.n_fingers)
+        self.attractor_ = np.zeros(joint.dim)
+        return self
+
+    def _on_loaded(self) -> None:
+        self.hand_dim_ = int(self.hand_dim_)
+        self.orientation_dim_ = int(self.orientation_dim_)
+        self.n_fingers_ = int(self.n_fingers_)
+
+    def _velocity_batch(self, X: np.ndarray) -> np.ndarray:
+        return self.ds_._velocity_batch(X)
+
+    def _velocity_one(self, x: np.ndarray) -> np.ndarray:
+        return self.ds_.step(x, 0.0)
+
+    def _velocity_many(self, X: np.ndarray) -> np.ndarray:
+        return self.ds_.velocity(X)
+
+    def step(self, state: np.ndarray, dt: float) -> np.ndarray:
+        """Closed-loop step: ``E[sdot | s]`` (dim,) from the compiled GMR kernel;
+        ``dt`` is unused (kept for the policy contract)."""
+        try:
+            ds = self.ds_
+        except AttributeError:
+            self.check_fitted()
+            raise
+        return ds.step(state, dt)

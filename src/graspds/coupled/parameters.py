@@ -1,0 +1,227 @@
+"""``alpha`` and ``beta`` from perturbed demonstrations (thesis Sec. 2.5.2, Figs. 2.11-2.12).
+
+Two estimates, as in the thesis:
+
+1. :func:`fit_coupling_grid` — per perturbed demonstration, the grid point
+   ``(alpha, beta)`` whose finger response best fits the recorded one: the
+   recorded hand path is replayed, the finger slave of the CDS runs from the
+   recorded fingers at the perturbation time ``T_p``, and the fit is the absolute
+   finger error summed over joints and samples from ``T_p`` to the end (Fig. 2.12).
+2. :class:`CouplingFromHandSpeed` — the linear relations of Fig. 2.11: the grid
+   optima regressed on the mean hand speed before the perturbation, which then
+   predict ``alpha`` and ``beta`` of a new trial from its pre-perturbation speed.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..base import Model
+from ..data import Demo, ReachGraspDemoSet
+from ..errors import ConvergenceWarning, DemoError, ParameterError
+from ..io import register_model
+from .cds import CDS, check_gains
+
+
+def pre_perturbation_speed(demo: Demo, t_p: float) -> float:
+    """Mean hand speed (m/s) over ``[t_0, T_p]``: the path length (trapezoid integral
+    of ``|xdot|``) divided by ``T_p - t_0``; 0 when ``T_p = t_0``."""
+    speed = np.linalg.norm(demo.xdot, axis=1)
+    path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(demo.t))])
+    span = t_p - float(demo.t[0])
+    return float(np.interp(t_p, demo.t, path)) / span if span > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class CouplingGrid:
+    """Result of :func:`fit_coupling_grid`; one entry per perturbed demo, in set order.
+
+    Attributes
+    ----------
+    alphas : (A,) ndarray
+        Grid of ``alpha``.
+    betas : (B,) ndarray
+        Grid of ``beta``.
+    errors : (n, A, B) ndarray
+        Absolute finger error summed over joints and samples from ``T_p`` to the end
+        of each demo (curl units x samples).
+    best_alpha, best_beta : (n,) ndarray
+        Grid optimum of each demo.
+    demo_index : (n,) int ndarray
+        0-based index of each perturbed demo in the given set.
+    hand_speed : (n,) ndarray
+        Mean hand speed before ``T_p`` (:func:`pre_perturbation_speed`), m/s.
+    """
+
+    alphas: np.ndarray
+    betas: np.ndarray
+    errors: np.ndarray
+    best_alpha: np.ndarray
+    best_beta: np.ndarray
+    demo_index: np.ndarray
+    hand_speed: np.ndarray
+
+
+def _grid(values: Any, name: str) -> np.ndarray:
+    a = np.asarray(values, dtype=np.float64).reshape(-1)
+    if a.size == 0 or not np.all(np.isfinite(a)) or np.any(a <= 0):
+        raise ParameterError(f"fit_coupling_grid: {name} must be a non-empty sequence of finite numbers > 0, "
+                             f"got {values!r}")
+    return a
+
+
+def finger_replay(cds: CDS, demo: Demo, t_p: float, alphas: np.ndarray, betas: np.ndarray) -> np.ndarray:
+    """Finger slave of ``cds`` along the recorded hand path of ``demo`` from ``T_p``.
+
+    For every ``(alpha, beta)`` pair: ``f(k0)`` is the recorded finger state at the
+    first sample ``k0`` with ``t >= T_p``, and Algorithm 2.1's finger update
+    ``f(k+1) = f(k) + alpha dt_k E[df | beta (f(k) - E[f | Psi(x(k+1))])]`` runs on
+    the recorded ``x`` and time steps.
+
+    Returns
+    -------
+    (A, B, T - k0, d_f) ndarray
+        Model fingers relative to ``cds.grasp_posture_``.
+    """
+    t = demo.t
+    k0 = int(np.searchsorted(t, t_p, side="left"))
+    target = cds.inferred_fingers(demo.x[k0:])
+    A, B = np.meshgrid(alphas, betas, indexing="ij")
+    a, b = A.reshape(-1, 1), B.reshape(-1, 1)
+    f = np.repeat((demo.channels["fingers"][k0] - cds.grasp_posture_)[None, :], a.shape[0], axis=0)
+    out = [f]
+    for k in range(len(t) - k0 - 1):
+        f = f + a * (t[k0 + k + 1] - t[k0 + k]) * cds.finger_ds_.velocity(b * (f - target[k + 1]))
+        out.append(f)
+    return np.stack(out, axis=1).reshape(len(alphas), len(betas), len(t) - k0, -1)
+
+
+def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: Any) -> CouplingGrid:
+    """Grid search of ``alpha``, ``beta`` per perturbed demo (thesis Sec. 2.5.2, Fig. 2.12).
+
+    Parameters
+    ----------
+    cds : CDS
+        A fitted model (its own ``alpha`` and ``beta`` are not used).
+    demos : ReachGraspDemoSet
+        Demonstrations; those with a perturbation time are scored, the others
+        skipped. Hand positions in the frame of the final target; fingers absolute.
+    alphas, betas : sequence of float
+        Grid values, each ``> 0``.
+
+    Returns
+    -------
+    CouplingGrid
+
+    Raises
+    ------
+    ParameterError
+        A bad grid, an unfitted model.
+    DemoError
+        Not a ReachGraspDemoSet, no perturbed demo, a finger or hand dimension that
+        differs from the model's.
+    """
+    cds.check_fitted()
+    alphas, betas = _grid(alphas, "alphas"), _grid(betas, "betas")
+    if not isinstance(demos, ReachGraspDemoSet):
+        raise DemoError(f"fit_coupling_grid takes a ReachGraspDemoSet, got {type(demos).__name__}")
+    if demos.n_fingers != cds.n_fingers_ or demos.hand_dim != cds.hand_dim_:
+        raise DemoError(f"fit_coupling_grid: the demos have hand dimension {demos.hand_dim} and {demos.n_fingers} "
+                        f"finger joints, the model {cds.hand_dim_} and {cds.n_fingers_}")
+    index = [i for i, tp in enumerate(demos.perturbation_times) if tp is not None]
+    if not index:
+        raise DemoError("fit_coupling_grid: no demo has a perturbation time; pass perturbed demos")
+    errors, speeds = [], []
+    for i in index:
+        demo, t_p = demos[i], demos.perturbation_times[i]
+        k0 = int(np.searchsorted(demo.t, t_p, side="left"))
+        model = finger_replay(cds, demo, t_p, alphas, betas)
+        recorded = demo.channels["fingers"][k0:] - cds.grasp_posture_
+        errors.append(np.abs(model - recorded[None, None]).sum(axis=(2, 3)))
+        speeds.append(pre_perturbation_speed(demo, t_p))
+    E = np.asarray(errors)
+    best = E.reshape(len(index), -1).argmin(axis=1)
+    ia, ib = np.unravel_index(best, (len(alphas), len(betas)))
+    return CouplingGrid(alphas, betas, E, alphas[ia], betas[ib], np.asarray(index, dtype=np.int64),
+                        np.asarray(speeds))
+
+
+@register_model
+class CouplingFromHandSpeed(Model):
+    """Linear relations of thesis Fig. 2.11: ``alpha`` and ``beta`` from the mean hand
+    speed before a perturbation.
+
+    ``alpha = a_0 + a_1 v`` and ``beta = b_0 + b_1 v`` are fitted by least squares to
+    the grid optima of perturbed demos (:func:`fit_coupling_grid`); the thesis found
+    such relations per subject (the faster the hand, the smaller the reopening).
+
+    Parameters
+    ----------
+    floor : float
+        Smallest value :meth:`predict` returns; a prediction below it is raised to it
+        with a :class:`graspds.errors.ConvergenceWarning` (``alpha``, ``beta`` must
+        stay > 0, Appendix A.1).
+
+    Attributes
+    ----------
+    alpha_coef_, beta_coef_ : (2,) ndarray
+        ``(intercept, slope)`` of each line (slope in 1 / (m/s)).
+    alpha_r_, beta_r_ : float
+        Pearson correlation of each relation (NaN when a variable is constant).
+    """
+
+    _fitted_attributes = ("alpha_coef_", "beta_coef_", "alpha_r_", "beta_r_")
+
+    def __init__(self, floor: float = 1e-3) -> None:
+        self.floor = floor
+
+    def fit(self, hand_speed: Any, alpha: Any, beta: Any) -> CouplingFromHandSpeed:
+        """Fit both lines to ``n >= 2`` trials: speeds (m/s), grid optima; returns ``self``.
+
+        Raises
+        ------
+        ParameterError
+            Arrays of different lengths, fewer than 2 trials, non-finite values, all
+            speeds equal, ``alpha``/``beta`` <= 0, or a bad ``floor``.
+        """
+        if not (isinstance(self.floor, (int, float, np.floating)) and np.isfinite(self.floor) and self.floor > 0):
+            raise ParameterError(f"CouplingFromHandSpeed: floor must be a number > 0, got {self.floor!r}")
+        v, a, b = (np.asarray(z, dtype=np.float64).reshape(-1) for z in (hand_speed, alpha, beta))
+        if not (v.size == a.size == b.size) or v.size < 2:
+            raise ParameterError(f"CouplingFromHandSpeed.fit: need n >= 2 trials with one speed, alpha and beta "
+                                 f"each; got {v.size}, {a.size}, {b.size}")
+        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise ParameterError("CouplingFromHandSpeed.fit: values must be finite")
+        for i in range(v.size):
+            check_gains(f"CouplingFromHandSpeed.fit (trial {i})", a[i], b[i])
+        if np.ptp(v) == 0:
+            raise ParameterError("CouplingFromHandSpeed.fit: all hand speeds are equal; no relation to fit")
+        design = np.column_stack([np.ones_like(v), v])
+        self.alpha_coef_ = np.linalg.lstsq(design, a, rcond=None)[0]
+        self.beta_coef_ = np.linalg.lstsq(design, b, rcond=None)[0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self.alpha_r_ = float(np.corrcoef(v, a)[0, 1]) if np.ptp(a) > 0 else float("nan")
+            self.beta_r_ = float(np.corrcoef(v, b)[0, 1]) if np.ptp(b) > 0 else float("nan")
+        return self
+
+    def predict(self, hand_speed: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``(alpha, beta)`` for pre-perturbation hand speed(s) (m/s); arrays shaped as
+        ``hand_speed`` (0-d arrays for a scalar)."""
+        self.check_fitted()
+        v = np.asarray(hand_speed, dtype=np.float64)
+        if not np.all(np.isfinite(v)):
+            raise ParameterError("CouplingFromHandSpeed.predict: hand speeds must be finite")
+        out = []
+        for name, (c0, c1) in (("alpha", self.alpha_coef_), ("beta", self.beta_coef_)):
+            value = c0 + c1 * v
+            if np.any(value < self.floor):
+                warnings.warn(f"CouplingFromHandSpeed: predicted {name} below floor={self.floor:g} for hand speed(s) "
+                              f"{v[value < self.floor]!r}; raised to the floor (outside the fitted speed range?)",
+                              ConvergenceWarning, stacklevel=2)
+                value = np.maximum(value, self.floor)
+            out.append(value)
+        return out[0], out[1]

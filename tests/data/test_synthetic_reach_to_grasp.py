@@ -82,7 +82,7 @@ def test_subjects_duration_and_noise():
                                      orientation_noise=2e-3)
     res = np.concatenate([n.x - c.x for n, c in zip(noisy, clean)])
     assert res.std() == pytest.approx(1e-3, rel=0.05) and abs(res.mean()) < 1e-4
-    res_f = np.concatenate([n.channels[FINGERS] - c.channels[FINGERS] for n, c in zip(noisy, clean)])
+    res_f = noisy.demos.channel(FINGERS) - clean.demos.channel(FINGERS)
     assert res_f.std() == pytest.approx(5e-3, rel=0.05)
     res_o = noisy.demos.channel(ORIENTATION) - clean.demos.channel(ORIENTATION)
     assert res_o.std() == pytest.approx(2e-3, rel=0.05)
@@ -102,7 +102,8 @@ def test_reproducible_by_seed():
 
 def test_target_switch_reopens_the_fingers_in_the_final_frame():
     offset = np.array([0.0, 0.2, 0.0])
-    rg = synthetic_reach_to_grasp(6, random_state=4, switch_times=[None, 2.45, 2.55, 2.65, 2.75, 2.85],
+    rg = synthetic_reach_to_grasp(6, random_state=4,
+                                  switch_times=[None, 2.45, 2.55, 2.65, 2.75, 2.85],
                                   duration=(3.2, 3.4), duration_jitter=0.0, switch_offset=offset,
                                   **CLEAN)
     assert rg.perturbation_times == (None, 2.45, 2.55, 2.65, 2.75, 2.85)

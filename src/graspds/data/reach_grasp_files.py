@@ -345,8 +345,8 @@ def _perturbation_times(f: _File) -> list[float | None]:
         if not same.all():
             k = a + int(np.argmin(same))
             raise DemoError(
-                f"{f.table.source}, {f.table.row_label(k)}, column 't_p': {values[k - a]!r} "
-                f"differs from {values[0]!r} at {f.table.row_label(a)}; a demo has one "
+                f"{f.table.source}, {f.table.row_label(k)}, column 't_p': {float(values[k - a])!r} "
+                f"differs from {float(values[0])!r} at {f.table.row_label(a)}; a demo has one "
                 "perturbation time (the same on all its rows, empty if unperturbed)"
             )
         out.append(None if np.isnan(values[0]) else float(values[0]))

@@ -194,6 +194,7 @@ def test_minimal_example_1d_hand_one_finger():
         (dict(reaction_time=0.0), "reaction_time must be > 0"),
         (dict(reopen_noise=(-0.1, 0.0)), "reopen_noise must be >= 0"),
         (dict(sample_rate=0), "sample_rate must be > 0"),
+        (dict(peak_lag=(0.5, 0.6)), "use a smaller peak_lag"),
         (dict(switch_duration=0), "switch_duration must be > 0"),
     ],
 )

@@ -525,6 +525,11 @@ def _demo(y0, total, subject, rest, grasp, pre_grasp, offset, rate, switch_durat
     phase = hand_phase(plan_length / plan_length[-1])
     t_peak = float(t[np.argmax(plan_speed)]) + subject.lag * total
     p_peak = float(np.interp(t_peak, t, phase))
+    if p_peak > 0.95:
+        raise ParameterError(
+            f"peak aperture at {t_peak:.3g} s, {subject.lag:.3g} of the {total:.3g} s reach after "
+            "its peak speed, leaves no time to close the fingers; use a smaller peak_lag"
+        )
     fingers = _profile(phase, rest, subject.opened, grasp, p_peak)
     length = _arc_length(t, np.linalg.norm(_hand(t, x0, all_segments, 1), axis=1))
     if reopen is not None:

@@ -182,6 +182,8 @@ def test_minimal_example_1d_hand_one_finger():
         (dict(hand_dim=2, approach=(0, 1)), "approach needs hand_dim=3"),
         (dict(approach=(0, 0, 0)), "non-zero"),
         (dict(start_mean=(0.1, 0.2)), r"start_mean must be a finite number or a \(3,\) array"),
+        (dict(start_mean="near"), r"start_mean must be a number or a \(3,\) array"),
+        (dict(duration="long"), "duration must be a pair of finite numbers"),
         (dict(open_posture=0.5), "open_posture .maximum aperture. must be below"),
         (dict(grasp_posture=1.2), r"grasp_posture must hold curls in \[0, 1\]"),
         (dict(duration=(3.0, 2.0)), "low <= high"),

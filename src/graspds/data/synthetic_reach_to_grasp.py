@@ -159,7 +159,7 @@ class _Segment:
 
 
 def _hand(t: np.ndarray, x0: np.ndarray, segments: Sequence[_Segment], order: int) -> np.ndarray:
-    """Position (order 0), velocity (1) or acceleration (2) of a segment sum, (n, d)."""
+    """Position (order 0) or velocity (order 1) of a segment sum, (n, d)."""
     out = np.zeros((t.shape[0], x0.shape[0])) + (x0 if order == 0 else 0.0)
     for seg in segments:
         u = (t - seg.start) / seg.duration
@@ -198,7 +198,7 @@ def _arc_length(t: np.ndarray, speed: np.ndarray) -> np.ndarray:
 
 def _profile(p: np.ndarray, rest: np.ndarray, opened: np.ndarray, grasp: np.ndarray,
              p_peak: float, order: int = 0) -> np.ndarray:
-    """Biphasic finger profile ``g(p)`` (module docstring) or its p-derivative, (n, d_f)."""
+    """Biphasic finger profile ``g`` of the phase ``p`` (module docstring), or dg/dp, (n, d_f)."""
     p = np.atleast_1d(p)[:, None]
     first = p <= p_peak
     u1 = p / p_peak
@@ -209,23 +209,26 @@ def _profile(p: np.ndarray, rest: np.ndarray, opened: np.ndarray, grasp: np.ndar
     return np.where(first, base1 + (opened - rest) * m1, base2 + (grasp - opened) * m2)
 
 
-def _quintic(f0: np.ndarray, v0: np.ndarray, a0: np.ndarray, f1: np.ndarray,
-             duration: float, tau: np.ndarray) -> np.ndarray:
-    """Quintic from ``(f0, v0, a0)`` to ``(f1, 0, 0)`` over ``duration``, at ``tau`` in [0, 1].
+def _quintic(f0: np.ndarray, v0: np.ndarray, f1: np.ndarray, duration: float,
+             tau: np.ndarray) -> np.ndarray:
+    """Quintic from curl ``f0``, velocity ``v0`` and zero acceleration to ``f1`` at rest.
 
-    Values and time derivatives are matched at both ends; returns shape (n, d_f).
+    ``tau`` in [0, 1] is the normalised time over ``duration`` s; returns (n, d_f).
     """
-    c0, c1, c2 = f0, v0 * duration, 0.5 * a0 * duration**2
+    c0, c1 = f0, v0 * duration
     lhs = np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]])
-    rhs = np.stack([f1 - c0 - c1 - c2, -c1 - 2.0 * c2, -2.0 * c2])
+    rhs = np.stack([f1 - c0 - c1, -c1, np.zeros_like(c1)])
     c3, c4, c5 = np.linalg.solve(lhs, rhs)
     tau = tau[:, None]
-    return c0 + c1 * tau + c2 * tau**2 + c3 * tau**3 + c4 * tau**4 + c5 * tau**5
+    return c0 + c1 * tau + c3 * tau**3 + c4 * tau**4 + c5 * tau**5
 
 
 def _vector(value, n: int, name: str) -> np.ndarray:
-    arr = np.array(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,))) \
-        if np.ndim(value) == 0 else np.array(value, dtype=np.float64)
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number or a ({n},) array, got {value!r}") from None
+    arr = np.full(n, float(arr)) if arr.ndim == 0 else arr
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
         raise ParameterError(f"{name} must be a finite number or a ({n},) array, got {value!r}")
     return arr
@@ -233,7 +236,10 @@ def _vector(value, n: int, name: str) -> np.ndarray:
 
 def _pair(value, name: str, positive: bool = False,
           increasing: bool = False) -> tuple[float, float]:
-    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a pair of finite numbers, got {value!r}") from None
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
         raise ParameterError(f"{name} must be a pair of finite numbers, got {value!r}")
     if positive and np.any(arr < 0):
@@ -555,7 +561,6 @@ def _switched_fingers(t, x0, segments, phase, length, plan_total, fingers, subje
     phase_fit = max(float(hand_phase(1.0 - gap / plan_total)), p_peak)
     f_fit = _profile(np.array([phase_fit]), rest, subject.opened, grasp, p_peak)[0]
     v0 = _profile(p_tp, rest, subject.opened, grasp, p_peak, 1)[0] * dp
-    zero = np.zeros_like(v0)
     closing = float(v0.mean()) > 0.0
     brake = reaction if closing else 0.0
     f_b = f0 + 0.5 * v0 * brake if closing else f0
@@ -570,12 +575,12 @@ def _switched_fingers(t, x0, segments, phase, length, plan_total, fingers, subje
     out = np.array(fingers)
     if closing:
         braking = (t > t_p) & (t < t_b)
-        out[braking] = _quintic(f0, v0, zero, f_b, brake, (t[braking] - t_p) / brake)
+        out[braking] = _quintic(f0, v0, f_b, brake, (t[braking] - t_p) / brake)
         reopening = (t >= t_b) & (t < t_r)
         out[reopening] = f_b + (f_min - f_b) * min_jerk((t[reopening] - t_b) / d_r)[:, None]
     else:
         reopening = (t > t_p) & (t < t_r)
-        out[reopening] = _quintic(f0, v0, zero, f_min, d_r, (t[reopening] - t_p) / d_r)
+        out[reopening] = _quintic(f0, v0, f_min, d_r, (t[reopening] - t_p) / d_r)
     post = t >= t_r
     l_r = float(np.interp(t_r, t, length))
     q = hand_phase((length[post] - l_r) / (length[-1] - l_r))

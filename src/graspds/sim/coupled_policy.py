@@ -30,7 +30,12 @@ exactly. ``phi`` is the policy's own finger reference (the commanded finger targ
 started at the measured finger state): the fingers are position controlled, as on the
 iCub, so the model sees the state it commands even when the fingers are stopped by the
 object they close on, and the clip is the hand's joint range (the same clip
-:class:`graspds.sim.control.FingerController` applies). Linear and angular speeds are
+:class:`graspds.sim.control.FingerController` applies). With ``substeps = n > 1`` the
+finger reference is integrated over the control period in n explicit-Euler steps of
+``dt / n`` (the hand and orientation held at their measured values): a large
+``alpha`` makes the finger ODE stiff, and one Euler step per 10 ms control period
+is unstable once ``|1 + alpha lambda dt| > 1`` for an eigenvalue ``lambda`` of the
+finger dynamics. Linear and angular speeds are
 clipped to ``max_speed``/``max_angular_speed`` (the command only; the model is not
 altered).
 """
@@ -216,6 +221,8 @@ class CoupledPolicy:
         Clip of the commanded linear speed (m/s).
     max_angular_speed : float
         Clip of the commanded angular speed (rad/s).
+    substeps : int
+        Explicit-Euler steps of the finger reference per control period (>= 1).
     record : bool
         Keep a :class:`CoupledTrace` of every step (:meth:`trace`).
     """
@@ -223,7 +230,8 @@ class CoupledPolicy:
     def __init__(self, model, hold_points: Mapping[str, object], frame: Callable | None = None,
                  *, select: str | Callable | None = None,
                  grasp_types: Mapping[object, str] | None = None, max_speed: float = 0.5,
-                 max_angular_speed: float = 3.0, record: bool = False) -> None:
+                 max_angular_speed: float = 3.0, substeps: int = 1,
+                 record: bool = False) -> None:
         self.single = all(hasattr(model, a) for a in _LAYOUT)
         if self.single:
             check_layout(model)
@@ -236,6 +244,10 @@ class CoupledPolicy:
         if max_speed <= 0 or max_angular_speed <= 0:
             raise ParameterError(f"max_speed={max_speed} and max_angular_speed="
                                  f"{max_angular_speed} must be > 0")
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) \
+                or substeps < 1:
+            raise ParameterError(f"substeps={substeps!r} must be an integer >= 1")
+        self.substeps = int(substeps)
         self.model = model
         self.hold_points = {k: np.asarray(v, float) for k, v in hold_points.items()}
         for name, h in self.hold_points.items():
@@ -317,7 +329,13 @@ class CoupledPolicy:
                 np.full(3, np.nan)
             self._log.append((state.time, key, s[model.hand_slice].copy(), o.copy(),
                               self._phi.copy(), s[model.finger_slice].copy()))
-        self._phi = np.clip(self._phi + sdot[model.finger_slice] * dt, 0.0, 1.0)
+        h = dt / self.substeps
+        phi = np.clip(self._phi + sdot[model.finger_slice] * h, 0.0, 1.0)
+        for _ in range(self.substeps - 1):
+            s[model.finger_slice] = phi - model.grasp_posture_
+            phi = np.clip(phi + np.asarray(model.step(s, h), float)[model.finger_slice] * h,
+                          0.0, 1.0)
+        self._phi = phi
         return Command(linear_velocity=clip_norm(v, self.max_speed),
                        angular_velocity=clip_norm(omega, self.max_angular_speed),
                        finger_target=self._phi.copy(), grasp_type=self.grasp_types.get(key))

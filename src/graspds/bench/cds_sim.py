@@ -1,0 +1,297 @@
+"""Robot experiments of the CDS bench (thesis Sec. 2.5.3) on the simulated Panda + Inspire
+hand, driven by :class:`graspds.sim.coupled_policy.CoupledPolicy`.
+
+2. Two-ball target switch (Figs. 2.13, 2.14, Table 2.1): reach for ball A, the target
+   switches to ball B at ``T_p`` in :data:`SWITCH_TIMES`; grasp success of the CDS and
+   of the single-GMM baseline (lift test), finger reopening, ``dT_adapt`` per ``T_p``
+   and versus ``alpha``.
+3. Grasp-type switch (Figs. 2.16, 2.17): reach for a thin tool with the pinch model,
+   switch to a ball and the power model (a keyed set of two CDS).
+4. Pushes (Fig. 2.18): the hand is displaced once or twice during the reach (a reflex
+   moving the arm away, then the model takes over from the new state).
+5. Falling object (Fig. 2.15): palm-down reach for A, then B is released above the
+   table and the palm-up model must catch it; ``alpha`` is set from the time to
+   intercept.
+
+Models and demos: :mod:`.cds_sim_models`; one trial and its measures:
+:mod:`.cds_sim_trials`; plots: :mod:`.cds_sim_plots`.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..sim.coupled_policy import sphere_hold_points
+from ..sim.grasp_trials import sample_ball_pair, sample_ball_trials
+from ..sim.objects import Sphere
+from ..sim.perturbations import PushEndEffector, SwapTarget
+from . import cds_sim_plots as plots
+from .cds_sim_demos import HAND
+from .cds_sim_models import PRESS, SimModels, fit_sim_models
+from .cds_sim_trials import (ADAPT_FRACTION, CoupledRun, adaptation_time,
+                             inferred_reference, reach_time, reopening_amplitude, run_coupled)
+
+SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
+SWITCH_POLICY_TIME = 7.5  # s before the lift test
+SWITCH_TRIALS, QUICK_SWITCH_TRIALS = 52, 4
+ALPHA_FACTORS = (0.1, 0.25, 0.5, 1.0, 2.0)  # times the robot's alpha
+ALPHA_SWITCH_TIME = 1.5  # s
+ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
+PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
+PUSH_POLICY_TIME = 6.5  # s
+PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
+PUSH_DISTANCE = (0.05, 0.12)  # m
+TARGET_SUCCESS = 0.98
+TARGET_DT_SPREAD = 0.05
+
+
+def _ball(name: str, ball) -> Sphere:
+    return Sphere(name, position=ball.centre, radius=ball.radius)
+
+
+def _hold(balls: dict) -> dict:
+    return sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
+
+
+def _rate(runs: list[CoupledRun]) -> float:
+    return float(np.mean([r.success for r in runs])) if runs else float("nan")
+
+
+def _nanmean(values: np.ndarray) -> float:
+    return float(np.nanmean(values)) if np.any(np.isfinite(values)) else float("nan")
+
+
+def _nanstd(values: np.ndarray) -> float:
+    return float(np.nanstd(values)) if np.sum(np.isfinite(values)) > 1 else float("nan")
+
+
+def _spread(values) -> float:
+    """(max - min) / mean of the finite values (nan with fewer than two)."""
+    v = np.array([x for x in values if np.isfinite(x)])
+    return float((v.max() - v.min()) / v.mean()) if v.size > 1 and v.mean() > 0 else float("nan")
+
+
+def _failures(runs: list[CoupledRun], labels: list[str]) -> str:
+    bad = [f"{label}: enclosed={r.outcome.enclosed}, fingers={len(r.outcome.fingers)}"
+           for r, label in zip(runs, labels) if not r.success]
+    return "; ".join(bad) or "none"
+
+
+def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
+    """Reopening amplitude and dT_adapt (reference: the CDS' inference model)."""
+    tr = run.trace
+    ref = inferred_reference(tr, lambda key: cds)
+    return {"reopening": reopening_amplitude(tr.time, tr.fingers, t_p),
+            "dT_adapt": adaptation_time(tr.time, tr.fingers, ref, t_p),
+            "dT_reach": reach_time(tr.time, tr.x, t_p), "reference": ref}
+
+
+def _switch_run(model, pair, t_p: float) -> CoupledRun:
+    balls = {"ball": pair[0], "ball2": pair[1]}
+    return run_coupled(model, [_ball(n, b) for n, b in balls.items()], _hold(balls),
+                       SWITCH_POLICY_TIME, [SwapTarget(t_p, "ball2")], target="ball")
+
+
+def with_alpha(cds, alpha: float):
+    """A copy of a fitted CDS with reaction speed ``alpha``."""
+    out = copy.deepcopy(cds)
+    out.set_params(alpha=alpha)
+    return out
+
+
+def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
+                      alpha_trials: int = ALPHA_TRIALS,
+                      plots_dir: Path | None = None) -> tuple[list[dict], dict]:
+    """Experiment 2: two-ball target switch, CDS vs single GMM, and dT_adapt vs alpha.
+
+    ``n_trials`` (rounded up to a multiple of 4) trials per method: each random ball
+    pair is run at every ``T_p`` of :data:`SWITCH_TIMES`, so that the per-``T_p``
+    means compare the same placements.
+    """
+    rng = np.random.default_rng([seed, 2])
+    n_pairs = -(-n_trials // len(SWITCH_TIMES))
+    drawn = [sample_ball_pair(rng) for _ in range(n_pairs)]
+    pairs = [p for p in drawn for _ in SWITCH_TIMES]
+    t_ps = [t for _ in drawn for t in SWITCH_TIMES]
+    n_trials = len(pairs)
+    runs: dict[str, list] = {"cds": [], "gmm": []}
+    measures: dict[str, list] = {"cds": [], "gmm": []}
+    for pair, t_p in zip(pairs, t_ps):
+        for method, model in (("cds", models.power), ("gmm", models.power_gmm)):
+            run = _switch_run(model, pair, t_p)
+            runs[method].append(run)
+            measures[method].append(switch_measures(run, models.power, t_p))
+    labels = [f"T_p={t_p}, A r={p[0].radius * 100:.1f} cm, B r={p[1].radius * 100:.1f} cm "
+              f"at {np.round(p[1].centre[:2], 2).tolist()}" for p, t_p in zip(pairs, t_ps)]
+    rows, summary = [], {}
+    for method in ("cds", "gmm"):
+        rate = _rate(runs[method])
+        rows.append({"measure": f"{method}_success_switch", "value": rate, "unit": "fraction",
+                     "trials": n_trials,
+                     "what": f"two-ball switch at T_p in {list(SWITCH_TIMES)} s, seed {seed}; "
+                             f"failures: {_failures(runs[method], labels)}"})
+        summary[f"{method}_success_rate_switch"] = rate
+        summary[f"{method}_reopening_switch"] = float(np.mean(
+            [m["reopening"] for m in measures[method]]))
+        by_tp, reach_by_tp = {}, {}
+        for t_p in SWITCH_TIMES:
+            sel = [m for m, tp in zip(measures[method], t_ps) if tp == t_p]
+            ok = [r.success for r, tp in zip(runs[method], t_ps) if tp == t_p]
+            dts = np.array([m["dT_adapt"] for m in sel])
+            reach = np.array([m["dT_reach"] for m in sel])
+            by_tp[t_p] = _nanmean(dts)
+            reach_by_tp[t_p] = _nanmean(reach)
+            rows.append({"measure": f"{method}_switch_Tp_{t_p}", "value": by_tp[t_p],
+                         "unit": "s", "trials": len(sel),
+                         "success_rate": float(np.mean(ok)) if ok else float("nan"),
+                         "dT_adapt_sd": _nanstd(dts), "not_recovered": int(np.sum(~np.isfinite(dts))),
+                         "dT_reach": reach_by_tp[t_p], "dT_reach_sd": _nanstd(reach),
+                         "reopening": float(np.mean([m["reopening"] for m in sel])),
+                         "what": f"mean dT_adapt (fingers {1 - ADAPT_FRACTION:.0%} back to the "
+                                 f"inferred posture), dT_reach (hand within 2 cm of the new "
+                                 f"grasp point) and reopening amplitude (curl) at T_p = {t_p} s"})
+        prefix = "" if method == "cds" else "gmm_"
+        summary[f"{prefix}dT_adapt_by_Tp"] = {str(t): v for t, v in by_tp.items()}
+        summary[f"{prefix}dT_reach_by_Tp"] = {str(t): v for t, v in reach_by_tp.items()}
+    spread = _spread(summary["dT_adapt_by_Tp"].values())
+    summary["dT_adapt_spread"] = spread
+    summary["dT_reach_spread"] = _spread(summary["dT_reach_by_Tp"].values())
+    summary["dT_adapt_target_met"] = bool(spread < TARGET_DT_SPREAD)
+    summary["switch_trials"] = n_trials
+    alpha_rows, alpha_summary, alpha_runs = _alpha_sweep(models, alpha_trials, seed)
+    rows += alpha_rows
+    summary.update(alpha_summary)
+    if plots_dir is not None:
+        first = {t_p: i for i, t_p in reversed(list(enumerate(t_ps)))}
+        k = first[SWITCH_TIMES[1]]
+        plots.plot_switch_pair(plots_dir / "cds_sim_switch.png", runs["cds"][k],
+                               runs["gmm"][k], measures["cds"][k], measures["gmm"][k],
+                               t_ps[k])
+        sel = [first[t] for t in SWITCH_TIMES]
+        plots.plot_switch_times(plots_dir / "cds_sim_switch_Tp.png",
+                                [runs["cds"][i] for i in sel],
+                                [measures["cds"][i] for i in sel], list(SWITCH_TIMES),
+                                summary["dT_adapt_by_Tp"], measures["cds"], t_ps)
+        plots.plot_alpha(plots_dir / "cds_sim_alpha.png", alpha_runs,
+                         alpha_summary["dT_adapt_by_alpha"])
+    return rows, summary
+
+
+def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
+    """dT_adapt versus alpha at T_p = ALPHA_SWITCH_TIME (CDS only)."""
+    rng = np.random.default_rng([seed, 20])
+    pairs = [sample_ball_pair(rng) for _ in range(n_per_alpha)]
+    base = float(models.power.alpha)
+    rows, by_alpha, examples = [], {}, {}
+    for factor in ALPHA_FACTORS:
+        alpha = base * factor
+        cds = with_alpha(models.power, alpha)
+        results = [(_switch_run(cds, pair, ALPHA_SWITCH_TIME)) for pair in pairs]
+        ms = [switch_measures(r, cds, ALPHA_SWITCH_TIME) for r in results]
+        dts = np.array([m["dT_adapt"] for m in ms])
+        by_alpha[alpha] = _nanmean(dts)
+        examples[alpha] = (results[0], ms[0])
+        rows.append({"measure": f"cds_alpha_{alpha:.3g}", "value": by_alpha[alpha], "unit": "s",
+                     "trials": len(pairs), "success_rate": _rate(results),
+                     "not_recovered": int(np.sum(~np.isfinite(dts))),
+                     "what": f"mean dT_adapt at T_p = {ALPHA_SWITCH_TIME} s with alpha = "
+                             f"{factor} x the robot's"})
+    summary = {"dT_adapt_by_alpha": {f"{a:.3g}": v for a, v in by_alpha.items()},
+               "alpha_fitted": base}
+    return rows, summary, examples
+
+
+def push_setups(n: int, rng: np.random.Generator):
+    """``n`` (ball, pushes) pairs: one or two displacements of the hand of
+    PUSH_DISTANCE m in random directions that do not point down, at least 0.8 s apart
+    in PUSH_WINDOW."""
+    out = []
+    for ball in sample_ball_trials(n, rng):
+        count = int(rng.integers(1, 3))
+        times = np.sort(rng.uniform(*PUSH_WINDOW, size=count))
+        if count == 2 and times[1] - times[0] < 0.8:
+            times = times[:1]
+        pushes = []
+        for t in times:
+            d = rng.normal(size=3)
+            d[2] = abs(d[2])
+            d *= rng.uniform(*PUSH_DISTANCE) / np.linalg.norm(d)
+            pushes.append(PushEndEffector(float(t), displacement=tuple(float(v) for v in d)))
+        out.append((ball, tuple(pushes)))
+    return out
+
+
+def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
+                    plots_dir: Path | None = None) -> tuple[list[dict], dict]:
+    """Experiment 4: the hand displaced during the reach, CDS vs single GMM."""
+    rng = np.random.default_rng([seed, 4])
+    setups = push_setups(n_trials, rng)
+    runs: dict[str, list] = {"cds": [], "gmm": []}
+    for ball, pushes in setups:
+        for method, model in (("cds", models.power), ("gmm", models.power_gmm)):
+            runs[method].append(run_coupled(model, [_ball("ball", ball)],
+                                            _hold({"ball": ball}), PUSH_POLICY_TIME, pushes))
+    labels = [f"r={b.radius * 100:.1f} cm, pushes at {[round(p.time, 2) for p in ps]} s"
+              for b, ps in setups]
+    rows, summary = [], {}
+    for method in ("cds", "gmm"):
+        rate = _rate(runs[method])
+        reopen = [reopening_amplitude(r.trace.time, r.trace.fingers, ps[0].time)
+                  for r, (_, ps) in zip(runs[method], setups)]
+        rows.append({"measure": f"{method}_success_push", "value": rate, "unit": "fraction",
+                     "trials": n_trials, "reopening": float(np.mean(reopen)),
+                     "what": f"1-2 displacements of {PUSH_DISTANCE} m during the reach, seed "
+                             f"{seed}; failures: {_failures(runs[method], labels)}"})
+        summary[f"{method}_success_rate_push"] = rate
+        summary[f"{method}_reopening_push"] = float(np.mean(reopen))
+    summary["push_trials"] = n_trials
+    if plots_dir is not None:
+        k = int(np.argmax([len(ps) for _, ps in setups]))
+        plots.plot_push(plots_dir / "cds_sim_push.png", runs["cds"][k], runs["gmm"][k],
+                        [p.time for p in setups[k][1]], models.power)
+    return rows, summary
+
+
+def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None = None,
+                        seed: int = 0) -> tuple[list[dict], dict]:
+    """Run experiments 2-5; returns report rows and summary entries.
+
+    Parameters
+    ----------
+    plots_dir : path, optional
+        Directory for the PNGs.
+    quick : bool
+        Few demos and trials (CI); the numbers are then rough.
+    trials : int, optional
+        Randomized trials per method in experiments 2 and 4 (default 52 and 50, quick 4
+        and 2).
+    seed : int
+        Seed of demos, fits and trial draws.
+    """
+    plots_path = None if plots_dir is None else Path(plots_dir)
+    t0 = time.perf_counter()
+    models = fit_sim_models(quick, seed)
+    fit_s = time.perf_counter() - t0
+    rows = [{"measure": "sim_fit_models", "value": fit_s, "unit": "s",
+             "what": "demos + fits of the robot models: "
+                     + ", ".join(f"{k} {v:.1f} s" for k, v in models.fit_seconds.items())}]
+    summary: dict = {"sim_fit_s": fit_s}
+    n_switch = trials or (QUICK_SWITCH_TRIALS if quick else SWITCH_TRIALS)
+    n_push = trials or (QUICK_PUSH_TRIALS if quick else PUSH_TRIALS)
+    for name, fn in (("switch", lambda: experiment_switch(
+                         models, n_switch, seed, plots_dir=plots_path,
+                         alpha_trials=QUICK_ALPHA_TRIALS if quick else ALPHA_TRIALS)),
+                     ("push", lambda: experiment_push(models, n_push, seed,
+                                                      plots_dir=plots_path))):
+        t1 = time.perf_counter()
+        r, s = fn()
+        rows += r
+        summary.update(s)
+        summary[f"sim_{name}_s"] = time.perf_counter() - t1
+    summary["cds_switch_target_met"] = summary["cds_success_rate_switch"] >= TARGET_SUCCESS
+    summary["cds_push_target_met"] = summary["cds_success_rate_push"] >= TARGET_SUCCESS
+    return rows, summary

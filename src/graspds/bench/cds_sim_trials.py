@@ -1,0 +1,175 @@
+"""One closed-loop CDS trial on the robot and what is measured on it.
+
+:func:`run_coupled` builds the scene (Panda + Inspire hand, the table and the trial's
+objects), runs a :class:`graspds.sim.coupled_policy.CoupledPolicy` under the scheduled
+perturbations and judges the grasp of the final target with the lift test of
+:mod:`graspds.sim.lift`. The measures (thesis Sec. 2.5.3):
+
+reopening amplitude
+    the largest drop of the mean finger curl ``fbar = mean_j phi_j`` after the
+    perturbation below its running maximum since the perturbation (curl units): how
+    far the fingers reopen (Fig. 2.13(c)); before the peak aperture of the reach this
+    includes the opening the reach would have made anyway;
+adaptation time ``dT_adapt``
+    the time from the perturbation until the finger reference rejoins the posture the
+    inference model assigns to the current hand position,
+    ``grasp_posture + E[f | Psi(x)]`` (Fig. 2.14: "the position the finger should
+    have been in the unperturbed case"): with ``e(t) = |phi(t) - phi~(t)|_inf``
+    peaking at ``e_max`` within ``PEAK_WINDOW`` s of the perturbation, the first time
+    after the peak with ``e <= max(ADAPT_FRACTION e_max, ADAPT_FLOOR)`` (90 %
+    recovered; 0 if ``e`` never exceeds the floor). A relative threshold measures
+    the reaction itself, set by ``alpha``, not the size of the jump;
+reach time ``dT_reach``
+    the time from the perturbation until the hand is within ``REACH_RADIUS`` of the
+    new grasp point (the thesis' "completely recover ... and reach the target");
+distance to target
+    ``|x|``, the hand's distance to the grasp point of the current target.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..sim.coupled_policy import CoupledPolicy, CoupledTrace
+from ..sim.episode import Episode, run_episode
+from ..sim.grasp import GraspOutcome
+from ..sim.objects import SceneObject
+from ..sim.perturbations import Perturbation
+from ..sim.scene import Scene, build_scene
+from .cds_sim_demos import FRAME
+
+RATE_HZ = 100.0
+SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
+ADAPT_FRACTION = 0.1  # dT_adapt: error down to 10 % of its peak ...
+ADAPT_FLOOR = 0.01  # ... or to this many curl units (inf-norm), whichever is larger
+PEAK_WINDOW = 0.5  # s after the perturbation in which the error peaks
+REACH_RADIUS = 0.02  # m
+
+
+@dataclass(frozen=True)
+class SlowFall(Perturbation):
+    """From ``time`` on, an upward force ``fraction m g`` on free object ``name``: it
+    falls (and weighs, in the hand) with ``(1 - fraction) g``.
+
+    The force is written to the object's row of ``xfrc_applied``, which the episode loop
+    leaves alone (it only writes the palm's), so it stays until the next reset.
+    """
+
+    name: str = ""
+    fraction: float = 0.0
+
+    def apply(self, ctx) -> str:
+        scene = ctx.scene
+        body = scene.handles[self.name].body
+        weight = float(scene.model.body_subtreemass[body]) * 9.81
+        scene.data.xfrc_applied[body, 2] = self.fraction * weight
+        return f"{self.name!r} falls with {1 - self.fraction:.2f} g"
+
+
+@dataclass
+class CoupledRun:
+    """A finished trial.
+
+    Attributes
+    ----------
+    episode : Episode
+    trace : CoupledTrace
+        What the policy saw and commanded (object-frame hand, finger reference).
+    outcome : GraspOutcome
+        The lift test of the final target.
+    """
+
+    episode: Episode
+    trace: CoupledTrace
+    outcome: GraspOutcome
+
+    @property
+    def success(self) -> bool:
+        return bool(self.outcome.success)
+
+
+def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str, np.ndarray],
+                duration: float, perturbations: Sequence[Perturbation] = (), *,
+                target: str | None = None, grasp_type: str = "power",
+                select: str | Callable | None = None,
+                grasp_types: Mapping[object, str] | None = None,
+                frame=FRAME) -> CoupledRun:
+    """Run ``model`` (CDS-like or keyed models) for ``duration`` s, then the lift test.
+
+    Parameters
+    ----------
+    model : CDS-like or mapping
+        See :class:`~graspds.sim.coupled_policy.CoupledPolicy`.
+    objects : sequence of SceneObject
+        The trial's objects (the table is added).
+    hold_points : mapping of str to (3,)
+        Hold points by object name.
+    duration : float
+        Policy time, s.
+    perturbations : sequence of Perturbation
+    target : str, optional
+        Initial target (default the first free object).
+    grasp_type : str
+        Initial grasp type of the hand.
+    select, grasp_types :
+        Model selection, see CoupledPolicy.
+    frame : callable
+        Object frames.
+    """
+    scene: Scene = build_scene("panda", "inspire", objects=objects, grasp_type=grasp_type,
+                               target=target)
+    policy = CoupledPolicy(model, hold_points, frame, select=select, grasp_types=grasp_types,
+                           substeps=SUBSTEPS, record=True)
+    episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=duration,
+                          perturbations=perturbations, lift_test=True)
+    return CoupledRun(episode, policy.trace(), episode.grasp)
+
+
+def reopening_amplitude(time: np.ndarray, fingers: np.ndarray, t_p: float) -> float:
+    """Largest drop (curl) of the mean finger curl after ``t_p`` below its running
+    maximum since ``t_p``; ``fingers`` (n, 6) at ``time`` (n,)."""
+    fbar = fingers[time >= t_p - 1e-9].mean(axis=1)
+    if fbar.size == 0:
+        return float("nan")
+    return float(np.max(np.maximum.accumulate(fbar) - fbar))
+
+
+def adaptation_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
+                    t_p: float) -> float:
+    """``dT_adapt`` (s, module docstring; nan if the fingers never rejoin).
+
+    ``fingers`` and ``reference`` are (n, 6) at ``time`` (n,), ``t_p`` the
+    perturbation time (s).
+    """
+    after = time >= t_p - 1e-9
+    t = time[after]
+    err = np.max(np.abs(fingers[after] - reference[after]), axis=1)
+    if t.size == 0:
+        return float("nan")
+    peak = int(np.argmax(np.where(t <= t_p + PEAK_WINDOW, err, -np.inf)))
+    if err[peak] <= ADAPT_FLOOR:
+        return 0.0
+    below = np.flatnonzero(err[peak:] <= max(ADAPT_FRACTION * err[peak], ADAPT_FLOOR))
+    return float(t[peak + below[0]] - t_p) if below.size else float("nan")
+
+
+def reach_time(time: np.ndarray, x: np.ndarray, t_p: float) -> float:
+    """``dT_reach`` (s): from ``t_p`` until ``|x| <= REACH_RADIUS`` (nan if never);
+    ``x`` (n, 3) hand positions relative to the current grasp point."""
+    hit = np.flatnonzero((time >= t_p - 1e-9) & (np.linalg.norm(x, axis=1) <= REACH_RADIUS))
+    return float(time[hit[0]] - t_p) if hit.size else float("nan")
+
+
+def inferred_reference(trace: CoupledTrace, cds_of_key: Callable[[object], object]) -> np.ndarray:
+    """Absolute finger posture (n, 6) the inference model of the model in use assigns to
+    each traced hand position: ``grasp_posture_ + inferred_fingers(x)``."""
+    out = np.empty_like(trace.fingers)
+    keys = trace.key
+    for key in dict.fromkeys(keys.tolist()):
+        rows = np.flatnonzero(keys == key) if key is not None else np.arange(len(keys))
+        cds = cds_of_key(key)
+        out[rows] = np.asarray(cds.grasp_posture_) + cds.inferred_fingers(trace.x[rows])
+    return out

@@ -24,6 +24,7 @@ globally asymptotically stable.
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -31,7 +32,7 @@ from threadpoolctl import threadpool_limits
 
 from ..ds import SEDS, DynamicalSystem, Trajectory
 from ..ds.base import Perturbation
-from ..errors import ParameterError
+from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, AnchoredGaussianMixture
 from ._cds_kernels import cds_rates, cds_rates_many, hand_rates_many, pack_cds, slave_rates_many
@@ -50,6 +51,14 @@ def check_gains(owner: str, alpha: Any, beta: Any) -> tuple[float, float]:
                 or not (np.isfinite(v) and v > 0):
             raise ParameterError(f"{owner}: {name} must be a finite number > 0 (thesis Sec. 2.4.3), got {v!r}")
     return float(alpha), float(beta)
+
+
+def euler_limit(ds: SEDS) -> float:
+    """Largest explicit-Euler step (s) that is stable for every local linear system
+    ``xdot = A_k x`` of a SEDS: ``min_k min_lambda 2 (-Re lambda) / |lambda|^2`` over the
+    eigenvalues of ``A_k`` (``|1 + dt lambda| < 1``)."""
+    lam = np.linalg.eigvals(ds.local_linear_systems()[0]).ravel()
+    return float(np.min(2.0 * -lam.real / np.abs(lam) ** 2))
 
 
 def _gmr_of(ds: SEDS) -> GMR:
@@ -240,6 +249,9 @@ class CDS(JointLayout, DynamicalSystem):
         if self.orientation_dim_:
             orientation = (conditional(self.orientation_inference_), _gmr_of(self.orientation_ds_))
             self._slaves.append((*orientation, self.orientation_slice))
+        self._euler_limits = (euler_limit(self.hand_ds_),
+                              min(euler_limit(self.finger_ds_),
+                                  euler_limit(self.orientation_ds_) if self.orientation_dim_ else np.inf))
         self._field = pack_cds(self.hand_dim_, self.orientation_dim_, self.n_fingers_, self._hand,
                                self._slaves[0][0], self._slaves[0][1], *orientation)
         s = np.zeros(self.dim)
@@ -309,6 +321,19 @@ class CDS(JointLayout, DynamicalSystem):
             return cds_rates(state, float(dt), field, alpha, beta)
         return self._rates_many(np.ascontiguousarray(state)[None, :], dt)[0]
 
+    def euler_dt_limit(self) -> float:
+        """Largest time step (s) at which :meth:`reproduce` (explicit Euler) is stable
+        for every local linear system of the model: ``min(l_x, l_s / (alpha beta))``
+        with ``l = min_k min_lambda 2 (-Re lambda) / |lambda|^2`` over the eigenvalues of
+        the hand SEDS (``l_x``) and of the slave SEDS (``l_s``; the slave Jacobian is
+        ``alpha beta A_k``). A larger step makes the discrete loop oscillate or
+        diverge although the continuous CDS is stable (Appendix A.1); it is a
+        linearised bound, so stay well below it."""
+        self.check_fitted()
+        alpha, beta = self._gains()
+        hand, slaves = self._euler_limits
+        return min(hand, slaves / (alpha * beta))
+
     # ----------------------------------------------------------------- queries
     def _checked_hand(self, x: Any) -> np.ndarray:
         self.check_fitted()
@@ -374,6 +399,11 @@ class CDS(JointLayout, DynamicalSystem):
             ``perturb(t, s) -> s_new | None`` after each step (a target switch or a
             push moves ``x``; see :data:`graspds.ds.base.Perturbation`).
 
+        Warns
+        -----
+        ConvergenceWarning
+            When ``dt`` exceeds :meth:`euler_dt_limit`.
+
         Returns
         -------
         Trajectory
@@ -385,14 +415,19 @@ class CDS(JointLayout, DynamicalSystem):
         if s.ndim != 1:
             raise ParameterError(f"CDS.reproduce takes one initial state of shape ({self.dim},)")
         self._check_rollout_args(dt, max_steps, tol, "euler")
-        self._gains()
+        limit = self.euler_dt_limit()
+        if dt > limit:
+            warnings.warn(f"CDS.reproduce: dt = {dt:g} s exceeds the explicit-Euler stability limit {limit:.3g} s "
+                          "of this model at alpha, beta (euler_dt_limit); the discrete loop may oscillate or "
+                          "diverge — use a smaller dt", ConvergenceWarning, stacklevel=2)
         parts = [self.hand_slice, self.finger_slice] + ([self.orientation_slice] if self.orientation_dim_ else [])
+        tol2 = tol * tol
         states, rates = [s.copy()], []
         converged = False
         for k in range(int(max_steps) + 1):
             sdot = self.step(s, dt)
             rates.append(sdot)
-            if all(np.linalg.norm(sdot[p]) <= tol for p in parts):
+            if all(sdot[p] @ sdot[p] <= tol2 for p in parts):
                 converged = True
                 break
             if k == max_steps:

@@ -63,11 +63,12 @@ class CDSSet(MutableMapping):
             raise UnknownKeyError(f"CDSSet: no model for key {key!r}; known keys: {list(self._models)}") from None
 
     def __setitem__(self, key: Any, model: Any) -> None:
-        missing = [a for a in LAYOUT if not hasattr(type(model), a) and not hasattr(model, a)]
+        if callable(getattr(model, "check_fitted", None)):
+            model.check_fitted()
+        missing = [a for a in LAYOUT if not hasattr(model, a)]
         if missing:
             raise ParameterError(f"CDSSet: the model for {key!r} ({type(model).__name__}) lacks {missing}; "
                                  "use a fitted CDS or ImplicitCouplingDS")
-        model.check_fitted()
         self._models[key] = model
 
     def __delitem__(self, key: Any) -> None:

@@ -128,7 +128,7 @@ def test_alpha_beta_are_read_at_every_query(cds1d):
         cds1d.set_params(alpha=1.0)
 
 
-def test_custom_coupling(demos3d, small_seds):
+def test_custom_coupling(demos3d, small_seds, tmp_path):
     psi = lambda X: np.linalg.norm(X * [1.0, 1.0, 2.0], axis=1)  # noqa: E731
     cds = CDS(2, 2, 2, n_components_orientation=2, coupling=psi, seds_options=small_seds,
               random_state=0).fit(demos3d)
@@ -138,6 +138,8 @@ def test_custom_coupling(demos3d, small_seds):
     np.testing.assert_allclose(cds.velocity(S), cds._rates_reference(S, 0.0), atol=1e-10)
     np.testing.assert_allclose(cds.coupling_value(S[:, :3]), psi(S[:, :3]))
     assert np.abs(cds.inferred_fingers(np.zeros(3))).max() < 1e-9
+    with pytest.raises(TypeError, match="coupling"):
+        graspds.save(cds, tmp_path / "custom.npz")
 
 
 def test_save_load_round_trip(cds3d, tmp_path):

@@ -46,7 +46,8 @@ def test_orientation_columns_dropped_and_gmr_estimator(demos3d, tmp_path):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(estimator="lpv"), "estimator"), (dict(seds_options={"stability_margin": 0.1}, estimator="gmr"), "seds_options"),
+    (dict(estimator="lpv"), "estimator"),
+    (dict(seds_options={"stability_margin": 0.1}, estimator="gmr"), "seds_options"),
     (dict(seds_options={"bogus": 1}), "seds_options"), (dict(orientation=1), "orientation"),
 ])
 def test_bad_parameters(demos3d, kwargs, match):

@@ -68,6 +68,18 @@ def test_replay_runs_on_the_recorded_hand_path(cds1d, recorded):
                                atol=1e-10)
 
 
+def test_replay_substeps_keep_stiff_gains_stable(cds1d, recorded):
+    data, _ = recorded
+    demo, t_p = data[1], data.perturbation_times[1]
+    assert 0.01 > 0.5 * cds1d.set_params(alpha=20.0, beta=20.0).euler_dt_limit()
+    cds1d.set_params(alpha=1.0, beta=1.0)
+    out = finger_replay(cds1d, demo, t_p, np.array([1.0, 20.0]), np.array([20.0]))
+    assert np.all(np.isfinite(out)) and np.abs(out).max() < 1.0
+    k0 = int(np.searchsorted(demo.t, t_p))
+    np.testing.assert_allclose(out[1, 0, -1], 0.0, atol=0.05)
+    assert np.abs(out[1, 0, 1:, 0] - cds1d.inferred_fingers(demo.x[k0 + 1:])[:, 0]).max() < 0.1
+
+
 def test_pre_perturbation_speed_matches_the_data_module(recorded):
     data, _ = recorded
     stats = reopening_stats(data)

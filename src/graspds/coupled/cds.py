@@ -87,9 +87,11 @@ class CDS(JointLayout, DynamicalSystem):
     - :meth:`reproduce` — Algorithm 2.1 as a loop of those steps;
     - :meth:`inferred_fingers` / :meth:`inferred_orientation` — ``E[f | Psi(x)]``.
 
-    ``alpha`` and ``beta`` are read at every query, so ``set_params(alpha=...)`` on a
-    fitted model takes effect without refitting (:func:`fit_coupling_grid` relies on
-    it).
+    ``alpha`` and ``beta`` are read at every query (and checked, ParameterError), so
+    ``set_params(alpha=...)`` on a fitted model takes effect without refitting.
+
+    Explicit Euler (:meth:`reproduce`, a robot loop adding ``dt * step(s, dt)``) is
+    stable only below :meth:`euler_dt_limit`, which shrinks as ``1 / (alpha beta)``.
 
     Parameters
     ----------

@@ -79,25 +79,43 @@ def finger_replay(cds: CDS, demo: Demo, t_p: float, alphas: np.ndarray, betas: n
 
     For every ``(alpha, beta)`` pair: ``f(k0)`` is the recorded finger state at the
     first sample ``k0`` with ``t >= T_p``, and Algorithm 2.1's finger update
-    ``f(k+1) = f(k) + alpha dt_k E[df | beta (f(k) - E[f | Psi(x(k+1))])]`` runs on
-    the recorded ``x`` and time steps.
+    ``f <- f + alpha h E[df | beta (f - E[f | Psi(x')])]`` runs on the recorded hand
+    positions ``x'`` (the updated ones, ``x(k+1)``). Each recorded interval ``dt_k``
+    is split into ``n`` Euler sub-steps ``h = dt_k / n`` on the linearly interpolated
+    hand path, with the smallest ``n`` for which ``h`` is below half the model's
+    explicit-Euler limit at that ``(alpha, beta)`` (:meth:`CDS.euler_dt_limit`);
+    ``n = 1`` (the literal algorithm on the recorded samples) whenever the
+    recording is fine enough, otherwise a large ``alpha beta`` would make the replay
+    diverge numerically rather than fit badly.
 
     Returns
     -------
     (A, B, T - k0, d_f) ndarray
-        Model fingers relative to ``cds.grasp_posture_``.
+        Model fingers relative to ``cds.grasp_posture_`` at the recorded samples.
     """
     t = demo.t
     k0 = int(np.searchsorted(t, t_p, side="left"))
-    target = cds.inferred_fingers(demo.x[k0:])
+    hand_limit, slave_limit = cds._euler_limits
     A, B = np.meshgrid(alphas, betas, indexing="ij")
-    a, b = A.reshape(-1, 1), B.reshape(-1, 1)
-    f = np.repeat((demo.channels["fingers"][k0] - cds.grasp_posture_)[None, :], a.shape[0], axis=0)
-    out = [f]
-    for k in range(len(t) - k0 - 1):
-        f = f + a * (t[k0 + k + 1] - t[k0 + k]) * cds.finger_ds_.velocity(b * (f - target[k + 1]))
-        out.append(f)
-    return np.stack(out, axis=1).reshape(len(alphas), len(betas), len(t) - k0, -1)
+    a_all, b_all = A.ravel(), B.ravel()
+    limit = np.minimum(hand_limit, slave_limit / (a_all * b_all))
+    steps = np.diff(t[k0:])
+    n_sub = np.maximum(1, np.ceil(steps.max(initial=0.0) / (0.5 * limit))).astype(np.int64)
+    f0 = demo.channels["fingers"][k0] - cds.grasp_posture_
+    out = np.empty((a_all.size, len(t) - k0, f0.size))
+    for n in np.unique(n_sub):
+        rows = np.flatnonzero(n_sub == n)
+        a, b = a_all[rows, None], b_all[rows, None]
+        frac = np.arange(1, n + 1) / n
+        path = demo.x[k0:-1, None, :] + frac[None, :, None] * (demo.x[k0 + 1:, None, :] - demo.x[k0:-1, None, :])
+        target = cds.inferred_fingers(path.reshape(-1, path.shape[-1])).reshape(len(steps), n, -1)
+        f = np.repeat(f0[None, :], rows.size, axis=0)
+        out[rows, 0] = f
+        for k, h in enumerate(steps / n):
+            for j in range(n):
+                f = f + a * h * cds.finger_ds_.velocity(b * (f - target[k, j]))
+            out[rows, k + 1] = f
+    return out.reshape(len(alphas), len(betas), len(t) - k0, -1)
 
 
 def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: Any) -> CouplingGrid:
@@ -109,7 +127,9 @@ def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: An
         A fitted model (its own ``alpha`` and ``beta`` are not used).
     demos : ReachGraspDemoSet
         Demonstrations; those with a perturbation time are scored, the others
-        skipped. Hand positions in the frame of the final target; fingers absolute.
+        skipped. Hand positions in the frame of the final target; fingers absolute,
+        taken relative to the model's ``grasp_posture_``. Only the fingers are
+        scored (the orientation slave is not replayed). See :func:`finger_replay`.
     alphas, betas : sequence of float
         Grid values, each ``> 0``.
 

@@ -26,14 +26,17 @@ from pathlib import Path
 import numpy as np
 
 from ..sim.coupled_policy import sphere_hold_points
-from ..sim.grasp_trials import sample_ball_pair, sample_ball_trials
-from ..sim.objects import Sphere
-from ..sim.perturbations import PushEndEffector, SwapTarget
+from ..sim.grasp_trials import sample_ball_trials
+from ..sim.coupled_policy import HeadingFrame
+from ..sim.objects import Cylinder, Sphere
+from ..sim.perturbations import DropObject, PushEndEffector, SwapTarget
 from . import cds_sim_plots as plots
 from .cds_sim_demos import HAND
-from .cds_sim_models import PRESS, SimModels, fit_sim_models
-from .cds_sim_trials import (ADAPT_FRACTION, CoupledRun, adaptation_time,
-                             inferred_reference, reach_time, reopening_amplitude, run_coupled)
+from .cds_sim_models import (PINCH_POINT, PRESS, TOOL_HALF_HEIGHT, TOOL_RADIUS, SimModels,
+                             fit_sim_models, side_by_side_pair, tool_offset)
+from .cds_sim_trials import (ADAPT_FRACTION, CoupledRun, SlowFall, adaptation_time,
+                             inferred_reference, object_frame_positions, reach_time,
+                             reopening_amplitude, run_coupled)
 
 SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
 SWITCH_POLICY_TIME = 7.5  # s before the lift test
@@ -42,6 +45,15 @@ ALPHA_FACTORS = (0.1, 0.25, 0.5, 1.0, 2.0)  # times the robot's alpha
 ALPHA_SWITCH_TIME = 1.5  # s
 ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
 PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
+GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 3, 1  # each at every T_p (quick: 1.5 s)
+PINCH_TRIALS, QUICK_PINCH_TRIALS = 4, 0  # pinch-only control trials
+FALL_TRIALS, QUICK_FALL_TRIALS = 6, 1
+FALL_SWITCH_TIME = 1.0  # s: B is released and becomes the target
+FALL_HEIGHT = (0.40, 0.50)  # m: B's centre when released
+FALL_GRAVITY = 0.15  # m/s^2: the slowed free fall (SlowFall fraction 1 - 0.15 / 9.81)
+FALL_POLICY_TIME = 6.5  # s
+CATCH_Z = 0.25  # m: planned intercept height
+ADAPT_SHARE = 0.25  # dT_adapt must fit this share of the time to intercept
 PUSH_POLICY_TIME = 6.5  # s
 PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
 PUSH_DISTANCE = (0.05, 0.12)  # m
@@ -114,7 +126,7 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
     """
     rng = np.random.default_rng([seed, 2])
     n_pairs = -(-n_trials // len(SWITCH_TIMES))
-    drawn = [sample_ball_pair(rng) for _ in range(n_pairs)]
+    drawn = [side_by_side_pair(rng) for _ in range(n_pairs)]
     pairs = [p for p in drawn for _ in SWITCH_TIMES]
     t_ps = [t for _ in drawn for t in SWITCH_TIMES]
     n_trials = len(pairs)
@@ -184,7 +196,7 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
 def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
     """dT_adapt versus alpha at T_p = ALPHA_SWITCH_TIME (CDS only)."""
     rng = np.random.default_rng([seed, 20])
-    pairs = [sample_ball_pair(rng) for _ in range(n_per_alpha)]
+    pairs = [side_by_side_pair(rng) for _ in range(n_per_alpha)]
     base = float(models.power.alpha)
     rows, by_alpha, examples = [], {}, {}
     for factor in ALPHA_FACTORS:
@@ -253,6 +265,137 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
         k = int(np.argmax([len(ps) for _, ps in setups]))
         plots.plot_push(plots_dir / "cds_sim_push.png", runs["cds"][k], runs["gmm"][k],
                         [p.time for p in setups[k][1]], models.power)
+    return rows, summary
+
+
+TOOL_FRAME = HeadingFrame(yaw_offset=HAND.top_grasp_yaw, offsets={"tool": tool_offset()})
+
+
+def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> CoupledRun:
+    """Reach for the thin tool with the pinch model; at ``t_p`` (None: never) the
+    target becomes the ball and the power model takes over."""
+    from ..coupled import CDSSet
+
+    x, y, _ = tool.centre
+    objects = [Cylinder("tool", position=(x, y, TOOL_HALF_HEIGHT), radius=TOOL_RADIUS,
+                        half_height=TOOL_HALF_HEIGHT, mass=0.05, rgba=(0.95, 0.6, 0.1, 1.0)),
+               _ball("ball", ball)]
+    hold = {"tool": np.array(PINCH_POINT), **_hold({"ball": ball})}
+    models_by_target = CDSSet({"tool": models.pinch, "ball": models.power})
+    events = [] if t_p is None else [SwapTarget(t_p, "ball")]
+    return run_coupled(models_by_target, objects, hold, SWITCH_POLICY_TIME, events,
+                       target="tool", grasp_type="pinch", select="target",
+                       grasp_types={"tool": "pinch", "ball": "power"}, frame=TOOL_FRAME)
+
+
+def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
+                            switch_times=SWITCH_TIMES, pinch_trials: int = PINCH_TRIALS,
+                            plots_dir: Path | None = None) -> tuple[list[dict], dict]:
+    """Experiment 3: pinch (thin tool) -> power (ball) with a keyed set of two CDS; each
+    random placement at every switch time; plus pinch-only control trials (the tool
+    lifted by the pinch model)."""
+    rng = np.random.default_rng([seed, 3])
+    placements = [side_by_side_pair(rng) for _ in range(n_pairs)]
+    cds_of = {"tool": models.pinch, "ball": models.power}.get
+    runs, ms, t_ps = [], [], []
+    for tool, ball in placements:
+        for t_p in switch_times:
+            run = _grasp_switch_run(models, tool, ball, t_p)
+            ref = inferred_reference(run.trace, cds_of)
+            runs.append(run)
+            t_ps.append(t_p)
+            ms.append({"reference": ref,
+                       "dT_adapt": adaptation_time(run.trace.time, run.trace.fingers, ref, t_p),
+                       "reopening": reopening_amplitude(run.trace.time, run.trace.fingers, t_p)})
+    control = [_grasp_switch_run(models, tool, ball, None)
+               for tool, ball in (side_by_side_pair(rng) for _ in range(pinch_trials))]
+    rate = _rate(runs)
+    labels = [f"T_p={t}" for t in t_ps]
+    rows = [{"measure": "cds_success_grasp_switch", "value": rate, "unit": "fraction",
+             "trials": len(runs), "dT_adapt": _nanmean(np.array([m["dT_adapt"] for m in ms])),
+             "reopening": float(np.mean([m["reopening"] for m in ms])),
+             "what": f"pinch of a {TOOL_RADIUS * 200:.1f} cm tool switched to a power grasp of "
+                     f"a ball at T_p in {list(switch_times)} s; failures: "
+                     f"{_failures(runs, labels)}"}]
+    summary = {"grasp_switch_success_rate": rate, "grasp_switch_trials": len(runs),
+               "grasp_switch_reopening": rows[0]["reopening"]}
+    if control:
+        summary["pinch_success_rate"] = _rate(control)
+        rows.append({"measure": "cds_success_pinch", "value": summary["pinch_success_rate"],
+                     "unit": "fraction", "trials": len(control),
+                     "what": "pinch model alone, tool lifted by the lift test; failures: "
+                             f"{_failures(control, [''] * len(control))}"})
+    if plots_dir is not None:
+        pick = list(range(len(switch_times)))
+        tool_ball = placements[0]
+        others = {"tool": (models.pinch, np.array(PINCH_POINT)),
+                  "ball": (models.power, _hold({"ball": tool_ball[1]})["ball"])}
+        inferred = []
+        for i in pick:
+            both = {}
+            for name, (cds, hold) in others.items():
+                x = object_frame_positions(runs[i], name, cds.grasp_quat_, hold, TOOL_FRAME)
+                both[name] = cds.grasp_posture_ + cds.inferred_fingers(x)
+            inferred.append(both)
+        plots.plot_grasp_switch(plots_dir / "cds_sim_grasp_switch.png",
+                                [runs[i] for i in pick], inferred, [t_ps[i] for i in pick])
+    return rows, summary
+
+
+def intercept_alpha(alpha: float, dt_adapt: float, time_to_intercept: float) -> float:
+    """Reaction speed for an interception (thesis Sec. 2.5.3, after Kim et al. 2010):
+    ``dT_adapt`` scales as ``1 / alpha``, so the smallest ``alpha' >= alpha`` with
+    ``dT_adapt(alpha') <= ADAPT_SHARE * time_to_intercept`` is
+    ``alpha max(1, dT_adapt(alpha) / (ADAPT_SHARE time_to_intercept))``."""
+    if not np.isfinite(dt_adapt):
+        return alpha
+    return float(alpha * max(1.0, dt_adapt / (ADAPT_SHARE * time_to_intercept)))
+
+
+def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
+                       dt_adapt: float = float("nan"),
+                       plots_dir: Path | None = None) -> tuple[list[dict], dict]:
+    """Experiment 5: palm-down reach for ball A; at FALL_SWITCH_TIME ball B, held above
+    the table on the other side, is released and becomes the target, and the palm-up
+    model must catch it. Real free fall (0.3 m in 0.25 s) is faster than the arm, so
+    B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`). ``alpha`` of the
+    palm-up model comes from the predicted time to fall to CATCH_Z
+    (:func:`intercept_alpha`, with ``dt_adapt`` measured at the robot's alpha)."""
+    from ..coupled import CDSSet
+
+    rng = np.random.default_rng([seed, 5])
+    fraction = 1.0 - FALL_GRAVITY / 9.81
+    runs, alphas, intercepts, labels = [], [], [], []
+    for _ in range(n_trials):
+        a, b = side_by_side_pair(rng)
+        height = float(rng.uniform(*FALL_HEIGHT))
+        t_int = float(np.sqrt(2.0 * (height - CATCH_Z) / FALL_GRAVITY))
+        alpha = intercept_alpha(float(models.palm_up.alpha), dt_adapt, t_int)
+        palm_up = with_alpha(models.palm_up, alpha) if alpha != models.palm_up.alpha \
+            else models.palm_up
+        objects = [_ball("ball", a),
+                   Sphere("ball2", position=(b.centre[0], b.centre[1], height), radius=b.radius,
+                          hold=True, rgba=(0.2, 0.6, 0.9, 1.0))]
+        events = [SlowFall(0.0, "ball2", fraction), SwapTarget(FALL_SWITCH_TIME, "ball2"),
+                  DropObject(FALL_SWITCH_TIME, "ball2")]
+        run = run_coupled(CDSSet({"ball": models.power, "ball2": palm_up}), objects,
+                          _hold({"ball": a, "ball2": b}), FALL_POLICY_TIME, events,
+                          target="ball", select="target")
+        runs.append(run)
+        alphas.append(alpha)
+        intercepts.append(t_int)
+        labels.append(f"B r={b.radius * 100:.1f} cm from {height:.2f} m")
+    rate = _rate(runs)
+    rows = [{"measure": "cds_success_falling", "value": rate, "unit": "fraction",
+             "trials": n_trials, "alpha": float(np.mean(alphas)),
+             "time_to_intercept": float(np.mean(intercepts)),
+             "what": f"palm-down reach, then a ball falling with {FALL_GRAVITY} m/s^2 from "
+                     f"{FALL_HEIGHT} m caught palm-up; failures: {_failures(runs, labels)}"}]
+    summary = {"falling_success_rate": rate, "falling_trials": n_trials,
+               "falling_alpha": float(np.mean(alphas)), "falling_gravity": FALL_GRAVITY,
+               "falling_time_to_intercept": float(np.mean(intercepts))}
+    if plots_dir is not None:
+        plots.plot_falling(plots_dir / "cds_sim_falling.png", runs[0], FALL_SWITCH_TIME)
     return rows, summary
 
 

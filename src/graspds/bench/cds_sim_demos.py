@@ -32,7 +32,13 @@ from ..sim.rotations import quat_from_axes, quat_to_matrix
 HAND = HANDS["inspire"]
 #: Heading frame of every experiment: the Inspire hand's top-grasp heading offset.
 FRAME = HeadingFrame(yaw_offset=HAND.top_grasp_yaw)
-PALM_UP_QUAT = np.array(quat_from_axes((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)))
+#: Palm-up grasp orientation in the heading frame: palm up, fingers turned by
+#: PALM_UP_TURN rad from the frame's x axis, i.e. 90 degrees left of the base-to-object
+#: direction; the Panda reaches palm-up poses from home (IK) only for headings about
+#: 30-145 degrees left of that direction.
+PALM_UP_TURN = np.pi / 2 - HAND.top_grasp_yaw
+PALM_UP_QUAT = np.array(quat_from_axes((np.cos(PALM_UP_TURN), np.sin(PALM_UP_TURN), 0.0),
+                                       (0.0, 0.0, 1.0)))
 
 
 @dataclass(frozen=True)
@@ -65,7 +71,7 @@ class RobotGrasp:
 
 #: Demo settings shared by every grasp: a ~3.3 s reach (the robot reproduces it in
 #: ~4 s, the thesis' task duration) from an open hand (the robot's home posture).
-GENERATOR_DEFAULTS = dict(start_spread=0.03, approach_distance=0.1, duration=(3.0, 3.6),
+GENERATOR_DEFAULTS = dict(start_spread=0.03, approach_distance=0.15, duration=(3.0, 3.6),
                           orientation=True, orientation_spread=0.05, rest_posture=0.05,
                           open_posture=0.0)
 
@@ -85,11 +91,22 @@ def home_grasp_pose(arm: str = "panda", hand: str = "inspire") -> tuple[np.ndarr
     return scene.site_pose(GRASP_SITE)
 
 
-def start_state(grasp: RobotGrasp, centre, hold_point) -> tuple[np.ndarray, np.ndarray]:
-    """Home pose in the object frame of a target at ``centre`` (3,) m held at the
-    grasp-frame point ``hold_point`` (3,): hand position ``x_0`` (3,) m and
-    orientation ``o_0`` (3,) rad."""
-    p_home, q_home = home_grasp_pose()
+def grasp_pose(grasp: RobotGrasp, centre, hold_point) -> tuple[np.ndarray, np.ndarray]:
+    """World grasp-frame position (3,) m and quaternion (4,) of ``grasp`` on a target
+    at ``centre`` (3,) m held at the grasp-frame point ``hold_point`` (3,)."""
+    c = np.asarray(centre, float)
+    R_g = FRAME.rotation(c, "") @ quat_to_matrix(grasp.grasp_quat)
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, R_g.ravel())
+    return c - R_g @ np.asarray(hold_point, float), quat
+
+
+def start_state(grasp: RobotGrasp, centre, hold_point, start=None) -> tuple[np.ndarray,
+                                                                          np.ndarray]:
+    """A start pose (default: home) in the object frame of a target at ``centre`` (3,)
+    m held at the grasp-frame point ``hold_point`` (3,): hand position ``x_0`` (3,) m
+    and orientation ``o_0`` (3,) rad. ``start`` is a world (position, quaternion)."""
+    p_home, q_home = home_grasp_pose() if start is None else start
     c = np.asarray(centre, float)
     R_f = FRAME.rotation(c, "")
     R_g = R_f @ quat_to_matrix(grasp.grasp_quat)
@@ -107,8 +124,9 @@ def robot_demos(grasp: RobotGrasp, targets: Sequence[tuple[np.ndarray, np.ndarra
     Parameters
     ----------
     grasp : RobotGrasp
-    targets : sequence of (centre (3,), hold_point (3,))
-        Target centres (m, world) and their hold points (m, grasp frame).
+    targets : sequence of (centre (3,), hold_point (3,)[, start])
+        Target centres (m, world), their hold points (m, grasp frame) and optionally
+        the world start pose (position, quaternion) of the hand (default: home).
     per_target : int
         Demos per target (each by a different simulated subject).
     random_state : int, Generator or None
@@ -124,8 +142,8 @@ def robot_demos(grasp: RobotGrasp, targets: Sequence[tuple[np.ndarray, np.ndarra
     rng = np.random.default_rng(random_state)
     kwargs = {**GENERATOR_DEFAULTS, **grasp.generator, **generator}
     demos = []
-    for centre, hold in targets:
-        x0, o0 = start_state(grasp, centre, hold)
+    for centre, hold, *start in targets:
+        x0, o0 = start_state(grasp, centre, hold, start[0] if start else None)
         part = synthetic_reach_to_grasp(
             per_target, random_state=rng, start_mean=x0, start_orientation=o0,
             approach=grasp.approach, grasp_posture=grasp.grasp_posture,

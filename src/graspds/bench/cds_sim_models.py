@@ -16,24 +16,45 @@ import numpy as np
 
 from ..data.reach_grasp import ReachGraspDemoSet
 from ..sim.coupled_policy import sphere_hold_points
-from ..sim.grasp_trials import sample_ball_trials
-from .cds_sim_demos import HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, robot_demos
+from ..sim.grasp_trials import AZIMUTH_RANGE, RADIUS_RANGE, BallTrial, sample_ball_trials
+from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
+                            robot_demos)
 
 PRESS = 0.01  # m: grasp points this far into the object (sphere_hold_points)
 #: Thin tool of the pinch grasp: radius and half height (m) of an upright cylinder.
-TOOL_RADIUS, TOOL_HALF_HEIGHT = 0.012, 0.06
+TOOL_RADIUS, TOOL_HALF_HEIGHT = 0.008, 0.06
+#: Where thumb and index tips of the Inspire hand meet in the pinch grasp type at
+#: 0.8 curl (grasp frame, m; measured from the fingertip geoms), and how far below the
+#: tool's top that point pinches it (m).
+PINCH_POINT = (0.016, -0.020, -0.002)
+PINCH_DEPTH = 0.02
 #: Demo targets and demos per target (quick mode: fewer).
 TARGETS, PER_TARGET = 6, 2
 QUICK_TARGETS, QUICK_PER_TARGET = 4, 2
 #: Gaussians of the robot CDS (see make_cds).
-CDS_COMPONENTS = dict(n_components_hand=3, n_components_fingers=3, n_components_inference=4,
+CDS_COMPONENTS = dict(n_components_hand=4, n_components_fingers=3, n_components_inference=4,
                       n_components_orientation=2)
+#: SEDS options of every sub-model (CDS and baseline): a stability margin of 0.3
+#: (normalised units; SEDS default 0.02) removes nearly undamped modes of the finger
+#: SEDS (eigenvalues -0.04 +- 2.45i with 0.02, real parts <= -0.56 with 0.3) and
+#: speeds up the last centimetres of the reach (hand SEDS rolled out from the demos'
+#: starts, median time to 1 cm of the grasp: 2.66 s against 2.78 s with 0.02 for 4
+#: Gaussians, 3.38 s against 3.88 s for 3; the demos take 3.24 s).
+SEDS_OPTIONS = {"stability_margin": 0.3}
+#: Gaussians of the single-GMM baseline over the 12-D joint state.
+GMM_COMPONENTS = 4
 #: Reaction speed on the robot. The finger SEDS fitted on these demos answers a finger
 #: error e with about 0.2 e /s (it averages the long still phase of the open hand with
 #: the closure), so with alpha = 1 the fingers would lag the inferred posture by
 #: seconds; robots may react faster than humans (thesis Sec. 2.5.3, Fig. 2.14), and 10
 #: makes the fingers follow the inferred posture through the reach.
 ROBOT_ALPHA = 10.0
+#: Side-by-side ball pairs: distance from the base (m) and azimuth separation (rad;
+#: 0.35 rad at 0.45 m leaves >= 7 cm between two 4.5 cm balls).
+PAIR_DISTANCE = (0.45, 0.6)
+PAIR_SEPARATION = (0.35, 0.7)
+#: Heights (m) above another ball's grasp of the switch-like demo starts.
+LOW_START_HEIGHT = (0.03, 0.12)
 #: Catch points of the palm-up grasp: height (m) above the table and their region.
 CATCH_HEIGHT = 0.25
 
@@ -65,22 +86,49 @@ class SimModels:
 _CACHE: dict[tuple[bool, int], SimModels] = {}
 
 
-def ball_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Random balls of the grasp-trial workspace as (centre, hold point) pairs."""
-    return [(np.array(b.centre), sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"])
-            for b in sample_ball_trials(n, rng)]
+def side_by_side_pair(rng: np.random.Generator) -> tuple[BallTrial, BallTrial]:
+    """Two balls on the table side by side, as in the thesis' two-ball switch: about
+    the same distance from the base (PAIR_DISTANCE, each +- 2 cm), azimuths
+    PAIR_SEPARATION rad apart within the grasp-trial workspace, radii in its range."""
+    rho = rng.uniform(*PAIR_DISTANCE)
+    lo, hi = AZIMUTH_RANGE
+    sep = rng.uniform(*PAIR_SEPARATION)
+    first = rng.uniform(lo, hi - sep)
+    azimuths = (first, first + sep) if rng.random() < 0.5 else (first + sep, first)
+    balls = []
+    for phi in azimuths:
+        r = float(rng.uniform(*RADIUS_RANGE))
+        d = rho + rng.uniform(-0.02, 0.02)
+        balls.append(BallTrial((d * float(np.cos(phi)), d * float(np.sin(phi)), r), r))
+    return balls[0], balls[1]
 
 
-def tool_hold_point() -> np.ndarray:
-    """Hold point (3,) m of the thin tool's top, treated as a sphere of its radius."""
-    return sphere_hold_points(HAND, {"t": TOOL_RADIUS}, PRESS)["t"]
+def ball_targets(n: int, rng: np.random.Generator) -> list[tuple]:
+    """Random balls of the grasp-trial workspace as (centre, hold point) pairs, and as
+    many (centre, hold point, start) triples whose hand starts above another ball:
+    LOW_START_HEIGHT m above its top grasp, in that grasp's orientation, where a
+    target switch catches the hand (without these the hand DS, never shown such a
+    start, sweeps low across the table into the new ball)."""
+    out = []
+    for b, a in (side_by_side_pair(rng) for _ in range(n)):
+        hold = sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"]
+        out.append((np.array(b.centre), hold))
+        p, quat = grasp_pose(POWER_TOP, a.centre,
+                             sphere_hold_points(HAND, {"a": a.radius}, PRESS)["a"])
+        lift = np.array([0.0, 0.0, rng.uniform(*LOW_START_HEIGHT)])
+        out.append((np.array(b.centre), hold, (p + lift, quat)))
+    return out
+
+
+def tool_offset() -> np.ndarray:
+    """Offset (3,) m from the tool's body origin (its centre) to the pinched point."""
+    return np.array([0.0, 0.0, TOOL_HALF_HEIGHT - PINCH_DEPTH])
 
 
 def tool_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Thin tools at random places; centres at their top minus the radius."""
-    top = 2 * TOOL_HALF_HEIGHT - TOOL_RADIUS
-    return [(np.array([b.centre[0], b.centre[1], top]), tool_hold_point())
-            for b in sample_ball_trials(n, rng)]
+    """Thin tools standing at random places: pinched points and the pinch hold point."""
+    return [(np.array([b.centre[0], b.centre[1], TOOL_HALF_HEIGHT]) + tool_offset(),
+             np.array(PINCH_POINT)) for b in sample_ball_trials(n, rng)]
 
 
 def catch_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -111,15 +159,18 @@ def make_cds(seed: int, **params):
     """
     from ..coupled import CDS
 
-    options = {**CDS_COMPONENTS, "alpha": ROBOT_ALPHA, **params}
+    options = {**CDS_COMPONENTS, "alpha": ROBOT_ALPHA, "seds_options": dict(SEDS_OPTIONS),
+               **params}
     return CDS(orientation=True, random_state=seed, **options)
 
 
 def make_gmm(seed: int):
-    """The single-GMM baseline for the robot experiments."""
+    """The single-GMM baseline for the robot experiments: one SEDS over the joint state
+    with :data:`GMM_COMPONENTS` Gaussians (fixed for the reason given in make_cds)."""
     from ..coupled import ImplicitCouplingDS
 
-    return ImplicitCouplingDS(random_state=seed)
+    return ImplicitCouplingDS(GMM_COMPONENTS, orientation=True, seds_options=dict(SEDS_OPTIONS),
+                              random_state=seed)
 
 
 def fit_sim_models(quick: bool = False, seed: int = 0) -> SimModels:

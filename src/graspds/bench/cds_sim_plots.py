@@ -170,3 +170,63 @@ def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
     ax.set_title("Simulated robot: grasp success per experiment")
     ax.legend(fontsize=8, loc="lower right")
     return _save(fig, path)
+
+
+def plot_grasp_switch(path, runs: list[CoupledRun], inferred: list[dict], t_ps: list[float]
+                      ) -> Path:
+    """Fig. 2.17: index proximal curl of the pinch -> power switch, with the posture each
+    model infers for the hand position (dotted)."""
+    n = len(runs)
+    cols = min(n, 2)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 3.6 * rows), squeeze=False,
+                             sharey=True)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    for ax, run, both, t_p in zip(axes.flat, runs, inferred, t_ps):
+        tr = run.trace
+        ax.plot(tr.time, tr.fingers[:, INDEX_PROXIMAL], color="black", label="index proximal")
+        ax.plot(tr.time, both["tool"][:, INDEX_PROXIMAL], ":", color="tab:orange", lw=1.5,
+                label="inferred by the pinch model (tool)")
+        ax.plot(tr.time, both["ball"][:, INDEX_PROXIMAL], ":", color="tab:green", lw=1.5,
+                label="inferred by the power model (ball)")
+        _mark(ax, [t_p], "switch to the ball")
+        ax.set_title(f"T_p = {t_p} s: {_status(run)}")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("curl (0 open, 1 closed)")
+    axes.flat[0].legend(fontsize=8, loc="upper left")
+    fig.suptitle("Grasp-type switch pinch -> power (thesis Fig. 2.17)")
+    return _save(fig, path)
+
+
+def plot_falling(path, run: CoupledRun, t_p: float) -> Path:
+    """Fig. 2.15: the falling-ball switch: heights, distance to target, fingers and the
+    orientation error, palm-down model before ``t_p``, palm-up after."""
+    tr, ep = run.trace, run.episode
+    n = len(tr.time)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(tr.time, ep.ee_position[:n, 2], label="hand (grasp frame)")
+    ax.plot(tr.time, ep.objects["ball2"][:n, 2], label="falling ball B")
+    _mark(ax, [t_p], "B released, model switched")
+    ax.set_ylabel("height (m)")
+    ax.set_title(f"Falling ball caught palm-up: {_status(run)}")
+    ax.legend(fontsize=8)
+    ax = axes[0, 1]
+    ax.plot(tr.time, np.linalg.norm(tr.x, axis=1), color="tab:purple")
+    _mark(ax, [t_p], None)
+    ax.set_ylabel("distance to target (m)")
+    ax = axes[1, 0]
+    ax.plot(tr.time, tr.fingers.mean(axis=1), color="tab:green", label="mean finger curl")
+    ax.plot(tr.time, tr.fingers[:, INDEX_PROXIMAL], color="black", lw=0.8,
+            label="index proximal")
+    _mark(ax, [t_p], None)
+    ax.set_ylabel("curl (0 open, 1 closed)")
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    ax.plot(tr.time, np.linalg.norm(tr.orientation, axis=1), color="tab:brown")
+    _mark(ax, [t_p], None)
+    ax.set_ylabel("|o|: rotation to the grasp orientation (rad)")
+    ax.set_xlabel("time (s)")
+    return _save(fig, path)

@@ -38,6 +38,7 @@ from ..sim.episode import Episode, run_episode
 from ..sim.grasp import GraspOutcome
 from ..sim.objects import SceneObject
 from ..sim.perturbations import Perturbation
+from ..sim.rotations import quat_to_matrix
 from ..sim.scene import Scene, build_scene
 from .cds_sim_demos import FRAME
 
@@ -161,6 +162,23 @@ def reach_time(time: np.ndarray, x: np.ndarray, t_p: float) -> float:
     ``x`` (n, 3) hand positions relative to the current grasp point."""
     hit = np.flatnonzero((time >= t_p - 1e-9) & (np.linalg.norm(x, axis=1) <= REACH_RADIUS))
     return float(time[hit[0]] - t_p) if hit.size else float("nan")
+
+
+def object_frame_positions(run: CoupledRun, name: str, grasp_quat: np.ndarray,
+                           hold_point: np.ndarray, frame=FRAME) -> np.ndarray:
+    """Hand positions (n, 3) m in the object frame of ``name`` (grasp point at 0) over
+    the policy's n steps, whatever the target was: what a model of that object would
+    have seen."""
+    n = len(run.trace.time)
+    pose = run.episode.objects[name][:n, :3]
+    ee = run.episode.ee_position[:n]
+    R_grasp = quat_to_matrix(np.asarray(grasp_quat, float))
+    out = np.empty((n, 3))
+    for k in range(n):
+        c = frame.centre(pose[k], name)
+        R_f = frame.rotation(c, name)
+        out[k] = R_f.T @ (ee[k] - (c - R_f @ R_grasp @ hold_point))
+    return out
 
 
 def inferred_reference(trace: CoupledTrace, cds_of_key: Callable[[object], object]) -> np.ndarray:

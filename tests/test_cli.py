@@ -22,7 +22,8 @@ def run(argv, capsys, monkeypatch):
 
 
 @pytest.mark.parametrize("command", [[], ["demo"], ["fit"], ["rollout"], ["plot"], ["info"],
-                                     ["bench"], ["bench", "lasa"], ["bench", "sim"], ["bench", "gsvm"]])
+                                     ["bench"], ["bench", "lasa"], ["bench", "sim"], ["bench", "gsvm"],
+                                     ["bench", "cds"]])
 def test_every_command_has_help(command, capsys, monkeypatch):
     code, text = run([*command, "--help"], capsys, monkeypatch)
     assert code == 0
@@ -62,6 +63,8 @@ def test_fit_rollout_plot_info_end_to_end(tmp_path, capsys, monkeypatch):
     (["info", "foreign.npz"], "not a graspds model file"),
     (["bench", "lasa", "--json", "x.json", "--methods", "magic"], "unknown methods"),
     (["bench", "lasa", "--json", "x.json", "--shapes", "Multi_Models_1"], "multi-pattern"),
+    (["fit", "--method", "cds", "--data", "lasa:Angle", "-o", "m.npz"], "reach-to-grasp recordings"),
+    (["fit", "--method", "cds", "--data", "foreign.npz", "-o", "m.npz"], "foreign.npz"),
 ])
 def test_user_errors_print_one_line_and_exit_2(argv, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -71,6 +74,22 @@ def test_user_errors_print_one_line_and_exit_2(argv, message, tmp_path, capsys, 
     assert message in text
     assert "Traceback" not in text
     assert len(text.strip().splitlines()) == 1
+
+
+def test_fit_cds_on_reach_grasp_recordings(tmp_path, capsys, monkeypatch):
+    from graspds.data import save_reach_grasp, synthetic_reach_to_grasp
+
+    data = save_reach_grasp(synthetic_reach_to_grasp(6, random_state=0), tmp_path / "grasps.npz")
+    model = tmp_path / "cds.npz"
+    code, text = run(["fit", "--method", "cds", "--data", str(data), "-o", str(model), "--n-components", "2",
+                      "--alpha", "2"], capsys, monkeypatch)
+    assert code == 0, text
+    cds = graspds.load(model)
+    assert isinstance(cds, graspds.coupled.CDS) and cds.dim == 9 and cds.alpha == 2.0
+    start = ",".join(f"{v:.6g}" for v in [0.2, -0.1, 0.2, -0.6, -0.6, -0.6, -0.6, -0.6, -0.6])
+    code, text = run(["rollout", str(model), "--from", start, "--max-steps", "4000", "--tol", "0.01"],
+                     capsys, monkeypatch)
+    assert code == 0 and "converged" in text and "NOT" not in text, text
 
 
 def test_rollout_rejects_wrong_dimension(tmp_path, capsys, monkeypatch):

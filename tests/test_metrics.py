@@ -279,23 +279,31 @@ def test_dimensionless_jerk_rejects_bad_input():
         dimensionless_jerk(t[:-1], x)
 
 
-def test_premature_closure_flags_fingers_closed_while_the_hand_is_far():
+
+def test_premature_closure_flags_fingers_closed_ahead_of_the_reference():
     from graspds.metrics import premature_closure
 
     d = np.linspace(1.0, 0.0, 11)
-    late = -d  # opening shrinks with the distance: closed only as the hand arrives
-    early = np.where(d > 0.5, -0.5, 0.0)  # closed with the hand still half-way
-    assert not premature_closure(d, late, closure_distance=0.15, closed_tol=0.05)
-    assert premature_closure(d, early, closure_distance=0.15, closed_tol=0.05)
-    # multi-finger rows are reduced to their norm
-    fingers = np.column_stack([late, late])
-    assert not premature_closure(d, fingers, closure_distance=0.15, closed_tol=0.05)
+    ref_d, ref_open = np.array([0.0, 1.0]), np.array([0.0, 1.0])  # opening = distance
+    in_step = -d  # opening shrinks with the distance, like the reference
+    early = np.where(d > 0.5, -0.2, -d)  # nearly closed while the hand is still far
+    assert not premature_closure(d, in_step, ref_d, ref_open, margin=0.1)
+    assert premature_closure(d, early, ref_d, ref_open, margin=0.1)
+    assert not premature_closure(d, early, ref_d, ref_open, margin=0.9)
+    # skipping the samples where it is early clears it; rows are reduced to their norm
+    assert not premature_closure(d, early, ref_d, ref_open, margin=0.1, skip=5)
+    assert not premature_closure(d, np.column_stack([in_step, 0 * d]), ref_d, ref_open, margin=0.1)
+    # hand distances outside the reference range are not judged
+    assert not premature_closure(d + 2.0, early, ref_d, ref_open, margin=0.1)
 
 
 def test_premature_closure_rejects_bad_input():
     from graspds.metrics import premature_closure
 
+    ref = (np.array([0.0, 1.0]), np.array([0.0, 1.0]))
     with pytest.raises(ParameterError, match="same T"):
-        premature_closure(np.ones(3), np.ones(4), 0.1, 0.1)
-    with pytest.raises(ParameterError, match="closed_tol"):
-        premature_closure(np.ones(3), np.ones(3), 0.1, 0.0)
+        premature_closure(np.ones(3), np.ones(4), *ref, margin=0.1)
+    with pytest.raises(ParameterError, match="strictly increasing"):
+        premature_closure(np.ones(3), np.ones(3), np.array([1.0, 0.0]), ref[1], margin=0.1)
+    with pytest.raises(ParameterError, match="margin"):
+        premature_closure(np.ones(3), np.ones(3), *ref, margin=-1.0)

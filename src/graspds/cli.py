@@ -33,6 +33,12 @@ errors = Console(stderr=True, soft_wrap=True)
 class FitMethod(str, Enum):
     seds = "seds"
     gmr = "gmr"
+    cds = "cds"
+    implicit_coupling = "implicit-coupling"
+
+
+REACH_GRASP_METHODS = (FitMethod.cds, FitMethod.implicit_coupling)
+"""Methods fitted on reach-to-grasp recordings (hand, fingers, optional orientation)."""
 
 
 def _load_demos(spec: str):
@@ -76,25 +82,44 @@ def demo(out: Annotated[Path, typer.Option(help="Folder for the plots and the re
 
 @app.command()
 def fit(
-    data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file, a folder of them, or lasa:NAME.")],
+    data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file, a folder of them, or lasa:NAME "
+                                           "(cds, implicit-coupling: reach-to-grasp recordings, see graspds.data.reach_grasp_files).")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Model file to write (.npz).")],
     method: Annotated[FitMethod, typer.Option(help="Model to fit.")] = FitMethod.seds,
-    n_components: Annotated[int | None, typer.Option(help="Gaussians K (default: chosen by BIC).")] = None,
+    n_components: Annotated[int | None, typer.Option(help="Gaussians K (default: chosen by BIC; cds: of every sub-model).")] = None,
+    alpha: Annotated[float, typer.Option(help="cds: reaction speed of the coupled slaves (> 0).")] = 1.0,
+    beta: Annotated[float, typer.Option(help="cds: reaction amplitude of the coupled slaves (> 0).")] = 1.0,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
 ) -> None:
     """Fit a dynamical system to demonstrations and save it."""
     import time
 
-    from .ds import GMRDS, SEDS
     from .io import save
 
-    demos = _load_demos(data)
-    model = (SEDS if method is FitMethod.seds else GMRDS)(n_components=n_components, random_state=seed)
+    if method in REACH_GRASP_METHODS:
+        from .coupled import CDS, ImplicitCouplingDS
+        from .data import load_reach_grasp
+
+        if data.startswith("lasa:"):
+            raise ParameterError(f"--data {data}: {method.value} needs reach-to-grasp recordings (hand + fingers), "
+                                 "not LASA shapes")
+        demos = load_reach_grasp(data)
+        orientation = demos.has_orientation
+        if method is FitMethod.cds:
+            model = CDS(n_components, n_components, n_components, n_components_orientation=n_components,
+                        alpha=alpha, beta=beta, orientation=orientation, random_state=seed)
+        else:
+            model = ImplicitCouplingDS(n_components, orientation=orientation, random_state=seed)
+    else:
+        from .ds import GMRDS, SEDS
+
+        demos = _load_demos(data)
+        model = (SEDS if method is FitMethod.seds else GMRDS)(n_components=n_components, random_state=seed)
     t0 = time.perf_counter()
     with console.status(f"fitting {method.value} on {len(demos)} demos..."):
         model.fit(demos)
     save(model, output)
-    console.print(f"fitted {type(model).__name__} (K={model.n_components_}) on {data} "
+    console.print(f"fitted {type(model).__name__} ({model.dim}-D) on {data} "
                   f"in {time.perf_counter() - t0:.2f} s -> {output}")
 
 
@@ -209,6 +234,24 @@ def bench_gsvm(
 
     with console.status("gsvm bench: sine, cup surface, two basins, scaling (~2 min)..."):
         report = gsvm.run(json_path, plots, quick=quick)
+    _print_summary(report, json_path)
+
+
+@bench_app.command("cds")
+def bench_cds(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    trials: Annotated[int | None, typer.Option(help="Randomized simulated trials per experiment and method.")] = None,
+    quick: Annotated[bool, typer.Option(help="Fewer demos, coarse grids, few trials.")] = False,
+    seed: Annotated[int, typer.Option(help="Seed of every random draw.")] = 0,
+) -> None:
+    """Coupled dynamical system (thesis Ch. 2): minimal example, alpha/beta fit, robot experiments."""
+    from .bench import cds
+
+    if trials is not None and trials < 1:
+        raise typer.BadParameter(f"--trials {trials}: give at least 1")
+    with console.status("cds bench: minimal example, alpha/beta fit, simulated grasps..."):
+        report = cds.run(json_path, plots, quick=quick, trials=trials, seed=seed)
     _print_summary(report, json_path)
 
 

@@ -409,29 +409,36 @@ def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     return duration**5 / length**2 * integral
 
 
-def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
-                      closure_distance: float, closed_tol: float) -> bool:
-    """Whether the fingers closed before the hand arrived (thesis Sec. 2.4.3, Fig. 2.8).
 
-    The fingers count as closed at a sample when their distance to the grasp posture is
-    at most ``closed_tol``; the closure is premature when that happens while the hand is
-    still farther than ``closure_distance`` from the grasp point. In the thesis' terms,
-    the trajectory converges "from the top of the demonstration envelope": the fingers
-    converge faster than the hand, and a real grasp would close on air (or knock the
-    object away).
+def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
+                      reference_distance: ArrayLike, reference_opening: ArrayLike,
+                      margin: float, skip: int = 0) -> bool:
+    """Whether the fingers closed ahead of the hand (thesis Sec. 2.4.3, Fig. 2.8).
+
+    The opening of the hand is the distance of the fingers to the grasp posture,
+    ``||f||``. The closure is premature when, at some sample ``k >= skip`` whose hand
+    distance lies within the reference range, the opening is smaller than the
+    reference opening at that distance by more than ``margin``: in the thesis' words
+    the trajectory converges "from the top of the demonstration envelope", the fingers
+    converge faster than the hand and a real grasp closes on air or knocks the object
+    away. The reference is typically the smallest opening the demonstrations had at
+    each hand distance.
 
     Parameters
     ----------
     hand_distance : array_like, shape (T,)
-        Distance of the hand to its grasp point at each sample (e.g. m), ``>= 0``.
+        Distance of the hand to its grasp point at each sample (e.g. m).
     finger_error : array_like, shape (T,) or (T, d_f)
         Fingers relative to the grasp posture; rows are reduced to their Euclidean norm.
-    closure_distance : float
-        Largest hand distance at which closed fingers are acceptable (same unit as
-        ``hand_distance``), ``>= 0``; e.g. the largest distance at which the
-        demonstrations' fingers were closed.
-    closed_tol : float
-        Finger distance to the grasp posture below which the fingers count as closed, ``> 0``.
+    reference_distance : array_like, shape (m,)
+        Strictly increasing hand distances of the reference, same unit.
+    reference_opening : array_like, shape (m,)
+        Reference opening at those distances (finger units), linearly interpolated.
+    margin : float
+        Tolerated shortfall of the opening (finger units), ``>= 0``.
+    skip : int
+        Samples ignored at the start (a reaction time: a start off the reference cannot
+        be corrected instantly).
 
     Returns
     -------
@@ -439,16 +446,24 @@ def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
     """
     d = np.asarray(hand_distance, dtype=np.float64)
     f = np.asarray(finger_error, dtype=np.float64)
+    rd = np.asarray(reference_distance, dtype=np.float64)
+    ro = np.asarray(reference_opening, dtype=np.float64)
     if d.ndim != 1 or f.ndim not in (1, 2) or f.shape[0] != d.shape[0] or d.size == 0:
         raise ParameterError(
             f"hand_distance must be (T,) and finger_error (T,) or (T, d_f) with the same T; "
             f"got {d.shape} and {f.shape}"
         )
-    if not (np.all(np.isfinite(d)) and np.all(np.isfinite(f))):
-        raise ParameterError("hand_distance and finger_error must be finite")
-    if not closure_distance >= 0 or not closed_tol > 0:
+    if rd.ndim != 1 or rd.shape != ro.shape or rd.size < 2 or np.any(np.diff(rd) <= 0):
         raise ParameterError(
-            f"closure_distance must be >= 0 and closed_tol > 0, got {closure_distance!r}, {closed_tol!r}"
+            "reference_distance must be strictly increasing and match reference_opening, "
+            f"with at least 2 points; got shapes {rd.shape} and {ro.shape}"
         )
-    f_norm = np.abs(f) if f.ndim == 1 else np.linalg.norm(f, axis=1)
-    return bool(np.any((f_norm <= closed_tol) & (d > closure_distance)))
+    if not all(np.all(np.isfinite(a)) for a in (d, f, rd, ro)):
+        raise ParameterError("premature_closure: every input must be finite")
+    if not margin >= 0 or skip < 0:
+        raise ParameterError(f"margin must be >= 0 and skip >= 0, got {margin!r}, {skip!r}")
+    opening = np.abs(f) if f.ndim == 1 else np.linalg.norm(f, axis=1)
+    d, opening = d[skip:], opening[skip:]
+    inside = (d >= rd[0]) & (d <= rd[-1])
+    shortfall = np.interp(d[inside], rd, ro) - opening[inside]
+    return bool(np.any(shortfall > margin))

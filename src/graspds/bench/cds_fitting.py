@@ -1,0 +1,120 @@
+"""Experiment "fitting" of ``graspds bench cds``: alpha and beta from perturbed
+demonstrations (thesis Sec. 2.5.2, Figs. 2.11-2.12), and the cost of one CDS step.
+
+Synthetic human-like demonstrations (:func:`graspds.data.synthetic_reach_to_grasp`,
+3-D hand, orientation, 6 fingers; half of them with a target switch) stand in for the
+thesis' recordings of five subjects. As in the thesis, the CDS is fitted on the
+unperturbed demos only, then:
+
+1. grid search: per perturbed demo, the ``(alpha, beta)`` of the grid whose finger
+   response, replayed along the recorded hand path from the switch on, fits the
+   recorded fingers best (:func:`graspds.coupled.fit_coupling_grid`; Fig. 2.12);
+2. linear relations (Fig. 2.11): the grid optima of one half of the perturbed demos
+   regressed on their mean hand speed before the switch
+   (:class:`graspds.coupled.CouplingFromHandSpeed`), which then predicts ``alpha``
+   and ``beta`` for the other half from the hand speed alone. Their fit error is
+   compared with the grid optimum and with the default ``alpha = beta = 1``.
+
+``step_us_p50`` times :meth:`graspds.coupled.CDS.step` on one state of the full
+3 + 3 + 6 model (median of rounds of 2,000 calls, compiled path warmed up).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS, fit_coupling_grid
+from ..coupled.parameters import finger_replay
+from ..data import ReachGraspDemoSet, reopening_stats, synthetic_reach_to_grasp
+from .timing import per_call_us
+
+N_DEMOS = 40
+N_DEMOS_QUICK = 16
+GRID = np.geomspace(0.1, 10.0, 9)
+GRID_QUICK = np.geomspace(0.1, 10.0, 4)
+
+
+def fitting_demos(random_state: np.random.Generator, quick: bool) -> ReachGraspDemoSet:
+    """Synthetic subjects' demonstrations, half with a target switch."""
+    return synthetic_reach_to_grasp(N_DEMOS_QUICK if quick else N_DEMOS, switch_probability=0.5,
+                                    orientation=True, random_state=random_state)
+
+
+def replay_error(cds: CDS, demos: ReachGraspDemoSet, index: int, alpha: float, beta: float) -> float:
+    """Fit error of one ``(alpha, beta)`` on perturbed demo ``index``: the absolute
+    finger error summed over joints and samples from the switch on (the measure of
+    :func:`graspds.coupled.fit_coupling_grid`)."""
+    demo, t_p = demos[index], demos.perturbation_times[index]
+    k0 = int(np.searchsorted(demo.t, t_p, side="left"))
+    model = finger_replay(cds, demo, t_p, np.array([alpha]), np.array([beta]))[0, 0]
+    recorded = demo.channels["fingers"][k0:] - cds.grasp_posture_
+    return float(np.abs(model - recorded).sum())
+
+
+def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None,
+                quick: bool = False) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Fit the CDS, search alpha/beta per perturbed demo, test the hand-speed relation.
+
+    Returns one row per perturbed demo and the summary entries ``fit_*``,
+    ``step_us_p50`` and ``implicit_step_us_p50``.
+    """
+    demos = fitting_demos(random_state, quick)
+    seed = int(random_state.integers(2**31))
+    t0 = time.perf_counter()
+    cds = CDS(random_state=seed).fit(demos.unperturbed())
+    fit_s = time.perf_counter() - t0
+    implicit = ImplicitCouplingDS(random_state=seed).fit(demos.unperturbed())
+
+    s = demos.unperturbed().joint_demos()[0].x[10].copy()
+    step_us = per_call_us(lambda: cds.step(s, 0.001))
+    implicit_step_us = per_call_us(lambda: implicit.step(s, 0.001))
+
+    grid_values = GRID_QUICK if quick else GRID
+    grid = fit_coupling_grid(cds, demos, grid_values, grid_values)
+    n = len(grid.demo_index)
+    train, test = np.arange(0, n, 2), np.arange(1, n, 2)
+    relation = CouplingFromHandSpeed().fit(grid.hand_speed[train], grid.best_alpha[train],
+                                           grid.best_beta[train])
+    alpha_hat, beta_hat = relation.predict(grid.hand_speed[test])
+    stats = reopening_stats(demos.perturbed())
+
+    rows = []
+    for j, i in enumerate(grid.demo_index):
+        row = {"experiment": "fitting", "demo": int(i), "hand_speed": float(grid.hand_speed[j]),
+               "best_alpha": float(grid.best_alpha[j]), "best_beta": float(grid.best_beta[j]),
+               "error_optimal": float(grid.errors[j].min()),
+               "error_default": replay_error(cds, demos, int(i), 1.0, 1.0),
+               "reopening_amplitude": float(stats.amplitude[j])}
+        if j in test:
+            k = int(np.flatnonzero(test == j)[0])
+            row.update(alpha_inferred=float(alpha_hat[k]), beta_inferred=float(beta_hat[k]),
+                       error_inferred=replay_error(cds, demos, int(i), float(alpha_hat[k]),
+                                                   float(beta_hat[k])))
+        rows.append(row)
+
+    interior = ((grid.best_alpha > grid_values[0]) & (grid.best_alpha < grid_values[-1])
+                & (grid.best_beta > grid_values[0]) & (grid.best_beta < grid_values[-1]))
+    tested = [r for r in rows if "error_inferred" in r]
+    summary = {
+        "fit_n_perturbed": n,
+        "fit_grid_interior_fraction": float(interior.mean()),
+        "fit_error_optimal_median": float(np.median([r["error_optimal"] for r in tested])),
+        "fit_error_inferred_median": float(np.median([r["error_inferred"] for r in tested])),
+        "fit_error_default_median": float(np.median([r["error_default"] for r in tested])),
+        "fit_alpha_speed_r": relation.alpha_r_,
+        "fit_beta_speed_r": relation.beta_r_,
+        "fit_amplitude_speed_r": float(np.corrcoef(stats.mean_hand_speed, stats.amplitude)[0, 1]),
+        "cds_fit_s": fit_s,
+        "step_us_p50": step_us,
+        "implicit_step_us_p50": implicit_step_us,
+        "step_state_dim": int(cds.dim),
+    }
+    if plots_dir is not None:
+        from .cds_plots import plot_fitting
+
+        plot_fitting(Path(plots_dir), cds, demos, grid, relation, stats, rows)
+    return rows, summary

@@ -142,6 +142,16 @@ def test_finger_reference_integrates_the_model_and_ignores_blocked_fingers():
     np.testing.assert_allclose(restarted.finger_target, 0.5 + 0.01 * 1.5 * 0.3)
 
 
+def test_substeps_integrate_the_finger_reference_in_smaller_euler_steps():
+    model = LayoutDS(posture=1.0)
+    policy = CoupledPolicy(model, {"ball": np.zeros(3)}, substeps=4)
+    command = policy.step(make_state(fingers=np.zeros(6)), 0.02)
+    np.testing.assert_allclose(command.finger_target, 1.0 - (1.0 - 1.5 * 0.005) ** 4)
+    assert len(model.calls) == 4
+    with pytest.raises(ParameterError, match="substeps"):
+        CoupledPolicy(model, {"ball": np.zeros(3)}, substeps=0)
+
+
 def test_speeds_are_clipped_and_the_trace_records_every_step():
     model = LayoutDS()
     policy = CoupledPolicy(model, {"ball": np.zeros(3)}, max_speed=0.05,

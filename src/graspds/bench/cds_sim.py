@@ -358,7 +358,8 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
     """Experiment 5: palm-down reach for ball A; at FALL_SWITCH_TIME ball B, held above
     the table on the other side, is released and becomes the target, and the palm-up
     model must catch it. Real free fall (0.3 m in 0.25 s) is faster than the arm, so
-    B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`). ``alpha`` of the
+    B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`, removed when the
+    policy's time is up, so the lift test lifts its full weight). ``alpha`` of the
     palm-up model comes from the predicted time to fall to CATCH_Z
     (:func:`intercept_alpha`, with ``dt_adapt`` measured at the robot's alpha)."""
     from ..coupled import CDSSet
@@ -377,7 +378,8 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
                    Sphere("ball2", position=(b.centre[0], b.centre[1], height), radius=b.radius,
                           hold=True, rgba=(0.2, 0.6, 0.9, 1.0))]
         events = [SlowFall(0.0, "ball2", fraction), SwapTarget(FALL_SWITCH_TIME, "ball2"),
-                  DropObject(FALL_SWITCH_TIME, "ball2")]
+                  DropObject(FALL_SWITCH_TIME, "ball2"),
+                  SlowFall(FALL_POLICY_TIME, "ball2", 0.0)]  # full weight for the lift
         run = run_coupled(CDSSet({"ball": models.power, "ball2": palm_up}), objects,
                           _hold({"ball": a, "ball2": b}), FALL_POLICY_TIME, events,
                           target="ball", select="target")
@@ -411,7 +413,8 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
         Few demos and trials (CI); the numbers are then rough.
     trials : int, optional
         Randomized trials per method in experiments 2 and 4 (default 52 and 50, quick 4
-        and 2).
+        and 2); experiment 2 rounds up to a multiple of 4 (every placement at every
+        T_p).
     seed : int
         Seed of demos, fits and trial draws.
     """
@@ -421,15 +424,29 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
     fit_s = time.perf_counter() - t0
     rows = [{"measure": "sim_fit_models", "value": fit_s, "unit": "s",
              "what": "demos + fits of the robot models: "
-                     + ", ".join(f"{k} {v:.1f} s" for k, v in models.fit_seconds.items())}]
-    summary: dict = {"sim_fit_s": fit_s}
+                     + ", ".join(f"{k} {v:.1f} s" for k, v in models.fit_seconds.items())
+                     + f"; robot alpha {models.power.alpha:g}"}]
+    summary: dict = {"sim_fit_s": fit_s, "sim_alpha": float(models.power.alpha),
+                     "sim_demos": len(models.demos["power_top"])}
     n_switch = trials or (QUICK_SWITCH_TRIALS if quick else SWITCH_TRIALS)
     n_push = trials or (QUICK_PUSH_TRIALS if quick else PUSH_TRIALS)
-    for name, fn in (("switch", lambda: experiment_switch(
-                         models, n_switch, seed, plots_dir=plots_path,
-                         alpha_trials=QUICK_ALPHA_TRIALS if quick else ALPHA_TRIALS)),
-                     ("push", lambda: experiment_push(models, n_push, seed,
-                                                      plots_dir=plots_path))):
+    steps = (
+        ("switch", lambda: experiment_switch(
+            models, n_switch, seed, plots_dir=plots_path,
+            alpha_trials=QUICK_ALPHA_TRIALS if quick else ALPHA_TRIALS)),
+        ("push", lambda: experiment_push(models, n_push, seed, plots_dir=plots_path)),
+        ("grasp_switch", lambda: experiment_grasp_switch(
+            models, QUICK_GRASP_SWITCH_PAIRS if quick else GRASP_SWITCH_PAIRS, seed,
+            switch_times=(ALPHA_SWITCH_TIME,) if quick else SWITCH_TIMES,
+            pinch_trials=QUICK_PINCH_TRIALS if quick else PINCH_TRIALS,
+            plots_dir=plots_path)),
+        ("falling", lambda: experiment_falling(
+            models, QUICK_FALL_TRIALS if quick else FALL_TRIALS, seed,
+            dt_adapt=summary["dT_adapt_by_alpha"].get(f"{models.power.alpha:.3g}",
+                                                      float("nan")),
+            plots_dir=plots_path)),
+    )
+    for name, fn in steps:
         t1 = time.perf_counter()
         r, s = fn()
         rows += r
@@ -437,4 +454,13 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
         summary[f"sim_{name}_s"] = time.perf_counter() - t1
     summary["cds_switch_target_met"] = summary["cds_success_rate_switch"] >= TARGET_SUCCESS
     summary["cds_push_target_met"] = summary["cds_success_rate_push"] >= TARGET_SUCCESS
+    summary["sim_trials_per_method"] = {"switch": summary["switch_trials"],
+                                        "push": summary["push_trials"]}
+    if plots_path is not None:
+        plots.plot_success(plots_path / "cds_sim_success.png", {
+            "target switch": (summary["cds_success_rate_switch"],
+                              summary["gmm_success_rate_switch"]),
+            "pushes": (summary["cds_success_rate_push"], summary["gmm_success_rate_push"]),
+            "pinch -> power": (summary["grasp_switch_success_rate"], None),
+            "falling ball": (summary["falling_success_rate"], None)})
     return rows, summary

@@ -9,27 +9,38 @@ pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)
 
-from graspds.bench.cds_sim import (ADAPT_SHARE, PUSH_DISTANCE, PUSH_WINDOW,  # noqa: E402
-                                   intercept_alpha, push_setups)
+from graspds.bench.cds_sim import (ADAPT_SHARE, MAX_ALPHA_FACTOR, PUSH_DISTANCE,  # noqa: E402
+                                   PUSH_WINDOW, intercept_alpha, push_setups)
 from graspds.bench.cds_sim_demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
 from graspds.bench.cds_sim_models import (PAIR_DISTANCE, PRESS, ball_targets,  # noqa: E402
                                           side_by_side_pair)
-from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, REACH_RADIUS,  # noqa: E402
-                                          adaptation_time, reach_time, reopening_amplitude)
+from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
+                                          adaptation_time, reach_time, reaction_time,
+                                          reopening_amplitude)
 from graspds.sim.coupled_policy import relative_rotation_vector  # noqa: E402
 
 
-def test_adaptation_time_is_the_90_percent_recovery_after_the_peak():
+def test_adaptation_time_waits_until_the_fingers_stay_within_the_tolerance():
+    t = np.arange(0.0, 5.0, 0.01)
+    ref = np.zeros((t.size, 6))
+    err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
+    err = err + np.where((t > 2.5) & (t < 3.0), 0.1, 0.0)  # a second excursion
+    fingers = ref + err[:, None]
+    assert adaptation_time(t, fingers, ref, 1.0) == pytest.approx(2.0, abs=0.011)
+    never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
+    assert np.isnan(adaptation_time(t, never, ref, 1.0))
+    assert adaptation_time(t, ref + 0.5 * ADAPT_TOL, ref, 1.0) == 0.0
+
+
+def test_reaction_time_is_the_90_percent_recovery_after_the_peak():
     t = np.arange(0.0, 5.0, 0.01)
     ref = np.zeros((t.size, 6))
     err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
     fingers = ref + err[:, None]
-    expected = 0.5 * np.log(10.0)  # e^(-dt / 0.5) = 0.1
-    assert adaptation_time(t, fingers, ref, 1.0) == pytest.approx(expected, abs=0.011)
+    assert reaction_time(t, fingers, ref, 1.0) == pytest.approx(0.5 * np.log(10.0), abs=0.011)
     never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
-    assert np.isnan(adaptation_time(t, never, ref, 1.0))
-    small = ref + 0.5 * ADAPT_FLOOR
-    assert adaptation_time(t, small, ref, 1.0) == 0.0
+    assert np.isnan(reaction_time(t, never, ref, 1.0))
+    assert reaction_time(t, ref + 0.5 * ADAPT_FLOOR, ref, 1.0) == 0.0
 
 
 def test_reopening_amplitude_and_reach_time():
@@ -45,7 +56,8 @@ def test_reopening_amplitude_and_reach_time():
 
 def test_intercept_alpha_speeds_up_only_when_the_reaction_is_too_slow():
     assert intercept_alpha(10.0, 0.05, 2.0) == 10.0
-    assert intercept_alpha(10.0, 1.0, 2.0) == pytest.approx(10.0 / (ADAPT_SHARE * 2.0))
+    assert intercept_alpha(10.0, 0.6, 2.0) == pytest.approx(10.0 * 0.6 / (ADAPT_SHARE * 2.0))
+    assert intercept_alpha(10.0, 100.0, 2.0) == 10.0 * MAX_ALPHA_FACTOR
     assert intercept_alpha(10.0, float("nan"), 2.0) == 10.0
 
 
@@ -99,6 +111,7 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
         assert 0.0 <= summary[key] <= 1.0, key
     assert set(summary["dT_adapt_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_reach_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
+    assert set(summary["dT_react_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert len(summary["dT_adapt_by_alpha"]) == 5
     assert summary["switch_trials"] == 4 and summary["push_trials"] == 2
     assert all(isinstance(r["measure"], str) for r in rows)

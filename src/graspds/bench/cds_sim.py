@@ -32,11 +32,12 @@ from ..sim.objects import Cylinder, Sphere
 from ..sim.perturbations import DropObject, PushEndEffector, SwapTarget
 from . import cds_sim_plots as plots
 from .cds_sim_demos import HAND
-from .cds_sim_models import (PINCH_POINT, PRESS, TOOL_HALF_HEIGHT, TOOL_RADIUS, SimModels,
+from .cds_sim_models import (PINCH_POINT, PRESS, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
+                             SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .cds_sim_trials import (ADAPT_FRACTION, CoupledRun, SlowFall, adaptation_time,
+from .cds_sim_trials import (ADAPT_TOL, CoupledRun, SlowFall, adaptation_time,
                              inferred_reference, object_frame_positions, reach_time,
-                             reopening_amplitude, run_coupled)
+                             reaction_time, reopening_amplitude, run_coupled)
 
 SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
 SWITCH_POLICY_TIME = 7.5  # s before the lift test
@@ -53,7 +54,8 @@ FALL_HEIGHT = (0.40, 0.50)  # m: B's centre when released
 FALL_GRAVITY = 0.15  # m/s^2: the slowed free fall (SlowFall fraction 1 - 0.15 / 9.81)
 FALL_POLICY_TIME = 6.5  # s
 CATCH_Z = 0.25  # m: planned intercept height
-ADAPT_SHARE = 0.25  # dT_adapt must fit this share of the time to intercept
+ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
+MAX_ALPHA_FACTOR = max(ALPHA_FACTORS)
 PUSH_POLICY_TIME = 6.5  # s
 PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
 PUSH_DISTANCE = (0.05, 0.12)  # m
@@ -99,6 +101,7 @@ def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
     ref = inferred_reference(tr, lambda key: cds)
     return {"reopening": reopening_amplitude(tr.time, tr.fingers, t_p),
             "dT_adapt": adaptation_time(tr.time, tr.fingers, ref, t_p),
+            "dT_react": reaction_time(tr.time, tr.fingers, ref, t_p),
             "dT_reach": reach_time(tr.time, tr.x, t_p), "reference": ref}
 
 
@@ -149,28 +152,35 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
         summary[f"{method}_success_rate_switch"] = rate
         summary[f"{method}_reopening_switch"] = float(np.mean(
             [m["reopening"] for m in measures[method]]))
-        by_tp, reach_by_tp = {}, {}
+        by_tp, react_by_tp, reach_by_tp = {}, {}, {}
         for t_p in SWITCH_TIMES:
             sel = [m for m, tp in zip(measures[method], t_ps) if tp == t_p]
             ok = [r.success for r, tp in zip(runs[method], t_ps) if tp == t_p]
             dts = np.array([m["dT_adapt"] for m in sel])
+            react = np.array([m["dT_react"] for m in sel])
             reach = np.array([m["dT_reach"] for m in sel])
-            by_tp[t_p] = _nanmean(dts)
+            by_tp[t_p], react_by_tp[t_p] = _nanmean(dts), _nanmean(react)
             reach_by_tp[t_p] = _nanmean(reach)
             rows.append({"measure": f"{method}_switch_Tp_{t_p}", "value": by_tp[t_p],
                          "unit": "s", "trials": len(sel),
                          "success_rate": float(np.mean(ok)) if ok else float("nan"),
-                         "dT_adapt_sd": _nanstd(dts), "not_recovered": int(np.sum(~np.isfinite(dts))),
-                         "dT_reach": reach_by_tp[t_p], "dT_reach_sd": _nanstd(reach),
+                         "dT_adapt_sd": _nanstd(dts),
+                         "not_recovered": int(np.sum(~np.isfinite(dts))),
+                         "dT_react": react_by_tp[t_p], "dT_reach": reach_by_tp[t_p],
+                         "dT_reach_sd": _nanstd(reach),
                          "reopening": float(np.mean([m["reopening"] for m in sel])),
-                         "what": f"mean dT_adapt (fingers {1 - ADAPT_FRACTION:.0%} back to the "
-                                 f"inferred posture), dT_reach (hand within 2 cm of the new "
-                                 f"grasp point) and reopening amplitude (curl) at T_p = {t_p} s"})
+                         "what": f"mean dT_adapt (fingers back within {ADAPT_TOL} curl of the "
+                                 "inferred posture for good; not_recovered: never), dT_react "
+                                 "(90 % of the first finger error undone), dT_reach (hand "
+                                 "within 2 cm of the new grasp point), reopening amplitude "
+                                 f"(curl) at T_p = {t_p} s"})
         prefix = "" if method == "cds" else "gmm_"
         summary[f"{prefix}dT_adapt_by_Tp"] = {str(t): v for t, v in by_tp.items()}
+        summary[f"{prefix}dT_react_by_Tp"] = {str(t): v for t, v in react_by_tp.items()}
         summary[f"{prefix}dT_reach_by_Tp"] = {str(t): v for t, v in reach_by_tp.items()}
     spread = _spread(summary["dT_adapt_by_Tp"].values())
     summary["dT_adapt_spread"] = spread
+    summary["dT_react_spread"] = _spread(summary["dT_react_by_Tp"].values())
     summary["dT_reach_spread"] = _spread(summary["dT_reach_by_Tp"].values())
     summary["dT_adapt_target_met"] = bool(spread < TARGET_DT_SPREAD)
     summary["switch_trials"] = n_trials
@@ -189,7 +199,7 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
                                 [measures["cds"][i] for i in sel], list(SWITCH_TIMES),
                                 summary["dT_adapt_by_Tp"], measures["cds"], t_ps)
         plots.plot_alpha(plots_dir / "cds_sim_alpha.png", alpha_runs,
-                         alpha_summary["dT_adapt_by_alpha"])
+                         alpha_summary["dT_adapt_by_alpha"], alpha_summary["dT_react_by_alpha"])
     return rows, summary
 
 
@@ -198,7 +208,7 @@ def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
     rng = np.random.default_rng([seed, 20])
     pairs = [side_by_side_pair(rng) for _ in range(n_per_alpha)]
     base = float(models.power.alpha)
-    rows, by_alpha, examples = [], {}, {}
+    rows, by_alpha, react_by_alpha, examples = [], {}, {}, {}
     for factor in ALPHA_FACTORS:
         alpha = base * factor
         cds = with_alpha(models.power, alpha)
@@ -206,14 +216,17 @@ def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
         ms = [switch_measures(r, cds, ALPHA_SWITCH_TIME) for r in results]
         dts = np.array([m["dT_adapt"] for m in ms])
         by_alpha[alpha] = _nanmean(dts)
+        react_by_alpha[alpha] = _nanmean(np.array([m["dT_react"] for m in ms]))
         examples[alpha] = (results[0], ms[0])
         rows.append({"measure": f"cds_alpha_{alpha:.3g}", "value": by_alpha[alpha], "unit": "s",
                      "trials": len(pairs), "success_rate": _rate(results),
                      "not_recovered": int(np.sum(~np.isfinite(dts))),
+                     "dT_react": react_by_alpha[alpha],
                      "what": f"mean dT_adapt at T_p = {ALPHA_SWITCH_TIME} s with alpha = "
                              f"{factor} x the robot's"})
     summary = {"dT_adapt_by_alpha": {f"{a:.3g}": v for a, v in by_alpha.items()},
-               "alpha_fitted": base}
+               "dT_react_by_alpha": {f"{a:.3g}": v for a, v in react_by_alpha.items()},
+               "alpha_robot": base}
     return rows, summary, examples
 
 
@@ -222,7 +235,7 @@ def push_setups(n: int, rng: np.random.Generator):
     PUSH_DISTANCE m in random directions that do not point down, at least 0.8 s apart
     in PUSH_WINDOW."""
     out = []
-    for ball in sample_ball_trials(n, rng):
+    for ball in sample_ball_trials(n, rng, radius_range=RADIUS_RANGE):
         count = int(rng.integers(1, 3))
         times = np.sort(rng.uniform(*PUSH_WINDOW, size=count))
         if count == 2 and times[1] - times[0] < 0.8:
@@ -342,18 +355,20 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
     return rows, summary
 
 
-def intercept_alpha(alpha: float, dt_adapt: float, time_to_intercept: float) -> float:
+def intercept_alpha(alpha: float, dt_react: float, time_to_intercept: float) -> float:
     """Reaction speed for an interception (thesis Sec. 2.5.3, after Kim et al. 2010):
-    ``dT_adapt`` scales as ``1 / alpha``, so the smallest ``alpha' >= alpha`` with
-    ``dT_adapt(alpha') <= ADAPT_SHARE * time_to_intercept`` is
-    ``alpha max(1, dT_adapt(alpha) / (ADAPT_SHARE time_to_intercept))``."""
-    if not np.isfinite(dt_adapt):
+    the finger reaction time scales as ``1 / alpha``, so the smallest ``alpha' >= alpha``
+    whose reaction fits ADAPT_SHARE of the time to intercept is
+    ``alpha max(1, dt_react / (ADAPT_SHARE time_to_intercept))``, capped at
+    ``MAX_ALPHA_FACTOR alpha`` (the largest alpha experiment 2 ran)."""
+    if not np.isfinite(dt_react):
         return alpha
-    return float(alpha * max(1.0, dt_adapt / (ADAPT_SHARE * time_to_intercept)))
+    factor = max(1.0, dt_react / (ADAPT_SHARE * time_to_intercept))
+    return float(alpha * min(factor, MAX_ALPHA_FACTOR))
 
 
 def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
-                       dt_adapt: float = float("nan"),
+                       dt_react: float = float("nan"),
                        plots_dir: Path | None = None) -> tuple[list[dict], dict]:
     """Experiment 5: palm-down reach for ball A; at FALL_SWITCH_TIME ball B, held above
     the table on the other side, is released and becomes the target, and the palm-up
@@ -361,7 +376,8 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
     B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`, removed when the
     policy's time is up, so the lift test lifts its full weight). ``alpha`` of the
     palm-up model comes from the predicted time to fall to CATCH_Z
-    (:func:`intercept_alpha`, with ``dt_adapt`` measured at the robot's alpha)."""
+    (:func:`intercept_alpha`, with the finger reaction time ``dt_react`` measured at
+    the robot's alpha in experiment 2)."""
     from ..coupled import CDSSet
 
     rng = np.random.default_rng([seed, 5])
@@ -371,7 +387,7 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
         a, b = side_by_side_pair(rng)
         height = float(rng.uniform(*FALL_HEIGHT))
         t_int = float(np.sqrt(2.0 * (height - CATCH_Z) / FALL_GRAVITY))
-        alpha = intercept_alpha(float(models.palm_up.alpha), dt_adapt, t_int)
+        alpha = intercept_alpha(float(models.palm_up.alpha), dt_react, t_int)
         palm_up = with_alpha(models.palm_up, alpha) if alpha != models.palm_up.alpha \
             else models.palm_up
         objects = [_ball("ball", a),
@@ -442,7 +458,7 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
             plots_dir=plots_path)),
         ("falling", lambda: experiment_falling(
             models, QUICK_FALL_TRIALS if quick else FALL_TRIALS, seed,
-            dt_adapt=summary["dT_adapt_by_alpha"].get(f"{models.power.alpha:.3g}",
+            dt_react=summary["dT_react_by_alpha"].get(f"{models.power.alpha:.3g}",
                                                       float("nan")),
             plots_dir=plots_path)),
     )

@@ -16,11 +16,17 @@ import numpy as np
 
 from ..data.reach_grasp import ReachGraspDemoSet
 from ..sim.coupled_policy import sphere_hold_points
-from ..sim.grasp_trials import AZIMUTH_RANGE, RADIUS_RANGE, BallTrial, sample_ball_trials
+from ..sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
 from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
                             robot_demos)
 
 PRESS = 0.01  # m: grasp points this far into the object (sphere_hold_points)
+#: Ball radii (m) of every CDS experiment. The grasp-trial workspace goes to 4.5 cm for
+#: the scripted grasp, which presses and closes the fingers fully; the CDS hand stops
+#: on the ball about PRESS short of its attractor, where the fingers are at the
+#: inferred posture (~0.7 curl), and balls of 4.3-4.5 cm then end 2-6 mm outside the
+#: hand's hull (8 of 8 unperturbed grasps failed the enclosure test, seed 3).
+RADIUS_RANGE = (0.03, 0.04)
 #: Thin tool of the pinch grasp: radius and half height (m) of an upright cylinder.
 TOOL_RADIUS, TOOL_HALF_HEIGHT = 0.008, 0.06
 #: Where thumb and index tips of the Inspire hand meet in the pinch grasp type at
@@ -128,13 +134,14 @@ def tool_offset() -> np.ndarray:
 def tool_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
     """Thin tools standing at random places: pinched points and the pinch hold point."""
     return [(np.array([b.centre[0], b.centre[1], TOOL_HALF_HEIGHT]) + tool_offset(),
-             np.array(PINCH_POINT)) for b in sample_ball_trials(n, rng)]
+             np.array(PINCH_POINT))
+            for b in sample_ball_trials(n, rng, radius_range=RADIUS_RANGE)]
 
 
 def catch_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
     """Palm-up catch points above the table, for balls of the workspace' radii."""
     out = []
-    for b in sample_ball_trials(n, rng):
+    for b in sample_ball_trials(n, rng, radius_range=RADIUS_RANGE):
         hold = sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"]
         out.append((np.array([b.centre[0], b.centre[1], CATCH_HEIGHT]), hold))
     return out

@@ -103,7 +103,7 @@ def plot_switch_times(path, runs: list[CoupledRun], measures: list[dict], t_ps: 
     return _save(fig, path)
 
 
-def plot_alpha(path, examples: dict, dt_by_alpha: dict) -> Path:
+def plot_alpha(path, examples: dict, dt_by_alpha: dict, react_by_alpha: dict) -> Path:
     """Fig. 2.14: index proximal traces for several alpha and dT_adapt versus alpha."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     colors = plt.cm.plasma(np.linspace(0.0, 0.8, len(examples)))
@@ -118,10 +118,12 @@ def plot_alpha(path, examples: dict, dt_by_alpha: dict) -> Path:
     ax.set_title("CDS, target switch: faster reaction with larger alpha")
     ax.legend(fontsize=8)
     alphas = [float(a) for a in dt_by_alpha]
-    bx.plot(alphas, list(dt_by_alpha.values()), "o-")
+    bx.plot(alphas, list(dt_by_alpha.values()), "o-", label="dT_adapt (back in step for good)")
+    bx.plot(alphas, list(react_by_alpha.values()), "s--", label="dT_react (90 % of first error)")
     bx.set_xscale("log")
     bx.set_xlabel("alpha")
-    bx.set_ylabel("mean dT_adapt (s)")
+    bx.set_ylabel("mean time after the switch (s)")
+    bx.legend(fontsize=8)
     bx.set_ylim(bottom=0.0)
     bx.set_title("Recovery time versus alpha (thesis Fig. 2.14(b))")
     return _save(fig, path)

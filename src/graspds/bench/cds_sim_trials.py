@@ -13,12 +13,17 @@ reopening amplitude
 adaptation time ``dT_adapt``
     the time from the perturbation until the finger reference rejoins the posture the
     inference model assigns to the current hand position,
-    ``grasp_posture + E[f | Psi(x)]`` (Fig. 2.14: "the position the finger should
-    have been in the unperturbed case"): with ``e(t) = |phi(t) - phi~(t)|_inf``
-    peaking at ``e_max`` within ``PEAK_WINDOW`` s of the perturbation, the first time
-    after the peak with ``e <= max(ADAPT_FRACTION e_max, ADAPT_FLOOR)`` (90 %
-    recovered; 0 if ``e`` never exceeds the floor). A relative threshold measures
-    the reaction itself, set by ``alpha``, not the size of the jump;
+    ``phi~ = grasp_posture + E[f | Psi(x)]`` (Fig. 2.14: "the position the finger
+    should have been in the unperturbed case"), and stays with it:
+    ``e(t) = |phi(t) - phi~(t)|_inf <= ADAPT_TOL`` from then to the end of the policy's
+    time (nan if never). A finger reference that lags the closing posture by more
+    than the tolerance has not recovered, so with a slow ``alpha`` this runs to the
+    end of the grasp;
+reaction time ``dT_react``
+    the first reaction only: with ``e`` peaking at ``e_max`` within ``PEAK_WINDOW`` s
+    of the perturbation, the first time after the peak with
+    ``e <= max(REACT_FRACTION e_max, ADAPT_FLOOR)`` (90 % of the jump undone; 0 if
+    ``e`` never exceeds the floor);
 reach time ``dT_reach``
     the time from the perturbation until the hand is within ``REACH_RADIUS`` of the
     new grasp point (the thesis' "completely recover ... and reach the target");
@@ -44,7 +49,8 @@ from .cds_sim_demos import FRAME
 
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
-ADAPT_FRACTION = 0.1  # dT_adapt: error down to 10 % of its peak ...
+ADAPT_TOL = 0.05  # curl units (inf-norm): the demos' finger tolerance at the grasp
+REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...
 ADAPT_FLOOR = 0.01  # ... or to this many curl units (inf-norm), whichever is larger
 PEAK_WINDOW = 0.5  # s after the perturbation in which the error peaks
 REACH_RADIUS = 0.02  # m
@@ -140,11 +146,25 @@ def reopening_amplitude(time: np.ndarray, fingers: np.ndarray, t_p: float) -> fl
 
 def adaptation_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
                     t_p: float) -> float:
-    """``dT_adapt`` (s, module docstring; nan if the fingers never rejoin).
+    """``dT_adapt`` (s, module docstring): from ``t_p`` until the inf-norm error stays
+    within ADAPT_TOL (0 if it never leaves, nan if it is still out at the end).
 
-    ``fingers`` and ``reference`` are (n, 6) at ``time`` (n,), ``t_p`` the
-    perturbation time (s).
+    ``fingers`` and ``reference`` are (n, 6) at ``time`` (n,).
     """
+    after = time >= t_p - 1e-9
+    t = time[after]
+    err = np.max(np.abs(fingers[after] - reference[after]), axis=1)
+    above = np.flatnonzero(err > ADAPT_TOL)
+    if above.size == 0:
+        return 0.0
+    if above[-1] == t.size - 1:
+        return float("nan")
+    return float(t[above[-1] + 1] - t_p)
+
+
+def reaction_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
+                  t_p: float) -> float:
+    """``dT_react`` (s, module docstring; nan if the error never falls back)."""
     after = time >= t_p - 1e-9
     t = time[after]
     err = np.max(np.abs(fingers[after] - reference[after]), axis=1)
@@ -153,7 +173,7 @@ def adaptation_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray
     peak = int(np.argmax(np.where(t <= t_p + PEAK_WINDOW, err, -np.inf)))
     if err[peak] <= ADAPT_FLOOR:
         return 0.0
-    below = np.flatnonzero(err[peak:] <= max(ADAPT_FRACTION * err[peak], ADAPT_FLOOR))
+    below = np.flatnonzero(err[peak:] <= max(REACT_FRACTION * err[peak], ADAPT_FLOOR))
     return float(t[peak + below[0]] - t_p) if below.size else float("nan")
 
 

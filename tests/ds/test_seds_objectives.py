@@ -65,3 +65,13 @@ def test_mse_is_half_the_mean_squared_velocity_error():
     f = np.einsum("nk,kij,nj->ni", h, p.A, X)
     want = 0.5 * np.mean(np.sum((f - V) ** 2, axis=1))
     assert REFERENCE_OBJECTIVES["mse"](theta, layout, X, V)[0] == pytest.approx(want, rel=1e-10)
+
+
+@pytest.mark.parametrize("objective", ["mse", "likelihood"])
+def test_compiled_objective_at_an_absurd_trial_point_is_inf_not_an_exception(objective):
+    # a line-search trial point whose Cholesky diagonals underflow: exp(-1000) = 0
+    layout, theta, X, V = _problem(objective, 3, 2, seed=5)
+    bad = theta.copy()
+    bad[layout.slices["W"]] = -1000.0
+    J, g = COMPILED_OBJECTIVES[objective](bad, layout, X, V)
+    assert J == np.inf and np.all(g == 0.0)

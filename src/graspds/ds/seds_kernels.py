@@ -5,6 +5,12 @@ with respect to the *unpacked* parameters (``log pi``, ``mu``, ``W``, ``A`` and,
 the likelihood, ``V``); :meth:`SEDSLayout.gradient` then applies the chain rule to
 the unconstrained vector. Same formulas as the NumPy reference, which the tests
 hold them to (1e-10); memory is ``O(K d^2)``, time ``O(N K d^2)``.
+
+A trial point of the line search can be absurd (a Cholesky diagonal ``exp(.)`` that
+underflows to 0, every responsibility underflowing): the kernels then use IEEE
+arithmetic (``error_model="numpy"``: inf/NaN, no ZeroDivisionError) and the wrappers
+report ``J = inf`` with a zero gradient, so L-BFGS-B backs off instead of the fit
+crashing.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from ..mixtures.gaussian import LOG_2PI
 from .seds_parameters import SEDSLayout
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _input_log_weights(x, log_pi, mu, W, half_logdet, z, q, a):
     """Fill ``z_k = x - mu_k``, ``q_k = W_k z_k`` and ``a_k``; return ``max_k a_k``."""
     K, d = mu.shape
@@ -37,7 +43,7 @@ def _input_log_weights(x, log_pi, mu, W, half_logdet, z, q, a):
     return top
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _accumulate_input_gradients(gk, k, W, z, q, g_mu, g_W):
     d = z.shape[1]
     for i in range(d):
@@ -49,7 +55,7 @@ def _accumulate_input_gradients(gk, k, W, z, q, g_mu, g_W):
             g_W[k, i, j] -= gk * q[k, i] * z[k, j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _finish_input_gradients(G, W, g_W):
     K, d = G.shape[0], W.shape[1]
     for k in range(K):
@@ -57,7 +63,7 @@ def _finish_input_gradients(G, W, g_W):
             g_W[k, i, i] += G[k] / W[k, i, i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def mse_kernel(X, V, log_pi, mu, W, A):
     """SEDS-MSE value and gradients ``(J, g_log_pi, g_mu, g_W, g_A)``."""
     N, d = X.shape
@@ -110,7 +116,7 @@ def mse_kernel(X, V, log_pi, mu, W, A):
     return J / N, G, g_mu, g_W, g_A / N
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def nll_kernel(X, V, log_pi, mu, W, A, P):
     """SEDS negative log-likelihood value and gradients ``(J, g_log_pi, g_mu, g_W, g_A, g_V)``.
 
@@ -175,18 +181,25 @@ def nll_kernel(X, V, log_pi, mu, W, A, P):
     return J / N, G, g_mu, g_W, g_A, g_P
 
 
+def _finite_or_inf(J: float, grad: np.ndarray) -> tuple[float, np.ndarray]:
+    """``(J, grad)``, or ``(inf, 0)`` at a point where either is not finite."""
+    if np.isfinite(J) and np.all(np.isfinite(grad)):
+        return J, grad
+    return np.inf, np.zeros_like(grad)
+
+
 def mse_compiled(theta: np.ndarray, layout: SEDSLayout, X: np.ndarray, V: np.ndarray) -> tuple[float, np.ndarray]:
     """Compiled :func:`graspds.ds.seds_objectives.mse`: ``(J, dJ/dtheta)``."""
     p = layout.unpack(theta)
     J, g_log_pi, g_mu, g_W, g_A = mse_kernel(X, V, p.log_pi, p.mu, p.W, p.A)
-    return float(J), layout.gradient(p, g_log_pi, g_mu, g_W, g_A, None)
+    return _finite_or_inf(float(J), layout.gradient(p, g_log_pi, g_mu, g_W, g_A, None))
 
 
 def nll_compiled(theta: np.ndarray, layout: SEDSLayout, X: np.ndarray, V: np.ndarray) -> tuple[float, np.ndarray]:
     """Compiled :func:`graspds.ds.seds_objectives.negative_log_likelihood`: ``(J, dJ/dtheta)``."""
     p = layout.unpack(theta)
     J, g_log_pi, g_mu, g_W, g_A, g_V = nll_kernel(X, V, p.log_pi, p.mu, p.W, p.A, p.V)
-    return float(J), layout.gradient(p, g_log_pi, g_mu, g_W, g_A, g_V)
+    return _finite_or_inf(float(J), layout.gradient(p, g_log_pi, g_mu, g_W, g_A, g_V))
 
 
 COMPILED_OBJECTIVES = {"mse": mse_compiled, "likelihood": nll_compiled}

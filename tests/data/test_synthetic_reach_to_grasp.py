@@ -100,12 +100,12 @@ def test_reproducible_by_seed():
         assert da.x.shape != dc.x.shape or not np.array_equal(da.x, dc.x)
 
 
-def test_target_switch_reopens_the_fingers_in_the_final_frame():
+def test_amplitude_switch_reopens_the_fingers_in_the_final_frame():
     offset = np.array([0.0, 0.2, 0.0])
     rg = synthetic_reach_to_grasp(6, random_state=4,
                                   switch_times=[None, 2.45, 2.55, 2.65, 2.75, 2.85],
                                   duration=(3.2, 3.4), duration_jitter=0.0, switch_offset=offset,
-                                  **CLEAN)
+                                  switch_fingers="amplitude", **CLEAN)
     assert rg.perturbation_times == (None, 2.45, 2.55, 2.65, 2.75, 2.85)
     stats = reopening_stats(rg)
     assert stats.index.tolist() == [1, 2, 3, 4, 5]
@@ -123,9 +123,9 @@ def test_target_switch_reopens_the_fingers_in_the_final_frame():
         assert t_p + 0.7 * 3.2 - 0.01 < d.duration < t_p + 0.7 * 3.4 + 0.01
 
 
-def test_early_switch_still_reopens_a_little():
+def test_amplitude_early_switch_still_reopens_a_little():
     rg = synthetic_reach_to_grasp(2, random_state=4, switch_times=[1.2, 1.8], duration=(3.2, 3.4),
-                                  **CLEAN)
+                                  switch_fingers="amplitude", **CLEAN)
     stats = reopening_stats(rg)
     # the fingers are still opening or at their widest: they reopen only a little further,
     # never past the aperture that fits the new distance by more than MIN_AMPLITUDE
@@ -134,18 +134,18 @@ def test_early_switch_still_reopens_a_little():
         assert d.channels[FINGERS].min() >= 0.0
 
 
-def test_fig_2_11_lines_are_recovered_by_linear_regression():
+def test_amplitude_fig_2_11_lines_are_recovered_by_linear_regression():
     relation_a, relation_s = (0.25, -0.6), (0.2, 4.0)
     exact = synthetic_reach_to_grasp(40, random_state=5, switch_probability=1.0,
-                                     reopen_noise=(0.0, 0.0), **CLEAN)
+                                     switch_fingers="amplitude", reopen_noise=(0.0, 0.0), **CLEAN)
     stats = reopening_stats(exact)
     assert len(stats.index) == 40
     np.testing.assert_allclose(np.polyfit(stats.mean_hand_speed, stats.amplitude, 1),
                                relation_a[::-1], atol=2e-3)
     np.testing.assert_allclose(np.polyfit(stats.amplitude, stats.peak_speed, 1),
                                relation_s[::-1], rtol=0.01, atol=0.01)
-    noisy = reopening_stats(synthetic_reach_to_grasp(60, random_state=6, switch_probability=1.0),
-                            smooth_window=9)
+    noisy = reopening_stats(synthetic_reach_to_grasp(60, random_state=6, switch_probability=1.0,
+                                                     switch_fingers="amplitude"), smooth_window=9)
     slope_a, icpt_a = np.polyfit(noisy.mean_hand_speed, noisy.amplitude, 1)
     slope_s, icpt_s = np.polyfit(noisy.amplitude, noisy.peak_speed, 1)
     assert slope_a == pytest.approx(-0.6, rel=0.15) and icpt_a == pytest.approx(0.25, rel=0.1)
@@ -153,8 +153,9 @@ def test_fig_2_11_lines_are_recovered_by_linear_regression():
     assert np.corrcoef(noisy.mean_hand_speed, noisy.amplitude)[0, 1] < -0.8
 
 
-def test_other_relation_coefficients():
+def test_amplitude_other_relation_coefficients():
     rg = synthetic_reach_to_grasp(20, random_state=9, switch_probability=1.0,
+                                  switch_fingers="amplitude",
                                   reopen_amplitude=(0.3, -0.5), reopen_speed=(0.5, 2.0),
                                   reopen_noise=(0.0, 0.0), **CLEAN)
     stats = reopening_stats(rg)

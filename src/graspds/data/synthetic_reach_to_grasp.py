@@ -58,18 +58,56 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     more reach by ``-switch_offset`` (through B's pre-grasp point if there is an
     approach axis) that starts at ``T_p`` and lasts ``D_2 = switch_duration D``
     (Flash and Henis 1991); it arrives at ``T_end = max(D, T_p + D_2)``. The fingers
-    follow ``g`` of the phase towards A until ``T_p``. Then, if they were closing,
-    they stop within ``reaction_time`` (a quintic that continues their curl and
-    velocity and ends at rest ``v_0 reaction_time / 2`` further), reopen: the mean
-    curl ``fbar = mean_j f_j`` falls by the amplitude ``A`` (every joint by
-    ``A w_j``, ``w_j = (c_j - o_j) / mean_k (c_k - o_k)``) along a minimum-jerk move of
+    follow ``g`` of the phase towards A until ``T_p``; ``switch_fingers`` selects
+    what they do next. ``vbar`` is the mean hand speed over ``[0, T_p]`` (m/s).
+
+    ``"reset"`` (default; the thesis' own description): "the fingers first 'reset'
+    to a location that corresponds to the expected location for the fingers given
+    the new hand-target distance. Once reset, fingers and hand resume their usual
+    coupled hand-finger dynamics". The expected posture is the unperturbed
+    distance-to-fingers mapping of the demo, ``f_exp(t) = g(phi_A(||x(t)||))``:
+    ``phi_A(r)`` is the phase at which the planned reach for A was ``r`` from A
+    (its distance to A made non-increasing and interpolated; for a straight reach
+    of length ``L``, ``phi_A(r) = m^{-1}(1 - r / L)``, clipped to [0, 1]), so
+    ``f_exp`` is exactly the posture an unperturbed reach of this demo has at the
+    hand's distance to B. For ``reaction_time`` after ``T_p`` the fingers keep
+    their plan for A; then every joint follows the first-order lag::
+
+        df/dt = k (f_exp(t) - f),   k = clip(k_0 + k_1 vbar + N(0, sd_k), k_lo, k_hi)
+
+    (1/s; ``(k_0, k_1) = reset_rate``, default (8, -30); ``sd_k =
+    reset_rate_noise``, default 0.3; ``(k_lo, k_hi) = reset_rate_range``, default
+    (0.5, 30)): the fingers move towards the expected (wider) posture, reopen until
+    they meet it (the curl turning point, where ``f = f_exp``) and are then pulled
+    along with it while the hand closes in. ``k_1 < 0``: the faster the hand before
+    the switch, the slower the reset and, as ``f_exp`` starts closing before the
+    fingers reach it, the smaller the reopening (Fig. 2.11(a)); a larger ``k``
+    reopens both faster (the peak speed ``k (f - f_exp)`` is at the onset) and
+    further (Fig. 2.11(b)). Once a joint has met its expected posture the usual
+    coupling resumes: from there it follows the same lag with ``k = resume_rate``
+    (default 10 /s, i.e. it tracks the unperturbed mapping with a ~0.1 s lag, so
+    the post-switch fingers stay in the envelope of the unperturbed demos,
+    Fig. 2.10); ``resume_rate=None`` keeps the reset rate to the end (a single
+    lag, as the CDS finger slave). The velocity is continuous at the resumption
+    (``f = f_exp`` there) and jumps at the onset, as the CDS slave's does when its
+    inferred posture jumps. The lag is integrated exactly (the exponential update
+    of a target linear between sub-steps, :data:`RESET_SUBSTEPS` per sample), so
+    curls stay in [0, 1]. After the hand has arrived it holds still at the grasp
+    and the demo is extended until every joint is within :data:`RESET_END_TOL`
+    (0.001 curl) of the grasp posture (exactly, with the closed-form decay).
+
+    ``"amplitude"``: a scripted reopening. If they were closing, the fingers stop
+    within ``reaction_time`` (a quintic that continues their curl and velocity and
+    ends at rest ``v_0 reaction_time / 2`` further), reopen: the mean curl
+    ``fbar = mean_j f_j`` falls by the amplitude ``A`` (every joint by ``A w_j``,
+    ``w_j = (c_j - o_j) / mean_k (c_k - o_k)``) along a minimum-jerk move of
     duration ``D_r = 1.875 A / S``, whose peak speed is ``S``; and close to the grasp
     posture in step with the hand, ``f(t) = f_min + (c - f_min) m(q(t))``, ``q`` the
     phase of the hand's remaining path. (Fingers still opening at ``T_p`` go
     straight into the reopening with a quintic of the same duration.) Amplitude and
     speed follow the linear relations of thesis Fig. 2.11 (a) and (b)::
 
-        A = a_0 + a_1 vbar + N(0, sd_A)    vbar: mean hand speed over [0, T_p], m/s
+        A = a_0 + a_1 vbar + N(0, sd_A)
         S = s_0 + s_1 A    + N(0, sd_S)    (curl, curl/s)
 
     with ``(a_0, a_1) = reopen_amplitude`` (default (0.25, -0.6); ``a_1 < 0``: the
@@ -83,14 +121,21 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     the default parameters (switches at 75-90 % of the reach, in the closing phase)
     no cap binds, and :func:`graspds.data.reach_grasp.reopening_stats` measures
     ``vbar``, ``A`` and ``S`` back from the demos (exactly without sensor noise), so
-    a linear regression recovers the coefficients.
+    a linear regression recovers the coefficients. This reopening is much smaller
+    than the reset's, so a CDS fitted on unperturbed demos (which infers the expected
+    posture for the new distance) fits it poorly for every ``alpha``, ``beta`` (the
+    grid optima of :func:`graspds.coupled.fit_coupling_grid` sit at its corner).
+
+    Each switch draws two N(0, 1) numbers in either model (the reset model uses the
+    first), so a seed gives the same hands and switch times in both.
     Perturbed demos are expressed in the frame of B and carry ``T_p``.
 
 Sensor noise
     Independent Gaussian noise of sd ``hand_noise`` (m), ``finger_noise`` (curl) and
     ``orientation_noise`` (rad) on every sample, including the last (noisy curls may
-    leave [0, 1] by a few sd); velocities are finite differences of the noisy hand
-    positions (:meth:`Demo.from_positions`).
+    leave [0, 1] by a few sd), from a child generator seeded per demo from the main
+    stream (so the demo lengths do not shift later demos' draws); velocities are
+    finite differences of the noisy hand positions (:meth:`Demo.from_positions`).
 """
 
 from __future__ import annotations
@@ -100,6 +145,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.signal import lfilter
 
 from ..errors import ParameterError
 from .demo import Demo
@@ -117,6 +163,12 @@ MIN_AMPLITUDE = 0.01
 
 MIN_REOPEN_DURATION = 0.02
 """Shortest reopening phase, s."""
+
+RESET_SUBSTEPS = 10
+"""Sub-steps per sample of the reset lag (exact for a target linear between sub-steps)."""
+
+RESET_END_TOL = 1e-3
+"""Reset model: the demo ends once every finger joint is this close to the grasp, curl."""
 
 MIN_JERK_PEAK = 1.875
 """Peak of ``m'(u)``: a minimum-jerk move of size ``A`` in ``D`` s peaks at ``1.875 A / D``."""
@@ -256,6 +308,35 @@ def _nonneg(value, name: str) -> float:
 
 
 @dataclass(frozen=True)
+class _AmplitudeModel:
+    """Post-switch fingers reopening by the Fig. 2.11 lines (``switch_fingers="amplitude"``)."""
+
+    amplitude: tuple[float, float]
+    speed: tuple[float, float]
+    noise: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class _ResetModel:
+    """Post-switch fingers lagging to the expected posture (``switch_fingers="reset"``)."""
+
+    rate: tuple[float, float]
+    noise: float
+    bounds: tuple[float, float]
+    resume: float | None
+
+
+@dataclass(frozen=True)
+class _Switch:
+    """A demo's target switch: ``T_p`` (s), reaction time (s), finger model, two N(0, 1) draws."""
+
+    t_p: float
+    reaction: float
+    model: _AmplitudeModel | _ResetModel
+    z: np.ndarray
+
+
+@dataclass(frozen=True)
 class _Subject:
     duration: float
     lag: float
@@ -290,6 +371,11 @@ def synthetic_reach_to_grasp(
     switch_window: tuple[float, float] = (0.75, 0.9),
     switch_offset: ArrayLike | None = None,
     switch_duration: float = 0.7,
+    switch_fingers: str = "reset",
+    reset_rate: tuple[float, float] = (8.0, -30.0),
+    reset_rate_noise: float = 0.3,
+    reset_rate_range: tuple[float, float] = (0.5, 30.0),
+    resume_rate: float | None = 10.0,
     reopen_amplitude: tuple[float, float] = (0.25, -0.6),
     reopen_speed: tuple[float, float] = (0.2, 4.0),
     reopen_noise: tuple[float, float] = (0.005, 0.02),
@@ -330,7 +416,8 @@ def synthetic_reach_to_grasp(
     duration_jitter : float
         Relative sd of each demo's duration around its subject's mean.
     sample_rate : float
-        Samples per second (the last sample is the first at or after the arrival).
+        Samples per second (the last sample is the first at or after the arrival,
+        or, in the "reset" model, the first with the fingers at the grasp).
     grasp_posture, rest_posture, open_posture : float or array_like, shape (n_fingers,)
         Finger curls at the grasp, at rest (start) and at maximum aperture, in [0, 1].
     aperture_spread : float
@@ -359,15 +446,31 @@ def synthetic_reach_to_grasp(
         Default (0, 0.2, 0), (0, 0.2) or (0.15,).
     switch_duration : float
         Duration of the re-aiming segment as a fraction of ``D`` (> 0).
+    switch_fingers : {"reset", "amplitude"}
+        Post-switch finger model (module docstring): a first-order lag to the
+        expected posture for the hand's distance to the new target (the thesis'
+        description), or a scripted reopening on the Fig. 2.11 lines.
+    reset_rate : (float, float)
+        ``(k_0, k_1)``: reset rate ``k = k_0 + k_1 vbar`` (1/s; ``vbar`` in m/s) of
+        the "reset" model.
+    reset_rate_noise : float
+        Sd of the trial-to-trial scatter of ``k`` around the line, 1/s.
+    reset_rate_range : (float, float)
+        ``(k_lo, k_hi)``, ``0 < k_lo <= k_hi``: ``k`` is clipped to it, 1/s.
+    resume_rate : float or None
+        Rate (1/s, > 0) of the lag once a joint has met its expected posture
+        ("reset" model); None keeps ``k``.
     reopen_amplitude : (float, float)
         ``(a_0, a_1)``: reopening amplitude ``A = a_0 + a_1 vbar`` (curl; ``vbar`` in
-        m/s), thesis Fig. 2.11(a).
+        m/s), thesis Fig. 2.11(a); "amplitude" model only.
     reopen_speed : (float, float)
-        ``(s_0, s_1)``: peak reopening speed ``S = s_0 + s_1 A`` (curl/s), Fig. 2.11(b).
+        ``(s_0, s_1)``: peak reopening speed ``S = s_0 + s_1 A`` (curl/s), Fig. 2.11(b);
+        "amplitude" model only.
     reopen_noise : (float, float)
         Sd of the trial-to-trial scatter of ``A`` and ``S`` around the lines.
     reaction_time : float
-        Time the closing fingers take to stop after a switch before reopening, s (> 0).
+        Delay after a switch before the fingers react, s (> 0): "reset" keeps the plan
+        for A that long, "amplitude" stops the closing fingers within it.
     hand_noise, finger_noise, orientation_noise : float
         Sensor noise sd: m, curl, rad.
 
@@ -381,8 +484,9 @@ def synthetic_reach_to_grasp(
     Raises
     ------
     ParameterError
-        Out-of-range or wrongly shaped parameters, a switch time outside ``(0, D)``
-        of its demo, or postures that do not open (``open_posture`` must be below
+        Out-of-range or wrongly shaped parameters (an unknown ``switch_fingers``, a
+        non-positive reset rate range or ``resume_rate``, ...), a switch time outside
+        ``(0, D)`` of its demo, or postures that do not open (``open_posture`` must be below
         ``rest_posture`` and ``grasp_posture``).
     """
     if not isinstance(n_demos, (int, np.integer)) or n_demos < 1:
@@ -424,9 +528,24 @@ def synthetic_reach_to_grasp(
     win_lo, win_hi = _pair(switch_window, "switch_window", positive=True, increasing=True)
     if not (0 < win_lo and win_hi < 1):
         raise ParameterError(f"switch_window must lie inside (0, 1), got {switch_window!r}")
-    relation_a = _pair(reopen_amplitude, "reopen_amplitude")
-    relation_s = _pair(reopen_speed, "reopen_speed")
-    noise_a, noise_s = _pair(reopen_noise, "reopen_noise", positive=True)
+    amplitude_model = _AmplitudeModel(_pair(reopen_amplitude, "reopen_amplitude"),
+                                      _pair(reopen_speed, "reopen_speed"),
+                                      _pair(reopen_noise, "reopen_noise", positive=True))
+    rate_lo, rate_hi = _pair(reset_rate_range, "reset_rate_range", positive=True, increasing=True)
+    if rate_lo <= 0:
+        raise ParameterError(f"reset_rate_range must be a range of rates > 0 (1/s), got "
+                             f"{reset_rate_range!r}")
+    if resume_rate is not None and not (
+            isinstance(resume_rate, (int, float, np.integer, np.floating)) and resume_rate > 0):
+        raise ParameterError(f"resume_rate must be None or a rate > 0 (1/s), got {resume_rate!r}")
+    reset_model = _ResetModel(_pair(reset_rate, "reset_rate"),
+                              _nonneg(reset_rate_noise, "reset_rate_noise"), (rate_lo, rate_hi),
+                              None if resume_rate is None else float(resume_rate))
+    models = {"reset": reset_model, "amplitude": amplitude_model}
+    if not isinstance(switch_fingers, str) or switch_fingers not in models:
+        raise ParameterError(
+            f"switch_fingers must be 'reset' or 'amplitude', got {switch_fingers!r}")
+    finger_model = models[switch_fingers]
     if not (isinstance(sample_rate, (int, float, np.integer, np.floating)) and sample_rate > 0):
         raise ParameterError(f"sample_rate must be > 0, got {sample_rate!r}")
     if not (isinstance(switch_duration, (int, float, np.integer, np.floating))
@@ -475,16 +594,18 @@ def synthetic_reach_to_grasp(
                     f"switch_times[{i}] = {t_p!r} s is outside (0, {total:.3g}) s, the duration "
                     f"drawn for demo {i}; use earlier switch times or a longer duration range"
                 )
-        reopen = None if t_p is None else (
-            float(t_p), relation_a, relation_s, rng.normal(0.0, noise_a), rng.normal(0.0, noise_s),
-            reaction,
-        )  # fmt: skip
+        # two N(0, 1) draws per switch in either finger model, so a seed gives the same
+        # hands (and switch times) in both
+        switch = None if t_p is None else _Switch(float(t_p), reaction, finger_model,
+                                                  rng.standard_normal(2))
         t, x, f, o = _demo(y0, total, subject, rest, grasp, pre_grasp, offset, float(sample_rate),
-                           switch_duration, reopen, o0 if orientation else None)
-        x = x + rng.normal(0.0, sds["hand_noise"], x.shape)
-        channels = {FINGERS: f + rng.normal(0.0, sds["finger_noise"], f.shape)}
+                           switch_duration, switch, o0 if orientation else None)
+        # sensor noise from a child stream: the main stream does not depend on the length
+        noise = np.random.default_rng(rng.integers(2**63))
+        x = x + noise.normal(0.0, sds["hand_noise"], x.shape)
+        channels = {FINGERS: f + noise.normal(0.0, sds["finger_noise"], f.shape)}
         if o is not None:
-            channels[ORIENTATION] = o + rng.normal(0.0, sds["orientation_noise"], o.shape)
+            channels[ORIENTATION] = o + noise.normal(0.0, sds["orientation_noise"], o.shape)
         demos.append(Demo.from_positions(t, x, channels))
         times.append(None if t_p is None else float(t_p))
     demo_set = DemoSet(tuple(demos), np.zeros(hand_dim), "object", "synthetic_reach_to_grasp")
@@ -507,24 +628,19 @@ def _reach(start: float, total: float, displacement: np.ndarray,
     ]  # fmt: skip
 
 
-def _demo(y0, total, subject, rest, grasp, pre_grasp, offset, rate, switch_duration, reopen, o0):
-    """Noise-free ``t (T,), x (T, d), fingers (T, d_f), orientation (T, 3) or None``.
-
-    ``reopen`` is ``None`` or ``(T_p, (a0, a1), (s0, s1), noise_A, noise_S, reaction_time)``.
-    """
+def _demo(y0, total, subject, rest, grasp, pre_grasp, offset, rate, switch_duration, switch, o0):
+    """Noise-free ``t (T,), x (T, d), fingers (T, d_f), orientation (T, 3) or None``."""
     segments = _reach(0.0, total, -y0, pre_grasp)
-    first = np.zeros_like(y0) if reopen is None else offset
+    first = np.zeros_like(y0) if switch is None else offset
     x0 = first + y0
     all_segments = list(segments)
     end = total
-    if reopen is not None:
-        t_p = reopen[0]
+    if switch is not None:
         second = switch_duration * total
-        all_segments += _reach(t_p, second, -offset, pre_grasp)
-        end = max(total, t_p + second)
+        all_segments += _reach(switch.t_p, second, -offset, pre_grasp)
+        end = max(total, switch.t_p + second)
     n = int(np.ceil(end * rate - 1e-9)) + 1
     t = np.arange(n) / rate
-    x = _hand(t, x0, all_segments, 0)
     # Progress towards the first target (the reach as planned before any switch).
     plan_speed = np.linalg.norm(_hand(t, x0, segments, 1), axis=1)
     plan_length = _arc_length(t, plan_speed)
@@ -537,18 +653,95 @@ def _demo(y0, total, subject, rest, grasp, pre_grasp, offset, rate, switch_durat
             "its peak speed, leaves no time to close the fingers; use a smaller peak_lag"
         )
     fingers = _profile(phase, rest, subject.opened, grasp, p_peak)
+    if switch is not None and isinstance(switch.model, _ResetModel):
+        # distance to A along the planned reach, made non-increasing, against its phase
+        plan_gap = np.minimum.accumulate(
+            np.linalg.norm(_hand(t, x0, segments, 0) - offset, axis=1))
+        vbar = float(np.interp(switch.t_p, t, plan_length)) / switch.t_p
+        fingers = _reset_fingers(t, x0, all_segments, plan_gap, phase, fingers, subject, rest,
+                                 grasp, p_peak, vbar, switch, rate)
+        t = np.arange(fingers.shape[0]) / rate
+    x = _hand(t, x0, all_segments, 0)
     length = _arc_length(t, np.linalg.norm(_hand(t, x0, all_segments, 1), axis=1))
-    if reopen is not None:
+    if switch is not None and isinstance(switch.model, _AmplitudeModel):
         fingers = _switched_fingers(t, x0, segments, phase, length, plan_length[-1], fingers,
-                                    subject, rest, grasp, p_peak, end, reopen)
+                                    subject, rest, grasp, p_peak, end, switch)
     orient = None if o0 is None else o0 * (1.0 - length / length[-1])[:, None]
     return t, x, fingers, orient
 
 
+def _lag(f0: float, target: np.ndarray, h: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Exact solution of ``df/dt = k (target(t) - f)`` for a target linear between steps.
+
+    ``target`` (n + 1,) at the step ends (``f = f0`` at the first), steps ``h`` (n,) s
+    with rates ``k`` (n,) 1/s, both piecewise constant; returns ``f`` at the n later
+    ends. Over a step ``f <- a f + (1 - c) target_1 + (c - a) target_0``,
+    ``a = exp(-k h)``, ``c = (1 - a) / (k h)``: a first-order IIR filter per run.
+    """
+    out = np.empty(h.shape[0])
+    cuts = np.flatnonzero((np.diff(h) != 0) | (np.diff(k) != 0)) + 1
+    f = f0
+    for lo, hi in zip([0, *cuts], [*cuts, h.shape[0]]) if h.size else ():
+        kh = k[lo] * h[lo]
+        a, c = float(np.exp(-kh)), float(-np.expm1(-kh)) / kh
+        drive = (1.0 - c) * target[lo + 1:hi + 1] + (c - a) * target[lo:hi]
+        out[lo:hi] = lfilter([1.0], [1.0, -a], drive, zi=[a * f])[0]
+        f = out[hi - 1]
+    return out
+
+
+def _reset_fingers(t, x0, all_segments, plan_gap, phase, fingers, subject, rest, grasp, p_peak,
+                   vbar, switch, rate):
+    """Fingers of a perturbed demo in the "reset" model (module docstring), held until done.
+
+    Returns (T + n_hold, d_f): the profile for A until ``T_p + reaction_time``, the lag
+    towards the expected posture for the distance to B at the reset rate until each
+    joint meets it, then at the resume rate; then ``n_hold`` samples with the hand at
+    the grasp until every joint is within :data:`RESET_END_TOL` of it.
+    """
+    model = switch.model
+    k = float(np.clip(model.rate[0] + model.rate[1] * vbar + model.noise * switch.z[0],
+                      *model.bounds))
+    k_resume = k if model.resume is None else model.resume
+    onset = switch.t_p + switch.reaction
+    after = np.flatnonzero(t > onset)
+    out = np.array(fingers)
+    end_rate = np.full(out.shape[1], k)  # rate of each joint at the end
+    if after.size:
+        n_fine = (after.size - 1) * RESET_SUBSTEPS
+        h = np.concatenate([np.full(RESET_SUBSTEPS, (t[after[0]] - onset) / RESET_SUBSTEPS),
+                            np.full(n_fine, 1.0 / (rate * RESET_SUBSTEPS))])
+        fine = onset + np.concatenate([[0.0], np.cumsum(h)])
+        gap = np.linalg.norm(_hand(fine, x0, all_segments, 0), axis=1)
+        target = _profile(np.interp(gap, plan_gap[::-1], phase[::-1]), rest, subject.opened,
+                          grasp, p_peak)
+        f0 = _profile(np.interp([onset], t, phase), rest, subject.opened, grasp, p_peak)[0]
+        for j in range(out.shape[1]):
+            f = _lag(f0[j], target[:, j], h, np.full(h.shape[0], k))
+            # once the joint has met its expected posture the usual coupling resumes
+            met = np.flatnonzero(np.sign(target[1:, j] - f) != np.sign(target[0, j] - f0[j]))
+            if met.size:
+                m = met[0]
+                f[m + 1:] = _lag(f[m], target[m + 1:, j], h[m + 1:],
+                                 np.full(h.shape[0] - m - 1, k_resume))
+                end_rate[j] = k_resume
+            out[after, j] = f[RESET_SUBSTEPS - 1::RESET_SUBSTEPS]
+    gap_end = np.abs(out[-1] - grasp)
+    if gap_end.max() <= RESET_END_TOL:
+        return out
+    n_hold = int(np.ceil(rate * np.max(np.log(np.maximum(gap_end, RESET_END_TOL) / RESET_END_TOL)
+                                       / end_rate)))
+    decay = np.exp(-end_rate[None, :] * np.arange(1, n_hold + 1)[:, None] / rate)
+    return np.vstack([out, grasp + (out[-1] - grasp) * decay])
+
+
 def _switched_fingers(t, x0, segments, phase, length, plan_total, fingers, subject, rest,
-                      grasp, p_peak, end, reopen):
-    """Fingers of a perturbed demo: the profile until ``T_p``, reopening, then closing."""
-    t_p, (a0, a1), (s0, s1), noise_a, noise_s, reaction = reopen
+                      grasp, p_peak, end, switch):
+    """Fingers of a perturbed demo in the "amplitude" model: the profile until ``T_p``,
+    reopening, then closing."""
+    t_p, reaction = switch.t_p, switch.reaction
+    (a0, a1), (s0, s1) = switch.model.amplitude, switch.model.speed
+    noise_a, noise_s = np.multiply(switch.model.noise, switch.z)
     vbar = float(np.interp(t_p, t, length)) / t_p
     p_tp = np.array([float(np.interp(t_p, t, phase))])
     # d phase / dt = (d progress / dt) / m'(phase), progress = arc length / plan_total

@@ -17,16 +17,21 @@ import numpy as np
 from ..data.reach_grasp import ReachGraspDemoSet
 from ..sim.coupled_policy import sphere_hold_points
 from ..sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
+from ..sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE
 from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
                             robot_demos)
 
 PRESS = 0.01  # m: grasp points this far into the object (sphere_hold_points)
-#: Ball radii (m) of every CDS experiment. The grasp-trial workspace goes to 4.5 cm for
-#: the scripted grasp, which presses and closes the fingers fully; the CDS hand stops
-#: on the ball about PRESS short of its attractor, where the fingers are at the
-#: inferred posture (~0.7 curl), and balls of 4.3-4.5 cm then end 2-6 mm outside the
-#: hand's hull (8 of 8 unperturbed grasps failed the enclosure test, seed 3).
+#: Ball radii (m) of the CDS trials. The grasp-trial workspace goes to 4.5 cm for the
+#: scripted grasp, which presses and closes the fingers fully; the CDS hand stops on
+#: the ball about PRESS short of its attractor, where the fingers are at the inferred
+#: posture (~0.7 curl), and balls of 4.3-4.5 cm then end 2-6 mm outside the hand's
+#: hull (8 of 8 unperturbed grasps failed the enclosure test, seed 3).
 RADIUS_RANGE = (0.03, 0.04)
+#: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's. (The
+#: fits are sensitive to the draws: demos drawn with RADIUS_RANGE instead gave a power
+#: CDS that succeeded in 25 % of the switch and 58 % of the push trials, seed 0.)
+DEMO_RADIUS_RANGE = TRIAL_RADIUS_RANGE
 #: Thin tool of the pinch grasp: radius and half height (m) of an upright cylinder.
 TOOL_RADIUS, TOOL_HALF_HEIGHT = 0.008, 0.06
 #: Where thumb and index tips of the Inspire hand meet in the pinch grasp type at
@@ -79,6 +84,8 @@ class SimModels:
         Palm-up power grasp.
     demos : dict of str to ReachGraspDemoSet
     fit_seconds : dict of str to float
+    fit_seeds : dict of str to int
+        ``random_state`` each model was fitted with (see _fit_with_retries).
     """
 
     power: object
@@ -87,15 +94,19 @@ class SimModels:
     palm_up: object
     demos: dict[str, ReachGraspDemoSet] = field(default_factory=dict)
     fit_seconds: dict[str, float] = field(default_factory=dict)
+    fit_seeds: dict[str, int] = field(default_factory=dict)
 
 
 _CACHE: dict[tuple[bool, int], SimModels] = {}
+FIT_ATTEMPTS = 4
 
 
-def side_by_side_pair(rng: np.random.Generator) -> tuple[BallTrial, BallTrial]:
+def side_by_side_pair(rng: np.random.Generator, radius_range: tuple[float, float] = RADIUS_RANGE
+                      ) -> tuple[BallTrial, BallTrial]:
     """Two balls on the table side by side, as in the thesis' two-ball switch: about
     the same distance from the base (PAIR_DISTANCE, each +- 2 cm), azimuths
-    PAIR_SEPARATION rad apart within the grasp-trial workspace, radii in its range."""
+    PAIR_SEPARATION rad apart within the grasp-trial workspace, radii uniform in
+    ``radius_range`` (m)."""
     rho = rng.uniform(*PAIR_DISTANCE)
     lo, hi = AZIMUTH_RANGE
     sep = rng.uniform(*PAIR_SEPARATION)
@@ -103,7 +114,7 @@ def side_by_side_pair(rng: np.random.Generator) -> tuple[BallTrial, BallTrial]:
     azimuths = (first, first + sep) if rng.random() < 0.5 else (first + sep, first)
     balls = []
     for phi in azimuths:
-        r = float(rng.uniform(*RADIUS_RANGE))
+        r = float(rng.uniform(*radius_range))
         d = rho + rng.uniform(-0.02, 0.02)
         balls.append(BallTrial((d * float(np.cos(phi)), d * float(np.sin(phi)), r), r))
     return balls[0], balls[1]
@@ -116,7 +127,7 @@ def ball_targets(n: int, rng: np.random.Generator) -> list[tuple]:
     target switch catches the hand (without these the hand DS, never shown such a
     start, sweeps low across the table into the new ball)."""
     out = []
-    for b, a in (side_by_side_pair(rng) for _ in range(n)):
+    for b, a in (side_by_side_pair(rng, DEMO_RADIUS_RANGE) for _ in range(n)):
         hold = sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"]
         out.append((np.array(b.centre), hold))
         p, quat = grasp_pose(POWER_TOP, a.centre,
@@ -135,13 +146,13 @@ def tool_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.
     """Thin tools standing at random places: pinched points and the pinch hold point."""
     return [(np.array([b.centre[0], b.centre[1], TOOL_HALF_HEIGHT]) + tool_offset(),
              np.array(PINCH_POINT))
-            for b in sample_ball_trials(n, rng, radius_range=RADIUS_RANGE)]
+            for b in sample_ball_trials(n, rng, radius_range=DEMO_RADIUS_RANGE)]
 
 
 def catch_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
     """Palm-up catch points above the table, for balls of the workspace' radii."""
     out = []
-    for b in sample_ball_trials(n, rng, radius_range=RADIUS_RANGE):
+    for b in sample_ball_trials(n, rng, radius_range=DEMO_RADIUS_RANGE):
         hold = sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"]
         out.append((np.array([b.centre[0], b.centre[1], CATCH_HEIGHT]), hold))
     return out
@@ -180,20 +191,33 @@ def make_gmm(seed: int):
                               random_state=seed)
 
 
+def _fit_with_retries(factory, seed: int, demos: ReachGraspDemoSet):
+    """Fit ``factory(seed)``; on a ZeroDivisionError inside SEDS' compiled MSE kernel
+    (seen for the palm-up hand SEDS with seeds 0 and 1) refit with the next seeds, up
+    to FIT_ATTEMPTS. Returns the model and the seed used."""
+    for attempt in range(FIT_ATTEMPTS - 1):
+        try:
+            return factory(seed + attempt).fit(demos), seed + attempt
+        except ZeroDivisionError:
+            continue
+    last = seed + FIT_ATTEMPTS - 1
+    return factory(last).fit(demos), last
+
+
 def fit_sim_models(quick: bool = False, seed: int = 0) -> SimModels:
     """Fit (or return the cached) models of the robot experiments."""
     key = (bool(quick), int(seed))
     if key in _CACHE:
         return _CACHE[key]
     demos = {g.name: grasp_demos(g, quick, seed) for g in (POWER_TOP, PINCH_TOP, POWER_PALM_UP)}
-    fitted, seconds = {}, {}
+    fitted, seconds, seeds = {}, {}, {}
     for name, factory, grasp in (("power", make_cds, "power_top"),
                                  ("power_gmm", make_gmm, "power_top"),
                                  ("pinch", make_cds, "pinch_top"),
                                  ("palm_up", make_cds, "power_palm_up")):
         t0 = time.perf_counter()
-        fitted[name] = factory(seed).fit(demos[grasp])
+        fitted[name], seeds[name] = _fit_with_retries(factory, seed, demos[grasp])
         seconds[name] = time.perf_counter() - t0
-    models = SimModels(demos=demos, fit_seconds=seconds, **fitted)
+    models = SimModels(demos=demos, fit_seconds=seconds, fit_seeds=seeds, **fitted)
     _CACHE[key] = models
     return models

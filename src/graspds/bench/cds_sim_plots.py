@@ -170,7 +170,7 @@ def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
     ax.set_ylim(0, 1.12)
     ax.set_ylabel("grasp success (lift test)")
     ax.set_title("Simulated robot: grasp success per experiment")
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
     return _save(fig, path)
 
 

@@ -199,9 +199,125 @@ def test_minimal_example_1d_hand_one_finger():
         (dict(sample_rate=0), "sample_rate must be > 0"),
         (dict(peak_lag=(0.5, 0.6)), "use a smaller peak_lag"),
         (dict(switch_duration=0), "switch_duration must be > 0"),
+        (dict(switch_fingers="freeze"), "switch_fingers must be 'reset' or 'amplitude'"),
+        (dict(reset_rate=(1.0,)), "reset_rate must be a pair of finite numbers"),
+        (dict(reset_rate_range=(0.0, 5.0)), "reset_rate_range must be a range of rates > 0"),
+        (dict(reset_rate_range=(5.0, 1.0)), "low <= high"),
+        (dict(reset_rate_noise=-0.1), "reset_rate_noise must be a number >= 0"),
+        (dict(resume_rate=0.0), "resume_rate must be None or a rate > 0"),
     ],
 )
 def test_parameter_errors(kwargs, match):
     kwargs = {"n_demos": 3, **kwargs}
     with pytest.raises(ParameterError, match=match):
         synthetic_reach_to_grasp(random_state=0, **kwargs)
+
+
+# One subject, one duration, one start: an unperturbed demo of the set is the distance ->
+# fingers mapping every perturbed demo expects for its hand's distance to the new target.
+SAME = dict(n_subjects=1, duration=(3.0, 3.0), duration_jitter=0.0, start_spread=0.0, **CLEAN)
+
+
+def _expected(reference, demo):
+    """The reference (unperturbed) demo's fingers at the demo's hand distances, (T, d_f)."""
+    r_ref = np.linalg.norm(reference.x, axis=1)[::-1]
+    f_ref = reference.channels[FINGERS][::-1]
+    r = np.linalg.norm(demo.x, axis=1)
+    return np.column_stack([np.interp(r, r_ref, f_ref[:, j]) for j in range(f_ref.shape[1])])
+
+
+def _rate(f, f_exp, rows):
+    """Measured ``(df/dt) / (f_exp - f)`` (1/s, 100 Hz, midpoints) on the sample pairs ``rows``."""
+    slope = (f[rows + 1] - f[rows]) * 100.0
+    gap = 0.5 * (f_exp[rows + 1] + f_exp[rows] - f[rows + 1] - f[rows])
+    return slope / gap
+
+
+def test_reset_fingers_lag_to_the_expected_posture_then_resume():
+    rg = synthetic_reach_to_grasp(4, random_state=3, switch_times=[None, 2.2, 2.45, 2.7],
+                                  reset_rate_noise=0.0, **SAME)
+    ref, stats = rg[0], reopening_stats(rg)
+    for k, i in enumerate(stats.index):
+        d, t_p = rg[i], rg.perturbation_times[i]
+        f, f_exp = d.channels[FINGERS], _expected(ref, d)
+        assert f.min() >= 0.0 and f.max() <= 1.0
+        # the plan for A until T_p + reaction_time (0.1 s): the unperturbed fingers
+        plan = np.flatnonzero(d.t <= t_p + 0.1)
+        np.testing.assert_allclose(f[plan], ref.channels[FINGERS][plan], atol=1e-12)
+        onset, arrival = plan[-1] + 1, np.flatnonzero(np.linalg.norm(d.x, axis=1) > 0)[-1]
+        k_reset = np.clip(8.0 - 30.0 * stats.mean_hand_speed[k], 0.5, 30.0)
+        for j in range(f.shape[1]):
+            low = onset + int(np.argmin(f[onset:, j]))
+            assert f[low, j] < f[onset, j] - 0.2  # the joint reopens a lot ...
+            # ... staying between its pre-switch curl and the expected posture ...
+            reset = slice(onset, low + 1)
+            assert np.all(f[reset, j] <= f[onset, j] + 1e-12)
+            assert np.all(f[reset, j] >= f_exp[reset, j] - 1e-3)
+            # ... on the first-order lag at k = k_0 + k_1 vbar, then at the resume rate
+            far = np.arange(onset, low - 1)
+            far = far[np.abs(f_exp[far, j] - f[far, j]) > 0.05]
+            np.testing.assert_allclose(_rate(f[:, j], f_exp[:, j], far), k_reset, rtol=2e-3)
+            near = np.arange(low + 1, arrival)
+            near = near[np.abs(f_exp[near, j] - f[near, j]) > 0.01]
+            np.testing.assert_allclose(_rate(f[:, j], f_exp[:, j], near), 10.0, rtol=5e-3)
+            assert np.all(f[low:, j] <= f_exp[low:, j] + 3e-3)  # lagging behind the closing
+        # the hand holds still at the grasp until the fingers are at the posture
+        assert 0.0 < d.t[-1] - d.t[arrival] < 0.5
+        np.testing.assert_allclose(d.x[arrival + 1:], 0.0, atol=1e-12)
+        assert np.abs(f[-1] - 0.9).max() <= 1e-3 < np.abs(f[-2] - 0.9).max()
+
+
+def test_reset_rate_sets_reopening_speed_and_amplitude():
+    stats = [
+        reopening_stats(synthetic_reach_to_grasp(8, random_state=4, switch_probability=1.0,
+                                                 reset_rate=(k, 0.0), reset_rate_noise=0.0,
+                                                 **CLEAN))
+        for k in (1.0, 3.0, 9.0)
+    ]
+    # Fig. 2.11(b): a larger rate reopens both faster and further, in every demo
+    assert np.all(np.diff([s.amplitude for s in stats], axis=0) > 0.01)
+    assert np.all(np.diff([s.peak_speed for s in stats], axis=0) > 0.1)
+
+
+def test_reset_fig_2_11_correlations():
+    stats = reopening_stats(synthetic_reach_to_grasp(60, random_state=6, switch_probability=1.0),
+                            smooth_window=9)
+    # (a) the faster the hand before the switch, the less the fingers reopen
+    assert np.corrcoef(stats.mean_hand_speed, stats.amplitude)[0, 1] < -0.5
+    # (b) the faster the fingers reopen, the larger the amplitude
+    assert np.corrcoef(stats.amplitude, stats.peak_speed)[0, 1] > 0.7
+    assert np.polyfit(stats.amplitude, stats.peak_speed, 1)[0] > 0
+
+
+def test_reset_without_resume_keeps_the_reset_rate():
+    kwargs = dict(random_state=3, switch_times=[None, 2.45], reset_rate=(3.0, 0.0),
+                  reset_rate_noise=0.0, **SAME)
+    single = synthetic_reach_to_grasp(2, resume_rate=None, **kwargs)
+    resumed = synthetic_reach_to_grasp(2, **kwargs)
+    d, f = single[1], single[1].channels[FINGERS]
+    f_exp = _expected(single[0], d)
+    arrival = np.flatnonzero(np.linalg.norm(d.x, axis=1) > 0)[-1]
+    onset = int(np.searchsorted(d.t, 2.45 + 0.1, side="right"))
+    low = onset + int(np.argmin(f[onset:, 1]))
+    near = np.arange(low + 1, arrival)
+    near = near[np.abs(f_exp[near, 1] - f[near, 1]) > 0.01]
+    np.testing.assert_allclose(_rate(f[:, 1], f_exp[:, 1], near), 3.0, rtol=5e-3)
+    assert np.abs(f[-1] - 0.9).max() <= 1e-3
+    # the slow lag closes late: a longer hold at the grasp than with the resumed coupling
+    assert single[1].duration > resumed[1].duration + 0.5
+    np.testing.assert_array_equal(single[0].x, resumed[0].x)
+
+
+def test_both_finger_models_share_hands_and_switch_times():
+    kwargs = dict(random_state=12, switch_probability=0.5, orientation=True)
+    reset = synthetic_reach_to_grasp(6, **kwargs)
+    scripted = synthetic_reach_to_grasp(6, switch_fingers="amplitude", **kwargs)
+    assert reset.perturbation_times == scripted.perturbation_times
+    assert sum(t is not None for t in reset.perturbation_times) >= 2
+    for a, b, t_p in zip(reset, scripted, reset.perturbation_times):
+        n = min(len(a.t), len(b.t))
+        np.testing.assert_array_equal(a.x[:n], b.x[:n])  # same noise stream too
+        np.testing.assert_array_equal(a.channels[ORIENTATION][:n], b.channels[ORIENTATION][:n])
+        before = a.t[:n] <= (np.inf if t_p is None else t_p)
+        np.testing.assert_array_equal(a.channels[FINGERS][:n][before],
+                                      b.channels[FINGERS][:n][before])

@@ -133,8 +133,8 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
 Sensor noise
     Independent Gaussian noise of sd ``hand_noise`` (m), ``finger_noise`` (curl) and
     ``orientation_noise`` (rad) on every sample, including the last (noisy curls may
-    leave [0, 1] by a few sd), from a child generator seeded per demo from the main
-    stream (so the demo lengths do not shift later demos' draws); velocities are
+    leave [0, 1] by a few sd), from child generators seeded per demo and channel
+    from the main stream (so no draw depends on a demo's length); velocities are
     finite differences of the noisy hand positions (:meth:`Demo.from_positions`).
 """
 
@@ -600,12 +600,13 @@ def synthetic_reach_to_grasp(
                                                   rng.standard_normal(2))
         t, x, f, o = _demo(y0, total, subject, rest, grasp, pre_grasp, offset, float(sample_rate),
                            switch_duration, switch, o0 if orientation else None)
-        # sensor noise from a child stream: the main stream does not depend on the length
-        noise = np.random.default_rng(rng.integers(2**63))
-        x = x + noise.normal(0.0, sds["hand_noise"], x.shape)
-        channels = {FINGERS: f + noise.normal(0.0, sds["finger_noise"], f.shape)}
+        # sensor noise from child streams, one per channel: no draw depends on the length
+        # of another channel or demo
+        noise = [np.random.default_rng(seed) for seed in rng.integers(2**63, size=3)]
+        x = x + noise[0].normal(0.0, sds["hand_noise"], x.shape)
+        channels = {FINGERS: f + noise[1].normal(0.0, sds["finger_noise"], f.shape)}
         if o is not None:
-            channels[ORIENTATION] = o + noise.normal(0.0, sds["orientation_noise"], o.shape)
+            channels[ORIENTATION] = o + noise[2].normal(0.0, sds["orientation_noise"], o.shape)
         demos.append(Demo.from_positions(t, x, channels))
         times.append(None if t_p is None else float(t_p))
     demo_set = DemoSet(tuple(demos), np.zeros(hand_dim), "object", "synthetic_reach_to_grasp")

@@ -156,7 +156,7 @@ def plot_fitting(out: Path, cds: Any, demos: ReachGraspDemoSet, grid: Any, relat
     axes[2].set_yscale("log")
     axes[2].set_xlabel("mean hand speed before the switch [m/s]")
     axes[2].set_ylabel("coupling parameter")
-    axes[2].set_title("alpha, beta from the hand speed (fit on half the demos)")
+    axes[2].set_title("(c) grid optima and lines fitted on half the demos")
     axes[2].legend(fontsize=8)
     paths.append(_save(fig, out / "cds_fit_relations.png"))
 

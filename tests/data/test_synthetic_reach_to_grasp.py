@@ -321,3 +321,17 @@ def test_both_finger_models_share_hands_and_switch_times():
         before = a.t[:n] <= (np.inf if t_p is None else t_p)
         np.testing.assert_array_equal(a.channels[FINGERS][:n][before],
                                       b.channels[FINGERS][:n][before])
+
+
+def test_reset_with_an_approach_axis():
+    rg = synthetic_reach_to_grasp(4, random_state=2, switch_probability=1.0,
+                                  approach=(0.0, 0.0, -1.0), orientation=True, **CLEAN)
+    for d, t_p in zip(rg, rg.perturbation_times):
+        f = d.channels[FINGERS]
+        assert f.min() >= 0.0 and f.max() <= 1.0
+        curl = f.mean(axis=1)
+        after = d.t > t_p + 0.1
+        assert curl[after].min() < curl[after][0] - 0.1
+        np.testing.assert_allclose(d.x[-1], 0.0, atol=1e-12)
+        np.testing.assert_allclose(d.channels[ORIENTATION][-1], 0.0, atol=1e-12)
+        assert np.abs(f[-1] - 0.9).max() <= 1e-3

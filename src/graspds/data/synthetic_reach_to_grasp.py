@@ -88,7 +88,9 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     (default 10 /s, i.e. it tracks the unperturbed mapping with a ~0.1 s lag, so
     the post-switch fingers stay in the envelope of the unperturbed demos,
     Fig. 2.10); ``resume_rate=None`` keeps the reset rate to the end (a single
-    lag, as the CDS finger slave). The velocity is continuous at the resumption
+    lag, as the CDS finger slave; the fingers then close late, and a small ``k``
+    holds the hand at the grasp for seconds, up to ~12 s with the defaults
+    against < 0.5 s with the resumption). The velocity is continuous at the resumption
     (``f = f_exp`` there) and jumps at the onset, as the CDS slave's does when its
     inferred posture jumps. The lag is integrated exactly (the exponential update
     of a target linear between sub-steps, :data:`RESET_SUBSTEPS` per sample), so

@@ -3,7 +3,8 @@
 Fits SEDS on a handful of LASA shapes with the dsopt split (see
 :mod:`graspds.bench.lasa`), saves and reloads each model, prints a results table, and
 writes streamline plots and a Markdown report; with the ``sim`` extra installed it also
-renders a simulated reach-and-grasp episode.
+renders a simulated reach-and-grasp episode and one perturbed CDS grasp (the target
+switches to the other ball mid-reach, :mod:`graspds.bench.cds_demo`).
 """
 
 from __future__ import annotations
@@ -77,6 +78,18 @@ def run_demo(out: Path, console: Console) -> Path:
         lines += ["", "## Simulated reach-and-grasp", ""]
         lines += [f"- `{p.relative_to(out)}`" for p in media]
         console.print(f"simulated reach-and-grasp: {', '.join(str(p) for p in media)}")
+
+        from .cds_demo import SWITCH_TIME, render_cds_demo_episode
+
+        with console.status("fitting a CDS and simulating a grasp with a target switch..."):
+            cds_media, success = render_cds_demo_episode(out / "cds")
+        outcome = "succeeded" if success else "FAILED"
+        lines += ["", "## Coupled dynamical system: target switch mid-reach", "",
+                  f"A CDS fitted on synthetic human-like demos reaches for one ball; at {SWITCH_TIME} s "
+                  "the target switches to the other, the fingers reopen and close again with the hand; "
+                  f"the grasp {outcome} (10 cm lift test).", ""]
+        lines += [f"- `{p.relative_to(out)}`" for p in cds_media]
+        console.print(f"CDS grasp with a target switch ({outcome}): {', '.join(str(p) for p in cds_media)}")
     else:
         lines += ["", "(Install the `sim` extra to also render a simulated reach-and-grasp episode.)"]
 

@@ -167,6 +167,19 @@ def test_speeds_are_clipped_and_the_trace_records_every_step():
     np.testing.assert_allclose(trace.finger_state, trace.fingers - 0.8)
 
 
+def test_speed_floor_rescales_slow_hand_velocities_without_turning_them():
+    policy = CoupledPolicy(LayoutDS(), {"ball": np.zeros(3)}, min_speed=0.1, min_speed_radius=0.05)
+    slow = np.array([0.0, -0.003, -0.004])  # 5 mm/s
+    np.testing.assert_allclose(policy.floored(slow, 0.2), slow * 20.0)  # far: the full floor
+    np.testing.assert_allclose(policy.floored(slow, 0.025), slow * 10.0)  # floor fades to the grasp
+    np.testing.assert_allclose(policy.floored(slow, 0.001), slow)  # the model's own approach
+    fast = np.array([0.3, 0.0, 0.0])
+    np.testing.assert_allclose(policy.floored(fast, 0.2), fast)
+    np.testing.assert_allclose(policy.floored(np.zeros(3), 0.2), np.zeros(3))
+    with pytest.raises(ParameterError, match="min_speed"):
+        CoupledPolicy(LayoutDS(), {"ball": np.zeros(3)}, min_speed=1.0, max_speed=0.5)
+
+
 def test_models_are_selected_by_target_or_grasp_type_and_set_the_grasp_type():
     a, b = LayoutDS(posture=0.5), LayoutDS(posture=0.9)
     hold = {"ball": np.zeros(3), "ball2": np.zeros(3)}

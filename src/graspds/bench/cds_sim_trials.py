@@ -49,6 +49,12 @@ from .cds_sim_demos import FRAME
 
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
+#: Hand speed floor of the policy (m/s) and the radius (m) inside which it fades out
+#: (CoupledPolicy.min_speed): the hand SEDS fitted on minimum-jerk demos is nearly still
+#: where the demos never went (after a switch or a push: 3 cm/s at 10 cm, seed 0) and
+#: where they start at rest, so without it trials time out with the hand short of the
+#: ball. Applied to both the CDS and the single-GMM baseline.
+MIN_SPEED, MIN_SPEED_RADIUS = 0.12, 0.05
 ADAPT_TOL = 0.05  # curl units (inf-norm): the demos' finger tolerance at the grasp
 REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...
 ADAPT_FLOOR = 0.01  # ... or to this many curl units (inf-norm), whichever is larger
@@ -129,7 +135,8 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
     scene: Scene = build_scene("panda", "inspire", objects=objects, grasp_type=grasp_type,
                                target=target)
     policy = CoupledPolicy(model, hold_points, frame, select=select, grasp_types=grasp_types,
-                           substeps=SUBSTEPS, record=True)
+                           substeps=SUBSTEPS, min_speed=MIN_SPEED,
+                           min_speed_radius=MIN_SPEED_RADIUS, record=True)
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=duration,
                           perturbations=perturbations, lift_test=True)
     return CoupledRun(episode, policy.trace(), episode.grasp)

@@ -219,6 +219,17 @@ class CoupledPolicy:
         in use (default: leave the hand's grasp type alone).
     max_speed : float
         Clip of the commanded linear speed (m/s).
+    min_speed : float
+        Speed floor of the hand (m/s, default 0: the model's speed as it is). The
+        commanded hand velocity is the model's, rescaled to at least
+        ``min_speed * min(1, |x| / min_speed_radius)`` (``|x|`` the distance to the
+        grasp point) when it is slower. A positive rescaling of the field keeps its
+        paths and the sign of the Lyapunov derivative, so the hand still converges, but
+        regions the demonstrations never covered (after a switch or a push), where a
+        SEDS field is nearly still, are crossed at a useful speed; near the grasp the
+        floor fades out and the model's own approach takes over.
+    min_speed_radius : float
+        Distance (m) inside which the floor shrinks linearly to 0 at the grasp point.
     max_angular_speed : float
         Clip of the commanded angular speed (rad/s).
     substeps : int
@@ -230,6 +241,7 @@ class CoupledPolicy:
     def __init__(self, model, hold_points: Mapping[str, object], frame: Callable | None = None,
                  *, select: str | Callable | None = None,
                  grasp_types: Mapping[object, str] | None = None, max_speed: float = 0.5,
+                 min_speed: float = 0.0, min_speed_radius: float = 0.05,
                  max_angular_speed: float = 3.0, substeps: int = 1,
                  record: bool = False) -> None:
         self.single = all(hasattr(model, a) for a in _LAYOUT)
@@ -244,6 +256,9 @@ class CoupledPolicy:
         if max_speed <= 0 or max_angular_speed <= 0:
             raise ParameterError(f"max_speed={max_speed} and max_angular_speed="
                                  f"{max_angular_speed} must be > 0")
+        if not (0.0 <= min_speed <= max_speed) or min_speed_radius <= 0:
+            raise ParameterError(f"min_speed={min_speed} must be in [0, max_speed] and "
+                                 f"min_speed_radius={min_speed_radius} > 0 m")
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) \
                 or substeps < 1:
             raise ParameterError(f"substeps={substeps!r} must be an integer >= 1")
@@ -258,6 +273,7 @@ class CoupledPolicy:
         self.select = "target" if select is None else select
         self.grasp_types = dict(grasp_types or {})
         self.max_speed, self.max_angular_speed = max_speed, max_angular_speed
+        self.min_speed, self.min_speed_radius = min_speed, min_speed_radius
         self.record = record
         self._checked: set[int] = set()
         self._phi: np.ndarray | None = None
@@ -319,7 +335,7 @@ class CoupledPolicy:
         s, R_f, R_g = self.model_state(state, model)
         self._last_time = state.time
         sdot = np.asarray(model.step(s, dt), float)
-        v = R_f @ sdot[model.hand_slice]
+        v = R_f @ self.floored(sdot[model.hand_slice], float(np.linalg.norm(s[model.hand_slice])))
         omega = np.zeros(3)
         if model.orientation_slice is not None:
             o = s[model.orientation_slice]
@@ -339,6 +355,15 @@ class CoupledPolicy:
         return Command(linear_velocity=clip_norm(v, self.max_speed),
                        angular_velocity=clip_norm(omega, self.max_angular_speed),
                        finger_target=self._phi.copy(), grasp_type=self.grasp_types.get(key))
+
+    def floored(self, xdot: np.ndarray, distance: float) -> np.ndarray:
+        """The hand velocity ``xdot`` (3,) rescaled up to the speed floor at ``distance``
+        m from the grasp point (see ``min_speed``); a still model stays still."""
+        floor = self.min_speed * min(1.0, distance / self.min_speed_radius)
+        speed = float(np.linalg.norm(xdot))
+        if speed == 0.0 or speed >= floor:
+            return xdot
+        return xdot * (floor / speed)
 
     def trace(self) -> CoupledTrace:
         """The recorded steps (``record=True``) as arrays."""

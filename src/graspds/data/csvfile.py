@@ -47,8 +47,15 @@ _CHANNEL = re.compile(re.escape(CHANNEL_PREFIX) + r"([A-Za-z_][A-Za-z0-9_]*)_(\d
 _META_KEYS = ("frame", "name", "attractor")
 
 
-def _read_rows(path: Path) -> tuple[dict[str, str], list[str], list[list[str]], list[int], int]:
-    """Metadata, header, data rows and their 1-based line numbers."""
+def read_commented_csv(path: Path, meta_keys: tuple[str, ...], example: str
+                       ) -> tuple[dict[str, str], list[str], list[list[str]], list[int], int]:
+    """Read a CSV file with leading ``# key: value`` metadata comments.
+
+    Returns the metadata whose keys are in ``meta_keys``, the header cells, the
+    non-blank data rows, their 1-based line numbers and the header's line number.
+    A missing header raises :class:`DemoError` naming ``example`` columns (e.g.
+    ``"t,x0,x1"``); malformed CSV and non-UTF-8 text raise it with the line.
+    """
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -61,7 +68,7 @@ def _read_rows(path: Path) -> tuple[dict[str, str], list[str], list[list[str]], 
         if stripped and not stripped.startswith("#"):
             break
         key, sep, value = stripped[1:].partition(":")
-        if sep and key.strip() in _META_KEYS:
+        if sep and key.strip() in meta_keys:
             meta[key.strip()] = value.strip()
         skip += 1
     reader = csv.reader(lines_in[skip:])
@@ -82,7 +89,7 @@ def _read_rows(path: Path) -> tuple[dict[str, str], list[str], list[list[str]], 
     except csv.Error as exc:
         raise DemoError(f"{path}, line {skip + reader.line_num}: malformed CSV ({exc})") from None
     if header is None:
-        raise DemoError(f"{path}: no header line; expected columns like t,x0,x1")
+        raise DemoError(f"{path}: no header line; expected columns like {example}")
     return meta, header, rows, lines, header_line
 
 
@@ -169,7 +176,7 @@ def _attractor(path: Path, text: str) -> np.ndarray:
 
 
 def _table(path: Path) -> Table:
-    meta, header, rows, lines, header_line = _read_rows(path)
+    meta, header, rows, lines, header_line = read_commented_csv(path, _META_KEYS, "t,x0,x1")
     layout = _columns(path, header, header_line)
     values = _parse(path, header, rows, lines)
 

@@ -36,7 +36,6 @@ vector).
 
 from __future__ import annotations
 
-import csv
 import io
 import re
 from collections.abc import Sequence
@@ -47,6 +46,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ..errors import DemoError, ParameterError
+from .csvfile import read_commented_csv
 from .demoset import DEFAULT_END_TOL, DemoSet
 from .npz import _check_numeric, _read_arrays
 from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
@@ -80,45 +80,6 @@ def _numbers(path: Path, key: str, text: str) -> np.ndarray:
         return np.array([float(v) for v in re.split(r"[\s,]+", text.strip()) if v])
     except ValueError:
         raise DemoError(f"{path}: metadata '{key}: {text}' is not a list of numbers") from None
-
-
-def _csv_rows(path: Path) -> tuple[dict[str, str], list[str], int, list[list[str]], list[int]]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise DemoError(f"{path}: not a UTF-8 text file ({exc})") from None
-    lines_in = text.splitlines(keepends=True)
-    meta: dict[str, str] = {}
-    skip = 0
-    for raw in lines_in:
-        stripped = raw.strip()
-        if stripped and not stripped.startswith("#"):
-            break
-        key, sep, value = stripped[1:].partition(":")
-        if sep and key.strip() in _META:
-            meta[key.strip()] = value.strip()
-        skip += 1
-    reader = csv.reader(lines_in[skip:])
-    header: list[str] | None = None
-    header_line = 0
-    rows: list[list[str]] = []
-    lines: list[int] = []
-    try:
-        for row in reader:
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if header is None:
-                header, header_line = [c.strip() for c in row], skip + reader.line_num
-                continue
-            rows.append(row)
-            lines.append(skip + reader.line_num)
-    except csv.Error as exc:
-        raise DemoError(f"{path}, line {skip + reader.line_num}: malformed CSV ({exc})") from None
-    if header is None:
-        raise DemoError(f"{path}: no header line; expected columns like t,x,y,z,f0,f1")
-    if not rows:
-        raise DemoError(f"{path}: no data rows after the header")
-    return meta, header, header_line, rows, lines
 
 
 def _csv_layout(path: Path, header: list[str], line: int) -> dict:
@@ -214,7 +175,9 @@ def _csv_values(path: Path, header: list[str], rows: list[list[str]],
 
 
 def _read_csv(path: Path) -> _File:
-    meta, header, header_line, rows, lines = _csv_rows(path)
+    meta, header, rows, lines, header_line = read_commented_csv(path, _META, "t,x,y,z,f0,f1")
+    if not rows:
+        raise DemoError(f"{path}: no data rows after the header")
     layout = _csv_layout(path, header, header_line)
     values = _csv_values(path, header, rows, lines)
 

@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-SWITCH_TIME = 3.2  # s: the fingers are closing on the first ball by then
+SWITCH_TIME = 3.8  # s: the fingers are closing on the first ball by then
 
 
 def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], bool]:

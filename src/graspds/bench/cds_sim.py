@@ -440,8 +440,7 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
     fit_s = time.perf_counter() - t0
     rows = [{"measure": "sim_fit_models", "value": fit_s, "unit": "s",
              "what": "demos + fits of the robot models: "
-                     + ", ".join(f"{k} {v:.1f} s (seed {models.fit_seeds.get(k)})"
-                                 for k, v in models.fit_seconds.items())
+                     + ", ".join(f"{k} {v:.1f} s" for k, v in models.fit_seconds.items())
                      + f"; robot alpha {models.power.alpha:g}"}]
     summary: dict = {"sim_fit_s": fit_s, "sim_alpha": float(models.power.alpha),
                      "sim_demos": len(models.demos["power_top"])}

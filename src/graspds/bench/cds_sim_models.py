@@ -84,8 +84,6 @@ class SimModels:
         Palm-up power grasp.
     demos : dict of str to ReachGraspDemoSet
     fit_seconds : dict of str to float
-    fit_seeds : dict of str to int
-        ``random_state`` each model was fitted with (see _fit_with_retries).
     """
 
     power: object
@@ -94,11 +92,9 @@ class SimModels:
     palm_up: object
     demos: dict[str, ReachGraspDemoSet] = field(default_factory=dict)
     fit_seconds: dict[str, float] = field(default_factory=dict)
-    fit_seeds: dict[str, int] = field(default_factory=dict)
 
 
 _CACHE: dict[tuple[bool, int], SimModels] = {}
-FIT_ATTEMPTS = 4
 
 
 def side_by_side_pair(rng: np.random.Generator, radius_range: tuple[float, float] = RADIUS_RANGE
@@ -191,33 +187,20 @@ def make_gmm(seed: int):
                               random_state=seed)
 
 
-def _fit_with_retries(factory, seed: int, demos: ReachGraspDemoSet):
-    """Fit ``factory(seed)``; on a ZeroDivisionError inside SEDS' compiled MSE kernel
-    (seen for the palm-up hand SEDS with seeds 0 and 1) refit with the next seeds, up
-    to FIT_ATTEMPTS. Returns the model and the seed used."""
-    for attempt in range(FIT_ATTEMPTS - 1):
-        try:
-            return factory(seed + attempt).fit(demos), seed + attempt
-        except ZeroDivisionError:
-            continue
-    last = seed + FIT_ATTEMPTS - 1
-    return factory(last).fit(demos), last
-
-
 def fit_sim_models(quick: bool = False, seed: int = 0) -> SimModels:
     """Fit (or return the cached) models of the robot experiments."""
     key = (bool(quick), int(seed))
     if key in _CACHE:
         return _CACHE[key]
     demos = {g.name: grasp_demos(g, quick, seed) for g in (POWER_TOP, PINCH_TOP, POWER_PALM_UP)}
-    fitted, seconds, seeds = {}, {}, {}
+    fitted, seconds = {}, {}
     for name, factory, grasp in (("power", make_cds, "power_top"),
                                  ("power_gmm", make_gmm, "power_top"),
                                  ("pinch", make_cds, "pinch_top"),
                                  ("palm_up", make_cds, "power_palm_up")):
         t0 = time.perf_counter()
-        fitted[name], seeds[name] = _fit_with_retries(factory, seed, demos[grasp])
+        fitted[name] = factory(seed).fit(demos[grasp])
         seconds[name] = time.perf_counter() - t0
-    models = SimModels(demos=demos, fit_seconds=seconds, fit_seeds=seeds, **fitted)
+    models = SimModels(demos=demos, fit_seconds=seconds, **fitted)
     _CACHE[key] = models
     return models

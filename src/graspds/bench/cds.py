@@ -47,7 +47,7 @@ def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
         "target_step_us_met": ok("step_us_p50", lambda v: v <= STEP_US_TARGET),
         "target_success_switch_met": ok("cds_success_rate_switch", lambda v: v >= SUCCESS_TARGET),
         "target_success_push_met": ok("cds_success_rate_push", lambda v: v >= SUCCESS_TARGET),
-        "target_dT_adapt_spread_met": ok("dT_adapt_rel_spread", lambda v: v < DT_ADAPT_SPREAD_TARGET),
+        "target_dT_adapt_spread_met": ok("dT_adapt_spread", lambda v: v < DT_ADAPT_SPREAD_TARGET),
     }
 
 

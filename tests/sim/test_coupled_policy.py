@@ -167,6 +167,16 @@ def test_speeds_are_clipped_and_the_trace_records_every_step():
     np.testing.assert_allclose(trace.finger_state, trace.fingers - 0.8)
 
 
+def test_finger_substeps_follow_the_models_euler_limit():
+    model = LayoutDS()
+    policy = CoupledPolicy(model, {"ball": np.zeros(3)}, substeps=4)
+    assert policy.finger_substeps(model, 0.01) == 4  # no limit reported
+    model.euler_dt_limit = lambda: 0.001  # a stiff slave: 0.5 ms per step at most
+    assert policy.finger_substeps(model, 0.01) == 20
+    model.euler_dt_limit = lambda: 1.0
+    assert policy.finger_substeps(model, 0.01) == 4
+
+
 def test_speed_floor_rescales_slow_hand_velocities_without_turning_them():
     policy = CoupledPolicy(LayoutDS(), {"ball": np.zeros(3)}, min_speed=0.1, min_speed_radius=0.05)
     slow = np.array([0.0, -0.003, -0.004])  # 5 mm/s

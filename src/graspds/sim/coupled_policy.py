@@ -233,7 +233,8 @@ class CoupledPolicy:
     max_angular_speed : float
         Clip of the commanded angular speed (rad/s).
     substeps : int
-        Explicit-Euler steps of the finger reference per control period (>= 1).
+        Explicit-Euler steps of the finger reference per control period (>= 1); more
+        when the model's ``euler_dt_limit()`` asks for them (:meth:`finger_substeps`).
     record : bool
         Keep a :class:`CoupledTrace` of every step (:meth:`trace`).
     """
@@ -345,9 +346,10 @@ class CoupledPolicy:
                 np.full(3, np.nan)
             self._log.append((state.time, key, s[model.hand_slice].copy(), o.copy(),
                               self._phi.copy(), s[model.finger_slice].copy()))
-        h = dt / self.substeps
+        n = self.finger_substeps(model, dt)
+        h = dt / n
         phi = np.clip(self._phi + sdot[model.finger_slice] * h, 0.0, 1.0)
-        for _ in range(self.substeps - 1):
+        for _ in range(n - 1):
             s[model.finger_slice] = phi - model.grasp_posture_
             phi = np.clip(phi + np.asarray(model.step(s, h), float)[model.finger_slice] * h,
                           0.0, 1.0)
@@ -355,6 +357,16 @@ class CoupledPolicy:
         return Command(linear_velocity=clip_norm(v, self.max_speed),
                        angular_velocity=clip_norm(omega, self.max_angular_speed),
                        finger_target=self._phi.copy(), grasp_type=self.grasp_types.get(key))
+
+    def finger_substeps(self, model, dt: float) -> int:
+        """Euler steps of the finger reference in one control period: ``substeps``, or
+        more when the model reports an explicit-Euler limit (``euler_dt_limit()``, e.g.
+        a CDS with a large ``alpha beta``) that ``dt / substeps`` would exceed by more
+        than half (the reference would chatter)."""
+        limit = getattr(model, "euler_dt_limit", None)
+        if limit is None:
+            return self.substeps
+        return max(self.substeps, int(np.ceil(dt / (0.5 * float(limit())))))
 
     def floored(self, xdot: np.ndarray, distance: float) -> np.ndarray:
         """The hand velocity ``xdot`` (3,) rescaled up to the speed floor at ``distance``

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 SWITCH_TIME = 3.8  # s: the fingers are closing on the first ball by then
+POLICY_TIME = 9.5  # s before the lift test: the quick-fit model approaches slowly
 
 
 def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], bool]:
@@ -34,7 +35,6 @@ def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], b
     from ..sim.episode import Recording, run_episode
     from ..sim.objects import Sphere
     from ..sim.perturbations import SwapTarget
-    from .cds_sim import SWITCH_POLICY_TIME
     from .cds_sim_demos import FRAME, HAND, POWER_TOP
     from .cds_sim_models import PRESS, grasp_demos, make_cds, side_by_side_pair
     from .cds_sim_trials import MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SUBSTEPS
@@ -49,7 +49,7 @@ def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], b
     hold = sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
     policy = CoupledPolicy(cds, hold, FRAME, substeps=SUBSTEPS, min_speed=MIN_SPEED,
                            min_speed_radius=MIN_SPEED_RADIUS, record=True)
-    episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=SWITCH_POLICY_TIME,
+    episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=POLICY_TIME,
                           perturbations=[SwapTarget(SWITCH_TIME, "ball2")], lift_test=True,
                           record=Recording(fps=10.0, width=400, height=300, view="front"))
     trace = policy.trace()

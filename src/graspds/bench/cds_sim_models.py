@@ -21,12 +21,18 @@ from ..sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE
 from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
                             robot_demos)
 
-PRESS = 0.01  # m: grasp points this far into the object (sphere_hold_points)
+#: How far (m) the grasp points sit into the ball (sphere_hold_points). 0: the CDS
+#: attractor must be reachable. With 0.01 the palm met the ball 1 cm short of the
+#: attractor, the hand stalled there and the fingers stayed at the inferred posture for
+#: that distance (~0.45 curl): 0 of 6 unperturbed grasps at trial-workspace positions
+#: held the ball, against 5 of 6 with 0 (seed-0 fits, diagnostic runs).
+PRESS = 0.0
 #: Ball radii (m) of the CDS trials. The grasp-trial workspace goes to 4.5 cm for the
-#: scripted grasp, which presses and closes the fingers fully; the CDS hand stops on
-#: the ball about PRESS short of its attractor, where the fingers are at the inferred
-#: posture (~0.7 curl), and balls of 4.3-4.5 cm then end 2-6 mm outside the hand's
-#: hull (8 of 8 unperturbed grasps failed the enclosure test, seed 3).
+#: scripted grasp, which presses and closes the fingers fully; with the grasp points
+#: 1 cm into the ball, the CDS hand stopped on the ball short of its attractor, where
+#: the fingers are at the inferred posture (~0.7 curl), and balls of 4.3-4.5 cm ended
+#: 2-6 mm outside the hand's hull (8 of 8 unperturbed grasps failed the enclosure
+#: test, seed 3; not re-measured with PRESS = 0).
 RADIUS_RANGE = (0.03, 0.04)
 #: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's. (The
 #: fits are sensitive to the draws: demos drawn with RADIUS_RANGE instead gave a power

@@ -12,7 +12,7 @@ if importlib.util.find_spec("robosuite") is None:
 from graspds.bench.cds_sim import (ADAPT_SHARE, MAX_ALPHA_FACTOR, PUSH_DISTANCE,  # noqa: E402
                                    PUSH_WINDOW, intercept_alpha, push_setups)
 from graspds.bench.cds_sim_demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
-from graspds.bench.cds_sim_models import (PAIR_DISTANCE, PRESS, ball_targets,  # noqa: E402
+from graspds.bench.cds_sim_models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
 from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
                                           adaptation_time, reach_time, reaction_time,
@@ -97,7 +97,6 @@ def test_robot_demos_start_at_the_home_pose_and_end_at_the_grasp():
         o0 = relative_rotation_vector(q_g, q0)
         np.testing.assert_allclose(demo.channels["orientation"][0], o0, atol=1e-9)
         np.testing.assert_allclose(demo.x[-1], 0.0, atol=1e-6)
-    assert PRESS > 0
 
 
 @pytest.mark.sim

@@ -50,13 +50,13 @@ from .cds_sim_demos import FRAME
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
 #: Hand speed floor of the policy (m/s) and the radius (m) inside which it fades out
-#: (CoupledPolicy.min_speed); off. Measured with the full bench, seed 0 (success rates
-#: switch / push, CDS vs single GMM): no floor 58 % / 58 % vs 2 % / 0 %; 0.12 m/s fading
-#: within 5 cm 29 % / 42 % vs 81 % / 98 %; 0.12 m/s within 15 cm 54 % / 60 % vs
-#: 60 % / 64 %. The floor rescues the baseline, whose failures are a hand that never
-#: arrives, but not the CDS, whose failures are placement-dependent (whole ball pairs
-#: fail at every T_p), so the comparison is run on the models' own speed.
-MIN_SPEED, MIN_SPEED_RADIUS = 0.0, 0.05
+#: (CoupledPolicy.min_speed), for both the CDS and the single-GMM baseline: the hand
+#: SEDS fitted on minimum-jerk demos is nearly still where the demos never went (where
+#: a push leaves the hand). Push experiment, seed 0, 50 trials, CDS vs baseline: no
+#: floor 52 % vs 0 %; 0.08 m/s within 5 cm 100 % vs 76 %; 0.12 m/s within 15 cm 94 % vs
+#: 8 %. (With the grasp points 1 cm inside the ball, before PRESS = 0, floors had
+#: helped only the baseline.)
+MIN_SPEED, MIN_SPEED_RADIUS = 0.08, 0.05
 ADAPT_TOL = 0.05  # curl units (inf-norm): the demos' finger tolerance at the grasp
 REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...
 ADAPT_FLOOR = 0.01  # ... or to this many curl units (inf-norm), whichever is larger

@@ -92,3 +92,10 @@ def test_bad_input(spiral):
 def test_unfitted_raises():
     with pytest.raises(NotFittedError):
         GMRDS().velocity([0.0, 0.0])
+
+
+def test_step_refuses_a_state_of_the_wrong_length(spiral):
+    X, V = spiral
+    m = GMRDS(3, random_state=0).fit(X, V)
+    with pytest.raises(ParameterError, match=r"shape \(2,\)"):
+        m.step(np.zeros(3), 0.001)

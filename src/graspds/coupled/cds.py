@@ -303,8 +303,9 @@ class CDS(JointLayout, DynamicalSystem):
         The hand velocity is evaluated at ``x``, the inference at the updated hand
         position ``x + dt xdot``, the slave velocities (times ``alpha``) at the
         current slave states; ``state + dt * sdot`` is the algorithm's next state.
-        The 1 kHz path: pass a contiguous float64 array of shape ``(dim,)``; no
-        validation beyond ``alpha``, ``beta``.
+        The 1 kHz path: pass a contiguous float64 array of shape ``(dim,)``; only
+        its length, ``alpha`` and ``beta`` are checked (the compiled kernel does no
+        bounds checks).
 
         Parameters
         ----------
@@ -318,6 +319,8 @@ class CDS(JointLayout, DynamicalSystem):
         except AttributeError:
             self.check_fitted()
             raise
+        if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
+            raise ParameterError(f"CDS.step takes one state of shape ({self.attractor_.shape[0]},) = [x, o, f], got {state.shape}")
         if self.coupling is None:
             alpha, beta = self._gains()
             return cds_rates(state, float(dt), field, alpha, beta)

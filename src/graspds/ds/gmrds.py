@@ -135,12 +135,17 @@ class MixtureDS(DynamicalSystem):
     def step(self, state: np.ndarray, dt: float) -> np.ndarray:
         """Closed-loop policy step (see :meth:`DynamicalSystem.step`): the compiled
         velocity at ``state`` (contiguous float64, shape ``(d,)``); ``dt`` is unused.
-        Calls the kernel directly, saving the Python frame of :meth:`_velocity_one`."""
+        Calls the kernel directly, saving the Python frame of :meth:`_velocity_one`;
+        only the length is checked (the compiled kernel does no bounds checks)."""
         try:
-            return gmr_velocity_one(state, self._field)
+            field = self._field
         except AttributeError:
             self.check_fitted()
             raise
+        if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
+            raise ParameterError(f"{type(self).__name__}.step takes one state of shape ({self.attractor_.shape[0]},), "
+                                 f"got {state.shape}")
+        return gmr_velocity_one(state, field)
 
 
 def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:

@@ -175,6 +175,21 @@ def _attractor(path: Path, text: str) -> np.ndarray:
         raise DemoError(f"{path}: metadata 'attractor: {text}' is not a list of numbers") from None
 
 
+def demo_id_column(path: Path, values: np.ndarray, lines: list[int], position: int | None
+                   ) -> np.ndarray | None:
+    """The integer ``demo_id`` column at ``position`` of the parsed ``values`` (rows at
+    1-based ``lines``), or ``None`` without one; a non-integer id raises
+    :class:`DemoError` naming its line."""
+    if position is None:
+        return None
+    ids = values[:, position]
+    frac = ids != np.round(ids)
+    if frac.any():
+        i = int(np.argmax(frac))
+        raise DemoError(f"{path}, line {lines[i]}, column 'demo_id': {float(ids[i])!r} is not an integer")
+    return ids.astype(np.int64)
+
+
 def _table(path: Path) -> Table:
     meta, header, rows, lines, header_line = read_commented_csv(path, _META_KEYS, "t,x0,x1")
     layout = _columns(path, header, header_line)
@@ -183,16 +198,7 @@ def _table(path: Path) -> Table:
     def block(cols: dict[int, int]) -> np.ndarray:
         return values[:, [cols[j] for j in range(len(cols))]]
 
-    demo_id = None
-    if "demo_id" in layout:
-        ids = values[:, layout["demo_id"]]
-        frac = ids != np.round(ids)
-        if frac.any():
-            i = int(np.argmax(frac))
-            raise DemoError(
-                f"{path}, line {lines[i]}, column 'demo_id': {float(ids[i])!r} is not an integer"
-            )
-        demo_id = ids.astype(np.int64)
+    demo_id = demo_id_column(path, values, lines, layout.get("demo_id"))
     return Table(
         source=str(path),
         t=values[:, layout["t"]],

@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from ..errors import DemoError, ParameterError
-from .csvfile import read_commented_csv
+from .csvfile import demo_id_column, read_commented_csv
 from .demoset import DEFAULT_END_TOL, DemoSet
 from .npz import _check_numeric, _read_arrays
 from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
@@ -188,16 +188,7 @@ def _read_csv(path: Path) -> _File:
         return values[:, [positions[j] for j in range(len(positions))]]
 
     d = sum(c in layout for c in HAND_COLUMNS)
-    demo_id = None
-    if "demo_id" in layout:
-        ids = values[:, layout["demo_id"]]
-        frac = ids != np.round(ids)
-        if frac.any():
-            i = int(np.argmax(frac))
-            raise DemoError(
-                f"{path}, line {lines[i]}, column 'demo_id': {float(ids[i])!r} is not an integer"
-            )
-        demo_id = ids.astype(np.int64)
+    demo_id = demo_id_column(path, values, lines, layout.get("demo_id"))
     channels = {FINGERS: block(layout["fingers"])}
     rotvec = cols(ROTVEC_COLUMNS)
     if rotvec is not None:

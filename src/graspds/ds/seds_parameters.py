@@ -83,7 +83,10 @@ class SEDSLayout:
         K, d = self.K, self.d
         vals = packed.reshape(K, -1).copy()
         if log_diag:
-            vals[:, self.diag_in_tri] = np.exp(vals[:, self.diag_in_tri])
+            # a line-search trial point may overflow here; the objective then reports
+            # inf and L-BFGS-B backs off (seds_kernels), so no warning for the user
+            with np.errstate(over="ignore", under="ignore"):
+                vals[:, self.diag_in_tri] = np.exp(vals[:, self.diag_in_tri])
         M = np.zeros((K, d, d))
         M[:, self.tril[0], self.tril[1]] = vals
         return M

@@ -9,8 +9,9 @@ pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)
 
-from graspds.bench.cds_sim import (ADAPT_SHARE, MAX_ALPHA_FACTOR, PUSH_DISTANCE,  # noqa: E402
-                                   PUSH_WINDOW, intercept_alpha, push_setups)
+from graspds.bench.cds_sim import (ALPHA_FACTORS, PUSH_DISTANCE, PUSH_WINDOW,  # noqa: E402
+                                   push_setups)
+from graspds.bench.cds_sim_falling import ADAPT_SHARE, MAX_ALPHA_FACTOR, intercept_alpha  # noqa: E402
 from graspds.bench.cds_sim_demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
 from graspds.bench.cds_sim_models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
@@ -59,6 +60,7 @@ def test_intercept_alpha_speeds_up_only_when_the_reaction_is_too_slow():
     assert intercept_alpha(10.0, 0.6, 2.0) == pytest.approx(10.0 * 0.6 / (ADAPT_SHARE * 2.0))
     assert intercept_alpha(10.0, 100.0, 2.0) == 10.0 * MAX_ALPHA_FACTOR
     assert intercept_alpha(10.0, float("nan"), 2.0) == 10.0
+    assert MAX_ALPHA_FACTOR == max(ALPHA_FACTORS)  # no faster than experiment 2 measured
 
 
 def test_side_by_side_pairs_and_pushes_stay_in_their_ranges():

@@ -19,23 +19,23 @@ Models and demos: :mod:`.cds_sim_models`; one trial and its measures:
 
 from __future__ import annotations
 
-import copy
 import time
 from pathlib import Path
 
 import numpy as np
 
-from ..sim.coupled_policy import sphere_hold_points
 from ..sim.grasp_trials import sample_ball_trials
 from ..sim.coupled_policy import HeadingFrame
-from ..sim.objects import Cylinder, Sphere
-from ..sim.perturbations import DropObject, PushEndEffector, SwapTarget
+from ..sim.objects import Cylinder
+from ..sim.perturbations import PushEndEffector, SwapTarget
 from . import cds_sim_plots as plots
+from .cds_sim_falling import FALL_TRIALS, QUICK_FALL_TRIALS, experiment_falling
 from .cds_sim_demos import HAND
-from .cds_sim_models import (PINCH_POINT, PRESS, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
+from .cds_sim_models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
                              SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .cds_sim_trials import (ADAPT_TOL, CoupledRun, SlowFall, adaptation_time,
+from .cds_sim_trials import (ADAPT_TOL, CoupledRun, adaptation_time, ball_object, failure_summary,
+                             hold_points, success_rate, with_alpha,
                              inferred_reference, object_frame_positions, reach_time,
                              reaction_time, reopening_amplitude, run_coupled)
 
@@ -48,31 +48,11 @@ ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
 PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
 GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 3, 1  # each at every T_p (quick: 1.5 s)
 PINCH_TRIALS, QUICK_PINCH_TRIALS = 4, 0  # pinch-only control trials
-FALL_TRIALS, QUICK_FALL_TRIALS = 6, 1
-FALL_SWITCH_TIME = 1.0  # s: B is released and becomes the target
-FALL_HEIGHT = (0.40, 0.50)  # m: B's centre when released
-FALL_GRAVITY = 0.15  # m/s^2: the slowed free fall (SlowFall fraction 1 - 0.15 / 9.81)
-FALL_POLICY_TIME = 6.5  # s
-CATCH_Z = 0.25  # m: planned intercept height
-ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
-MAX_ALPHA_FACTOR = max(ALPHA_FACTORS)
 PUSH_POLICY_TIME = 6.5  # s
 PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
 PUSH_DISTANCE = (0.05, 0.12)  # m
 TARGET_SUCCESS = 0.98
 TARGET_DT_SPREAD = 0.05
-
-
-def _ball(name: str, ball) -> Sphere:
-    return Sphere(name, position=ball.centre, radius=ball.radius)
-
-
-def _hold(balls: dict) -> dict:
-    return sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
-
-
-def _rate(runs: list[CoupledRun]) -> float:
-    return float(np.mean([r.success for r in runs])) if runs else float("nan")
 
 
 def _nanmean(values: np.ndarray) -> float:
@@ -89,12 +69,6 @@ def _spread(values) -> float:
     return float((v.max() - v.min()) / v.mean()) if v.size > 1 and v.mean() > 0 else float("nan")
 
 
-def _failures(runs: list[CoupledRun], labels: list[str]) -> str:
-    bad = [f"{label}: enclosed={r.outcome.enclosed}, fingers={len(r.outcome.fingers)}"
-           for r, label in zip(runs, labels) if not r.success]
-    return "; ".join(bad) or "none"
-
-
 def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
     """Reopening amplitude and dT_adapt (reference: the CDS' inference model)."""
     tr = run.trace
@@ -107,15 +81,8 @@ def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
 
 def _switch_run(model, pair, t_p: float) -> CoupledRun:
     balls = {"ball": pair[0], "ball2": pair[1]}
-    return run_coupled(model, [_ball(n, b) for n, b in balls.items()], _hold(balls),
+    return run_coupled(model, [ball_object(n, b) for n, b in balls.items()], hold_points(balls),
                        SWITCH_POLICY_TIME, [SwapTarget(t_p, "ball2")], target="ball")
-
-
-def with_alpha(cds, alpha: float):
-    """A copy of a fitted CDS with reaction speed ``alpha``."""
-    out = copy.deepcopy(cds)
-    out.set_params(alpha=alpha)
-    return out
 
 
 def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
@@ -144,11 +111,11 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
               f"at {np.round(p[1].centre[:2], 2).tolist()}" for p, t_p in zip(pairs, t_ps)]
     rows, summary = [], {}
     for method in ("cds", "gmm"):
-        rate = _rate(runs[method])
+        rate = success_rate(runs[method])
         rows.append({"measure": f"{method}_success_switch", "value": rate, "unit": "fraction",
                      "trials": n_trials,
                      "what": f"two-ball switch at T_p in {list(SWITCH_TIMES)} s, seed {seed}; "
-                             f"failures: {_failures(runs[method], labels)}"})
+                             f"failures: {failure_summary(runs[method], labels)}"})
         summary[f"{method}_success_rate_switch"] = rate
         summary[f"{method}_reopening_switch"] = float(np.mean(
             [m["reopening"] for m in measures[method]]))
@@ -219,7 +186,7 @@ def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
         react_by_alpha[alpha] = _nanmean(np.array([m["dT_react"] for m in ms]))
         examples[alpha] = (results[0], ms[0])
         rows.append({"measure": f"cds_alpha_{alpha:.3g}", "value": by_alpha[alpha], "unit": "s",
-                     "trials": len(pairs), "success_rate": _rate(results),
+                     "trials": len(pairs), "success_rate": success_rate(results),
                      "not_recovered": int(np.sum(~np.isfinite(dts))),
                      "dT_react": react_by_alpha[alpha],
                      "what": f"mean dT_adapt at T_p = {ALPHA_SWITCH_TIME} s with alpha = "
@@ -258,19 +225,19 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
     runs: dict[str, list] = {"cds": [], "gmm": []}
     for ball, pushes in setups:
         for method, model in (("cds", models.power), ("gmm", models.power_gmm)):
-            runs[method].append(run_coupled(model, [_ball("ball", ball)],
-                                            _hold({"ball": ball}), PUSH_POLICY_TIME, pushes))
+            runs[method].append(run_coupled(model, [ball_object("ball", ball)],
+                                            hold_points({"ball": ball}), PUSH_POLICY_TIME, pushes))
     labels = [f"r={b.radius * 100:.1f} cm, pushes at {[round(p.time, 2) for p in ps]} s"
               for b, ps in setups]
     rows, summary = [], {}
     for method in ("cds", "gmm"):
-        rate = _rate(runs[method])
+        rate = success_rate(runs[method])
         reopen = [reopening_amplitude(r.trace.time, r.trace.fingers, ps[0].time)
                   for r, (_, ps) in zip(runs[method], setups)]
         rows.append({"measure": f"{method}_success_push", "value": rate, "unit": "fraction",
                      "trials": n_trials, "reopening": float(np.mean(reopen)),
                      "what": f"1-2 displacements of {PUSH_DISTANCE} m during the reach, seed "
-                             f"{seed}; failures: {_failures(runs[method], labels)}"})
+                             f"{seed}; failures: {failure_summary(runs[method], labels)}"})
         summary[f"{method}_success_rate_push"] = rate
         summary[f"{method}_reopening_push"] = float(np.mean(reopen))
     summary["push_trials"] = n_trials
@@ -292,8 +259,8 @@ def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> Coupl
     x, y, _ = tool.centre
     objects = [Cylinder("tool", position=(x, y, TOOL_HALF_HEIGHT), radius=TOOL_RADIUS,
                         half_height=TOOL_HALF_HEIGHT, mass=0.05, rgba=(0.95, 0.6, 0.1, 1.0)),
-               _ball("ball", ball)]
-    hold = {"tool": np.array(PINCH_POINT), **_hold({"ball": ball})}
+               ball_object("ball", ball)]
+    hold = {"tool": np.array(PINCH_POINT), **hold_points({"ball": ball})}
     models_by_target = CDSSet({"tool": models.pinch, "ball": models.power})
     events = [] if t_p is None else [SwapTarget(t_p, "ball")]
     return run_coupled(models_by_target, objects, hold, SWITCH_POLICY_TIME, events,
@@ -322,27 +289,27 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
                        "reopening": reopening_amplitude(run.trace.time, run.trace.fingers, t_p)})
     control = [_grasp_switch_run(models, tool, ball, None)
                for tool, ball in (side_by_side_pair(rng) for _ in range(pinch_trials))]
-    rate = _rate(runs)
+    rate = success_rate(runs)
     labels = [f"T_p={t}" for t in t_ps]
     rows = [{"measure": "cds_success_grasp_switch", "value": rate, "unit": "fraction",
              "trials": len(runs), "dT_adapt": _nanmean(np.array([m["dT_adapt"] for m in ms])),
              "reopening": float(np.mean([m["reopening"] for m in ms])),
              "what": f"pinch of a {TOOL_RADIUS * 200:.1f} cm tool switched to a power grasp of "
                      f"a ball at T_p in {list(switch_times)} s; failures: "
-                     f"{_failures(runs, labels)}"}]
+                     f"{failure_summary(runs, labels)}"}]
     summary = {"grasp_switch_success_rate": rate, "grasp_switch_trials": len(runs),
                "grasp_switch_reopening": rows[0]["reopening"]}
     if control:
-        summary["pinch_success_rate"] = _rate(control)
+        summary["pinch_success_rate"] = success_rate(control)
         rows.append({"measure": "cds_success_pinch", "value": summary["pinch_success_rate"],
                      "unit": "fraction", "trials": len(control),
                      "what": "pinch model alone, tool lifted by the lift test; failures: "
-                             f"{_failures(control, [''] * len(control))}"})
+                             f"{failure_summary(control, [''] * len(control))}"})
     if plots_dir is not None:
         pick = list(range(len(switch_times)))
         tool_ball = placements[0]
         others = {"tool": (models.pinch, np.array(PINCH_POINT)),
-                  "ball": (models.power, _hold({"ball": tool_ball[1]})["ball"])}
+                  "ball": (models.power, hold_points({"ball": tool_ball[1]})["ball"])}
         inferred = []
         for i in pick:
             both = {}
@@ -352,68 +319,6 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
             inferred.append(both)
         plots.plot_grasp_switch(plots_dir / "cds_sim_grasp_switch.png",
                                 [runs[i] for i in pick], inferred, [t_ps[i] for i in pick])
-    return rows, summary
-
-
-def intercept_alpha(alpha: float, dt_react: float, time_to_intercept: float) -> float:
-    """Reaction speed for an interception (thesis Sec. 2.5.3, after Kim et al. 2010):
-    the finger reaction time scales as ``1 / alpha``, so the smallest ``alpha' >= alpha``
-    whose reaction fits ADAPT_SHARE of the time to intercept is
-    ``alpha max(1, dt_react / (ADAPT_SHARE time_to_intercept))``, capped at
-    ``MAX_ALPHA_FACTOR alpha`` (the largest alpha experiment 2 ran)."""
-    if not np.isfinite(dt_react):
-        return alpha
-    factor = max(1.0, dt_react / (ADAPT_SHARE * time_to_intercept))
-    return float(alpha * min(factor, MAX_ALPHA_FACTOR))
-
-
-def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
-                       dt_react: float = float("nan"),
-                       plots_dir: Path | None = None) -> tuple[list[dict], dict]:
-    """Experiment 5: palm-down reach for ball A; at FALL_SWITCH_TIME ball B, held above
-    the table on the other side, is released and becomes the target, and the palm-up
-    model must catch it. Real free fall (0.3 m in 0.25 s) is faster than the arm, so
-    B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`, removed when the
-    policy's time is up, so the lift test lifts its full weight). ``alpha`` of the
-    palm-up model comes from the predicted time to fall to CATCH_Z
-    (:func:`intercept_alpha`, with the finger reaction time ``dt_react`` measured at
-    the robot's alpha in experiment 2)."""
-    from ..coupled import CDSSet
-
-    rng = np.random.default_rng([seed, 5])
-    fraction = 1.0 - FALL_GRAVITY / 9.81
-    runs, alphas, intercepts, labels = [], [], [], []
-    for _ in range(n_trials):
-        a, b = side_by_side_pair(rng)
-        height = float(rng.uniform(*FALL_HEIGHT))
-        t_int = float(np.sqrt(2.0 * (height - CATCH_Z) / FALL_GRAVITY))
-        alpha = intercept_alpha(float(models.palm_up.alpha), dt_react, t_int)
-        palm_up = with_alpha(models.palm_up, alpha) if alpha != models.palm_up.alpha \
-            else models.palm_up
-        objects = [_ball("ball", a),
-                   Sphere("ball2", position=(b.centre[0], b.centre[1], height), radius=b.radius,
-                          hold=True, rgba=(0.2, 0.6, 0.9, 1.0))]
-        events = [SlowFall(0.0, "ball2", fraction), SwapTarget(FALL_SWITCH_TIME, "ball2"),
-                  DropObject(FALL_SWITCH_TIME, "ball2"),
-                  SlowFall(FALL_POLICY_TIME, "ball2", 0.0)]  # full weight for the lift
-        run = run_coupled(CDSSet({"ball": models.power, "ball2": palm_up}), objects,
-                          _hold({"ball": a, "ball2": b}), FALL_POLICY_TIME, events,
-                          target="ball", select="target")
-        runs.append(run)
-        alphas.append(alpha)
-        intercepts.append(t_int)
-        labels.append(f"B r={b.radius * 100:.1f} cm from {height:.2f} m")
-    rate = _rate(runs)
-    rows = [{"measure": "cds_success_falling", "value": rate, "unit": "fraction",
-             "trials": n_trials, "alpha": float(np.mean(alphas)),
-             "time_to_intercept": float(np.mean(intercepts)),
-             "what": f"palm-down reach, then a ball falling with {FALL_GRAVITY} m/s^2 from "
-                     f"{FALL_HEIGHT} m caught palm-up; failures: {_failures(runs, labels)}"}]
-    summary = {"falling_success_rate": rate, "falling_trials": n_trials,
-               "falling_alpha": float(np.mean(alphas)), "falling_gravity": FALL_GRAVITY,
-               "falling_time_to_intercept": float(np.mean(intercepts))}
-    if plots_dir is not None:
-        plots.plot_falling(plots_dir / "cds_sim_falling.png", runs[0], FALL_SWITCH_TIME)
     return rows, summary
 
 

@@ -33,19 +33,21 @@ distance to target
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..sim.coupled_policy import CoupledPolicy, CoupledTrace
+from ..sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
 from ..sim.episode import Episode, run_episode
 from ..sim.grasp import GraspOutcome
-from ..sim.objects import SceneObject
+from ..sim.objects import SceneObject, Sphere
 from ..sim.perturbations import Perturbation
 from ..sim.rotations import quat_to_matrix
 from ..sim.scene import Scene, build_scene
-from .cds_sim_demos import FRAME
+from .cds_sim_demos import FRAME, HAND
+from .cds_sim_models import PRESS
 
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
@@ -142,6 +144,36 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=duration,
                           perturbations=perturbations, lift_test=True)
     return CoupledRun(episode, policy.trace(), episode.grasp)
+
+
+def ball_object(name: str, ball) -> Sphere:
+    """The scene sphere ``name`` of a drawn ball (``BallTrial``: centre, radius)."""
+    return Sphere(name, position=ball.centre, radius=ball.radius)
+
+
+def hold_points(balls: dict) -> dict:
+    """Hold points (3,) m, grasp frame, of drawn balls by name (grasp points PRESS m into
+    each ball)."""
+    return sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
+
+
+def success_rate(runs: list[CoupledRun]) -> float:
+    """Fraction of successful trials (nan for none)."""
+    return float(np.mean([r.success for r in runs])) if runs else float("nan")
+
+
+def failure_summary(runs: list[CoupledRun], labels: list[str]) -> str:
+    """The failed trials, by label, with what the lift test found."""
+    bad = [f"{label}: enclosed={r.outcome.enclosed}, fingers={len(r.outcome.fingers)}"
+           for r, label in zip(runs, labels) if not r.success]
+    return "; ".join(bad) or "none"
+
+
+def with_alpha(cds, alpha: float):
+    """A copy of a fitted CDS with reaction speed ``alpha``."""
+    out = copy.deepcopy(cds)
+    out.set_params(alpha=alpha)
+    return out
 
 
 def reopening_amplitude(time: np.ndarray, fingers: np.ndarray, t_p: float) -> float:

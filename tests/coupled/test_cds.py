@@ -6,6 +6,8 @@ from graspds.coupled import CDS
 from graspds.coupled import cds as cds_module
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
 from graspds.ds import SEDS
+from graspds.ds.seds_choice import fit_seds_choosing_k
+from graspds.ds.seds_selection import reproduction_error
 from graspds.errors import DemoError, NotFittedError, ParameterError
 from graspds.mixtures import GMR
 
@@ -190,7 +192,9 @@ def no_fitting(monkeypatch):
     (dict(coupling=lambda X: np.linalg.norm(X, axis=1) + 1.0), r"Psi\(0\)"),
     (dict(coupling=lambda X: np.cos(np.linalg.norm(X, axis=1)) - 1.0), "monotonic"),
     (dict(coupling=42), "callable"),
-    (dict(n_components_hand=0), "n_components_hand"), (dict(n_components_inference=1.5), "n_components_inference"),
+    (dict(n_components_hand=0), "n_components_hand"), (dict(n_components_hand=(2, 2)), "n_components_hand"),
+    (dict(n_components_fingers=(3, 0)), "n_components_fingers"), (dict(n_components_inference=1.5), "n_components_inference"),
+    (dict(n_components_inference=(2, 3)), "n_components_inference"),
     (dict(max_components=0), "max_components"), (dict(reg_covar=0.0), "reg_covar"),
     (dict(orientation="yes"), "orientation"), (dict(seds_options={"n_components": 3}), "seds_options"),
 ])
@@ -227,3 +231,18 @@ def test_unfitted_use():
         cds.inferred_fingers(np.zeros(3))
     with pytest.raises(NotFittedError):
         cds.hand_slice
+
+
+def test_hand_components_chosen_among_candidates(demos3d, small_seds, tmp_path):
+    cds = CDS((1, 2), 2, 2, n_components_orientation=2, seds_options=small_seds,
+              random_state=0).fit(demos3d)
+    hand = demos3d.hand_demos()
+    fits = {k: fit_seds_choosing_k(k, hand, max_components=cds.max_components,
+                                   random_state=cds.hand_ds_.random_state, **small_seds)
+            for k in (1, 2)}
+    errors = {k: reproduction_error(m, hand) for k, m in fits.items()}
+    assert cds.hand_ds_.n_components_ == min(errors, key=errors.get)
+    loaded = graspds.load(graspds.save(cds, tmp_path / "cds.npz"))
+    assert list(loaded.n_components_hand) == [1, 2]
+    S = _states(cds, 5)
+    np.testing.assert_array_equal(loaded._rates_many(S, 0.01), cds._rates_many(S, 0.01))

@@ -4,6 +4,7 @@ import pytest
 import graspds
 from graspds.coupled import ImplicitCouplingDS
 from graspds.ds import GMRDS, SEDS
+from graspds.ds.seds_selection import reproduction_error
 from graspds.errors import DemoError, NotFittedError, ParameterError
 
 
@@ -62,3 +63,19 @@ def test_bad_demos_and_unfitted(demos3d, make_demos):
         ImplicitCouplingDS(2).fit(make_demos(orientation=False))
     with pytest.raises(NotFittedError):
         ImplicitCouplingDS().step(np.zeros(12), 0.01)
+
+
+def test_components_chosen_among_candidates(demos3d, small_seds):
+    model = ImplicitCouplingDS((1, 2), seds_options=small_seds, random_state=0).fit(demos3d)
+    joint = demos3d.joint_demos()
+    errors = {k: reproduction_error(SEDS(k, random_state=0, **small_seds).fit(joint), joint)
+              for k in (1, 2)}
+    assert model.ds_.n_components_ == min(errors, key=errors.get)
+
+
+@pytest.mark.parametrize("n_components, estimator, match", [
+    ((2, 3), "gmr", "estimator='seds'"), ((2, 2), "seds", "n_components"), (0, "seds", "n_components"),
+])
+def test_bad_candidates(demos3d, n_components, estimator, match):
+    with pytest.raises(ParameterError, match=match):
+        ImplicitCouplingDS(n_components, estimator=estimator).fit(demos3d)

@@ -32,6 +32,7 @@ from threadpoolctl import threadpool_limits
 
 from ..ds import SEDS, DynamicalSystem, Trajectory
 from ..ds.base import Perturbation
+from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
 from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, AnchoredGaussianMixture
@@ -95,12 +96,15 @@ class CDS(JointLayout, DynamicalSystem):
 
     Parameters
     ----------
-    n_components_hand, n_components_fingers, n_components_inference : int or None
-        Gaussians of the hand SEDS, the finger SEDS and the inference mixtures
-        (fingers and orientation); None chooses each by BIC over
-        ``1..max_components``.
-    n_components_orientation : int or None
-        Gaussians of the orientation SEDS (None: BIC).
+    n_components_hand, n_components_fingers, n_components_orientation : int, None or sequence of int
+        Gaussians of the hand, finger and orientation SEDS. None chooses by BIC over
+        ``1..max_components``; a sequence fits one SEDS per candidate and keeps the
+        one that best reproduces its demos
+        (:func:`graspds.ds.seds_choice.fit_seds_choosing_k`). For the hand this
+        matters most: the fingers follow its distance to the grasp, so a hand model
+        that arrives beside the object leaves them half closed.
+    n_components_inference : int or None
+        Gaussians of the inference mixtures (fingers and orientation; None: BIC).
     alpha, beta : float
         Reaction speed and amplitude, ``> 0`` (thesis Sec. 2.4.3).
     coupling : callable or None
@@ -145,8 +149,8 @@ class CDS(JointLayout, DynamicalSystem):
                           "orientation_inference_", "grasp_posture_", "grasp_quat_", "hand_dim_",
                           "orientation_dim_", "n_fingers_", "attractor_")
 
-    def __init__(self, n_components_hand: int | None = None, n_components_fingers: int | None = None,
-                 n_components_inference: int | None = None, *, n_components_orientation: int | None = None,
+    def __init__(self, n_components_hand: Any = None, n_components_fingers: Any = None,
+                 n_components_inference: int | None = None, *, n_components_orientation: Any = None,
                  alpha: float = 1.0, beta: float = 1.0, coupling: Coupling | None = None,
                  orientation: bool = True, include_perturbed: bool = False, max_components: int = 6,
                  reg_covar: float = 1e-4, seds_options: dict | None = None, random_state: Any = None) -> None:
@@ -167,8 +171,9 @@ class CDS(JointLayout, DynamicalSystem):
     # ----------------------------------------------------------------- fitting
     def _check_params(self) -> dict:
         check_gains("CDS", self.alpha, self.beta)
-        for name in ("n_components_hand", "n_components_fingers", "n_components_inference",
-                     "n_components_orientation", "max_components"):
+        for name in ("n_components_hand", "n_components_fingers", "n_components_orientation"):
+            check_candidates("CDS", name, getattr(self, name))
+        for name in ("n_components_inference", "max_components"):
             v = getattr(self, name)
             if v is None and name != "max_components":
                 continue
@@ -214,8 +219,9 @@ class CDS(JointLayout, DynamicalSystem):
         seeds = np.random.default_rng(self.random_state).integers(0, 2**31 - 1, size=5)
         u = np.asarray(psi(X), dtype=np.float64)
 
-        def seds(K: int | None, seed: int, data: Any) -> SEDS:
-            return SEDS(K, max_components=self.max_components, random_state=int(seed), **options).fit(data)
+        def seds(K: Any, seed: int, data: Any) -> SEDS:
+            return fit_seds_choosing_k(K, data, max_components=self.max_components,
+                                       random_state=int(seed), **options)
 
         def inference(Y: np.ndarray, seed: int, what: str) -> AnchoredGaussianMixture:
             with threadpool_limits(limits=1, user_api="blas"):

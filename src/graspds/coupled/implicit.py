@@ -9,12 +9,15 @@ thesis shows makes grasps fail (Figs. 2.7, 2.8, 2.13).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from ..data import Demo, DemoSet
 from ..ds import GMRDS, SEDS, DynamicalSystem, MixtureDS
+from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
 from ..errors import ParameterError
 from ..io import register_model
 from .cds import SEDS_OPTIONS
@@ -34,8 +37,10 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
 
     Parameters
     ----------
-    n_components : int or None
-        Gaussians ``K``; None chooses ``K`` by BIC over ``1..max_components``.
+    n_components : int, None or sequence of int
+        Gaussians ``K``; None chooses ``K`` by BIC over ``1..max_components``; a
+        sequence (SEDS only) fits one model per candidate and keeps the best
+        reproduction (:func:`graspds.ds.seds_choice.fit_seds_choosing_k`).
     estimator : {"seds", "gmr"}
         :class:`graspds.ds.SEDS` (stable; default) or the unconstrained
         :class:`graspds.ds.GMRDS`.
@@ -62,7 +67,7 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
     _fitted_attributes = ("ds_", "grasp_posture_", "grasp_quat_", "hand_dim_", "orientation_dim_",
                           "n_fingers_", "attractor_")
 
-    def __init__(self, n_components: int | None = None, *, estimator: str = "seds", orientation: bool = True,
+    def __init__(self, n_components: Any = None, *, estimator: str = "seds", orientation: bool = True,
                  include_perturbed: bool = False, max_components: int = 6, seds_options: dict | None = None,
                  random_state: Any = None) -> None:
         self.n_components = n_components
@@ -73,7 +78,8 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
         self.seds_options = seds_options
         self.random_state = random_state
 
-    def _estimator(self) -> MixtureDS:
+    def _estimator(self) -> Callable[[DemoSet], MixtureDS]:
+        """The fitting function of the joint mixture DS: ``fit(joint_demos) -> model``."""
         if self.estimator not in ESTIMATORS:
             raise ParameterError(f"ImplicitCouplingDS: estimator must be one of {ESTIMATORS}, got {self.estimator!r}")
         options = {} if self.seds_options is None else self.seds_options
@@ -81,9 +87,16 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
         if not isinstance(options, dict) or set(options) - set(allowed):
             raise ParameterError(f"ImplicitCouplingDS: seds_options must be a dict with keys among {list(allowed)} "
                                  f"for estimator={self.estimator!r}, got {self.seds_options!r}")
+        check_candidates("ImplicitCouplingDS", "n_components", self.n_components)
+        if isinstance(self.n_components, (list, tuple)):
+            if self.estimator != "seds":
+                raise ParameterError("ImplicitCouplingDS: candidate n_components (a sequence) need "
+                                     f"estimator='seds', got estimator={self.estimator!r}")
+            return partial(fit_seds_choosing_k, self.n_components, max_components=self.max_components,
+                           random_state=self.random_state, **options)
         cls = SEDS if self.estimator == "seds" else GMRDS
         return cls(self.n_components, max_components=self.max_components, random_state=self.random_state,
-                   **options)
+                   **options).fit
 
     def fit(self, demos: Any) -> ImplicitCouplingDS:
         """Fit the joint mixture DS on a :class:`graspds.data.ReachGraspDemoSet`;
@@ -96,7 +109,7 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
         DemoError
             As :meth:`graspds.coupled.CDS.fit`.
         """
-        model = self._estimator()
+        fit_joint = self._estimator()
         for name in ("orientation", "include_perturbed"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"ImplicitCouplingDS: {name} must be True or False, got {getattr(self, name)!r}")
@@ -107,7 +120,7 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
             keep = np.r_[0:d_x, d_x + 3:joint.dim]
             joint = DemoSet(tuple(Demo(d.t, d.x[:, keep], d.xdot[:, keep]) for d in joint),
                             np.zeros(keep.size), joint.frame, joint.name, end_atol=joint.end_atol)
-        self.ds_ = model.fit(joint)
+        self.ds_ = fit_joint(joint)
         self.grasp_posture_ = np.array(demos.grasp_posture, dtype=np.float64)
         self.grasp_quat_ = np.array(demos.grasp_quat, dtype=np.float64)
         self.hand_dim_ = int(d_x)

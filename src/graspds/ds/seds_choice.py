@@ -1,0 +1,68 @@
+"""Choosing the number of SEDS Gaussians by how well the fitted models reproduce the
+demonstrations.
+
+BIC scores the initial mixture's density, not the dynamics SEDS ends with: on the
+robot reach-to-grasp demos of the CDS bench, the best ``K`` for one draw of demos is
+a poor one for the next (with ``K = 4`` the hand of one draw arrives 2 cm beside the
+ball, seed 1, while ``K = 5`` arrives within 2 mm), and the reproduction error of
+:func:`graspds.ds.seds_selection.reproduction_error` on the training demos ranks the
+candidates as their closed-loop grasps do. :func:`fit_seds_choosing_k` fits one SEDS
+per candidate ``K`` and keeps the lowest reproduction error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..data import DemoSet
+from ..errors import ParameterError
+from .seds import SEDS
+from .seds_selection import reproduction_error
+
+
+def check_candidates(owner: str, name: str, value: Any) -> None:
+    """ParameterError unless ``value`` is None, a positive int or a non-empty sequence
+    of distinct positive ints (candidate ``K``)."""
+    if value is None:
+        return
+    values = list(value) if isinstance(value, (list, tuple)) else [value]
+    ok = len(values) > 0 and len(set(values)) == len(values) and all(
+        not isinstance(v, bool) and isinstance(v, (int, np.integer)) and v >= 1 for v in values)
+    if not ok:
+        raise ParameterError(f"{owner}: {name} must be a positive integer, None (BIC) or a sequence "
+                             f"of distinct positive integers (candidates chosen by reproduction "
+                             f"error), got {value!r}")
+
+
+def fit_seds_choosing_k(n_components: int | Sequence[int] | None, demos: DemoSet,
+                        **seds_kwargs: Any) -> SEDS:
+    """A SEDS fitted on ``demos``, with ``K`` chosen among candidates.
+
+    Parameters
+    ----------
+    n_components : int, None or sequence of int
+        One ``K`` (or None: BIC) fits a single SEDS; a sequence fits one SEDS per
+        candidate (same ``random_state``) and keeps the one whose rollouts from the
+        demos' starts reproduce them best (mean DTW distance, position units; ties go
+        to the first candidate).
+    demos : DemoSet
+    **seds_kwargs
+        Further :class:`SEDS` hyper-parameters.
+
+    Returns
+    -------
+    SEDS
+        Fitted; a sequence's winner has ``n_components`` set to its ``K``.
+    """
+    if not isinstance(n_components, (list, tuple)):
+        return SEDS(n_components, **seds_kwargs).fit(demos)
+    best = None
+    for k in n_components:
+        model = SEDS(int(k), **seds_kwargs).fit(demos)
+        error = reproduction_error(model, demos)
+        if best is None or error < best[0]:
+            best = (error, model)
+    return best[1]

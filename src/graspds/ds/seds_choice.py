@@ -1,13 +1,15 @@
 """Choosing the number of SEDS Gaussians by how well the fitted models reproduce the
 demonstrations.
 
-BIC scores the initial mixture's density, not the dynamics SEDS ends with: on the
-robot reach-to-grasp demos of the CDS bench, the best ``K`` for one draw of demos is
-a poor one for the next (with ``K = 4`` the hand of one draw arrives 2 cm beside the
-ball, seed 1, while ``K = 5`` arrives within 2 mm), and the reproduction error of
-:func:`graspds.ds.seds_selection.reproduction_error` on the training demos ranks the
-candidates as their closed-loop grasps do. :func:`fit_seds_choosing_k` fits one SEDS
-per candidate ``K`` and keeps the lowest reproduction error.
+BIC scores the initial mixture's density, not the dynamics SEDS ends with, and a
+fixed ``K`` suits one draw of demonstrations and not the next. On the robot
+reach-to-grasp demos of the CDS bench (three demo draws, hand models with K = 3, 4, 5
+and two seeds each), the reproduction error of
+:func:`graspds.ds.seds_selection.reproduction_error` on the training demos picked in
+every draw a model whose hand arrives over the ball: lateral error when the hand
+reaches the ball's height, median over 30 workspace starts, 1.5-2.1 mm, against 19-20
+mm for K = 4 on one draw. :func:`fit_seds_choosing_k` fits one SEDS per candidate
+``K`` and keeps the lowest reproduction error.
 """
 
 from __future__ import annotations

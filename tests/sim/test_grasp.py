@@ -4,7 +4,8 @@ import pytest
 from graspds.errors import ParameterError
 from graspds.sim import HANDS, Sphere, Stand, build_scene
 from graspds.sim.episode import run_episode
-from graspds.sim.grasp import enclosure_margin, is_enclosed
+from graspds.sim.grasp import enclosure_margin, hand_hull_points, is_enclosed
+from graspds.sim.objects import Cylinder
 from graspds.sim.grasp_planner import TopGraspPlanner
 from graspds.sim.grasp_pose import sphere_hold_point, sphere_top_grasp, top_grasp_quat
 from graspds.sim.grasp_trials import (HAND_GAP, RADIUS_RANGE, TRIAL_KINDS, BallTrial,
@@ -57,6 +58,26 @@ def test_open_hand_away_from_the_ball_does_not_enclose_it_and_the_lift_rises_10_
     ep = run_episode(HoldPolicy(), scene, duration=0.2, lift_test=True)
     assert abs(ep.grasp.hand_rise - LIFT_HEIGHT) < 0.003
     assert abs(ep.grasp.object_rise) < 1e-3 and not ep.grasp.success
+
+
+@pytest.mark.sim
+def test_enclosure_is_judged_at_the_grasp_point_when_an_object_has_one():
+    from scipy.spatial import ConvexHull
+
+    tool = Cylinder("tool", position=(0.5, 0.0, 0.06), radius=0.008, half_height=0.06,
+                    grasp_point=(0.0, 0.0, 0.04))
+    scene = build_scene("panda", "inspire", objects=[tool])
+    hull = ConvexHull(hand_hull_points(scene))
+
+    def margin(point):
+        return -np.max(hull.equations[:, :3] @ point + hull.equations[:, 3])
+
+    top = np.array([0.5, 0.0, 0.10])
+    assert enclosure_margin(scene, "tool") == pytest.approx(margin(top), abs=1e-9)
+    assert abs(margin(top) - margin(np.array([0.5, 0.0, 0.06]))) > 1e-3
+    with pytest.raises(ParameterError, match="grasp_point"):
+        build_scene("panda", "inspire", objects=[Cylinder("bad", position=(0.5, 0, 0.06),
+                                                          grasp_point=(0.0, 0.0))])
 
 
 @pytest.mark.sim

@@ -1,8 +1,9 @@
 """Hand-object contacts and a grasp outcome a person would accept.
 
-A grasp of object ``o`` succeeds when (i) ``o`` is enclosed by the hand: its centre lies
-in the hollow of the hand, the convex hull of the bounding boxes of palm and phalanges
-(an open, flat hand has almost no such volume; a closed one wraps it), (ii) at least
+A grasp of object ``o`` succeeds when (i) ``o`` is enclosed by the hand: its centre (or
+its ``grasp_point``, :mod:`graspds.sim.objects`) lies in the hollow of the hand, the
+convex hull of the bounding boxes of palm and phalanges (an open, flat hand has almost
+no such volume; a closed one wraps it), (ii) at least
 two different fingers touch it, and (iii) it stays in the hand while the arm lifts it by
 ``LIFT_HEIGHT`` = 10 cm: it rises with the hand to within ``LIFT_TOLERANCE``.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
@@ -73,10 +75,13 @@ def hand_hull_points(scene: Scene) -> np.ndarray:
 
 
 def enclosure_margin(scene: Scene, name: str) -> float:
-    """Signed distance (m) of the centre of mass of object ``name`` inside the convex hull
-    of the hand's bounding-box corners (:func:`hand_hull_points`): positive inside,
-    negative outside; ``-inf`` if the hull is degenerate."""
-    centre = scene.data.xipos[scene.model.body(name).id]
+    """Signed distance (m) of the grasped point of object ``name`` (its ``grasp_point``
+    site ``"<name>/grasp"``, else its centre of mass) inside the convex hull of the
+    hand's bounding-box corners (:func:`hand_hull_points`): positive inside, negative
+    outside; ``-inf`` if the hull is degenerate."""
+    m = scene.model
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}/grasp")
+    centre = scene.data.site_xpos[site] if site >= 0 else scene.data.xipos[m.body(name).id]
     try:
         hull = ConvexHull(hand_hull_points(scene))
     except QhullError:

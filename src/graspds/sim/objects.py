@@ -73,7 +73,12 @@ class SceneObject:
 @dataclass(frozen=True)
 class _FreeObject(SceneObject):
     """A graspable rigid body with a free joint: sliding ``friction`` and
-    ``rolling_friction`` (m) against whatever it touches."""
+    ``rolling_friction`` (m) against whatever it touches.
+
+    ``grasp_point`` (object frame, m; default None: the centre of mass) is the part a
+    grasp must hold: the enclosure test of :mod:`graspds.sim.grasp` asks for it to
+    lie inside the hand (site ``"<name>/grasp"``), e.g. the pinched part near a tool's
+    top rather than its middle."""
 
     quat: Quat = (1.0, 0.0, 0.0, 0.0)
     mass: float = 0.1
@@ -81,6 +86,7 @@ class _FreeObject(SceneObject):
     friction: float = 1.0
     rolling_friction: float = 0.002
     hold: bool = False
+    grasp_point: Vec3 | None = None
 
     free = True
 
@@ -93,6 +99,13 @@ class _FreeObject(SceneObject):
         body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
                                        quat=list(self.quat))
         body.add_freejoint(name=f"{self.name}/free")
+        if self.grasp_point is not None:
+            point = np.asarray(self.grasp_point, float)
+            if point.shape != (3,) or not np.all(np.isfinite(point)):
+                raise ParameterError(f"{self.name}: grasp_point must be a finite (3,) point in "
+                                     f"the object frame (m), got {self.grasp_point!r}")
+            body.add_site(name=f"{self.name}/grasp", pos=point.tolist(), size=[0.005, 0, 0],
+                          group=3)
         return body
 
     def _geom(self, body: mujoco.MjsBody, **kwargs) -> mujoco.MjsGeom:

@@ -16,21 +16,22 @@ from graspds.bench.cds_sim_demos import POWER_TOP, grasp_pose, home_grasp_pose  
 from graspds.bench.cds_sim_models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
 from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
-                                          adaptation_time, reach_time, reaction_time,
+                                          finger_rejoin_time, reach_time, reaction_time,
+                                          recovery_time,
                                           reopening_amplitude)
 from graspds.sim.coupled_policy import relative_rotation_vector  # noqa: E402
 
 
-def test_adaptation_time_waits_until_the_fingers_stay_within_the_tolerance():
+def test_finger_rejoin_time_waits_until_the_fingers_stay_within_the_tolerance():
     t = np.arange(0.0, 5.0, 0.01)
     ref = np.zeros((t.size, 6))
     err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
     err = err + np.where((t > 2.5) & (t < 3.0), 0.1, 0.0)  # a second excursion
     fingers = ref + err[:, None]
-    assert adaptation_time(t, fingers, ref, 1.0) == pytest.approx(2.0, abs=0.011)
+    assert finger_rejoin_time(t, fingers, ref, 1.0) == pytest.approx(2.0, abs=0.011)
     never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
-    assert np.isnan(adaptation_time(t, never, ref, 1.0))
-    assert adaptation_time(t, ref + 0.5 * ADAPT_TOL, ref, 1.0) == 0.0
+    assert np.isnan(finger_rejoin_time(t, never, ref, 1.0))
+    assert finger_rejoin_time(t, ref + 0.5 * ADAPT_TOL, ref, 1.0) == 0.0
 
 
 def test_reaction_time_is_the_90_percent_recovery_after_the_peak():
@@ -53,6 +54,13 @@ def test_reopening_amplitude_and_reach_time():
     x[:, 2] = np.maximum(0.3 - 0.1 * t, 0.0)
     assert reach_time(t, x, 1.0) == pytest.approx((0.3 - REACH_RADIUS) / 0.1 - 1.0, abs=0.011)
     assert np.isnan(reach_time(t, x + 1.0, 1.0))
+
+
+def test_recovery_is_the_later_of_fingers_and_reach():
+    assert recovery_time(0.1, 3.0) == 3.0
+    assert recovery_time(4.5, 3.0) == 4.5
+    assert np.isnan(recovery_time(float("nan"), 3.0))
+    assert np.isnan(recovery_time(0.1, float("nan")))
 
 
 def test_intercept_alpha_speeds_up_only_when_the_reaction_is_too_slow():
@@ -113,6 +121,7 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
     assert set(summary["dT_adapt_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_reach_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_react_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
+    assert set(summary["dT_fingers_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert len(summary["dT_adapt_by_alpha"]) == 5
     assert summary["switch_trials"] == 4 and summary["push_trials"] == 2
     assert all(isinstance(r["measure"], str) for r in rows)

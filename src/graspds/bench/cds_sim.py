@@ -34,9 +34,10 @@ from .cds_sim_demos import HAND
 from .cds_sim_models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
                              SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .cds_sim_trials import (ADAPT_TOL, CoupledRun, adaptation_time, ball_object, failure_summary,
+from .cds_sim_trials import (ADAPT_TOL, CoupledRun, ball_object, failure_summary,
                              hold_points, success_rate, with_alpha,
-                             inferred_reference, object_frame_positions, reach_time,
+                             finger_rejoin_time, inferred_reference, object_frame_positions,
+                             reach_time, recovery_time,
                              reaction_time, reopening_amplitude, run_coupled)
 
 SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
@@ -48,7 +49,10 @@ ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
 PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
 GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 3, 1  # each at every T_p (quick: 1.5 s)
 PINCH_TRIALS, QUICK_PINCH_TRIALS = 4, 0  # pinch-only control trials
-PUSH_POLICY_TIME = 6.5  # s
+#: Policy time (s) of a push trial before the lift test. A push at up to 3 s leaves a
+#: re-reach of ~3.2 s (dT_reach of the switch) and the closure: with 6.5 s, 5 and 7
+#: of 50 trials (seeds 1, 2) ended 2-3 cm short of the grasp, fingers half closed.
+PUSH_POLICY_TIME = 8.0
 PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
 PUSH_DISTANCE = (0.05, 0.12)  # m
 TARGET_SUCCESS = 0.98
@@ -70,13 +74,15 @@ def _spread(values) -> float:
 
 
 def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
-    """Reopening amplitude and dT_adapt (reference: the CDS' inference model)."""
+    """Reopening amplitude, dT_fingers, dT_reach, dT_adapt and dT_react (reference: the
+    CDS' inference model; :mod:`.cds_sim_trials`)."""
     tr = run.trace
     ref = inferred_reference(tr, lambda key: cds)
+    fingers = finger_rejoin_time(tr.time, tr.fingers, ref, t_p)
+    reach = reach_time(tr.time, tr.x, t_p)
     return {"reopening": reopening_amplitude(tr.time, tr.fingers, t_p),
-            "dT_adapt": adaptation_time(tr.time, tr.fingers, ref, t_p),
-            "dT_react": reaction_time(tr.time, tr.fingers, ref, t_p),
-            "dT_reach": reach_time(tr.time, tr.x, t_p), "reference": ref}
+            "dT_fingers": fingers, "dT_reach": reach, "dT_adapt": recovery_time(fingers, reach),
+            "dT_react": reaction_time(tr.time, tr.fingers, ref, t_p), "reference": ref}
 
 
 def _switch_run(model, pair, t_p: float) -> CoupledRun:
@@ -119,36 +125,41 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
         summary[f"{method}_success_rate_switch"] = rate
         summary[f"{method}_reopening_switch"] = float(np.mean(
             [m["reopening"] for m in measures[method]]))
-        by_tp, react_by_tp, reach_by_tp = {}, {}, {}
+        by_tp, react_by_tp, reach_by_tp, fingers_by_tp = {}, {}, {}, {}
         for t_p in SWITCH_TIMES:
             sel = [m for m, tp in zip(measures[method], t_ps) if tp == t_p]
             ok = [r.success for r, tp in zip(runs[method], t_ps) if tp == t_p]
             dts = np.array([m["dT_adapt"] for m in sel])
             react = np.array([m["dT_react"] for m in sel])
             reach = np.array([m["dT_reach"] for m in sel])
+            fingers = np.array([m["dT_fingers"] for m in sel])
             by_tp[t_p], react_by_tp[t_p] = _nanmean(dts), _nanmean(react)
-            reach_by_tp[t_p] = _nanmean(reach)
+            reach_by_tp[t_p], fingers_by_tp[t_p] = _nanmean(reach), _nanmean(fingers)
             rows.append({"measure": f"{method}_switch_Tp_{t_p}", "value": by_tp[t_p],
                          "unit": "s", "trials": len(sel),
                          "success_rate": float(np.mean(ok)) if ok else float("nan"),
                          "dT_adapt_sd": _nanstd(dts),
                          "not_recovered": int(np.sum(~np.isfinite(dts))),
                          "dT_react": react_by_tp[t_p], "dT_reach": reach_by_tp[t_p],
-                         "dT_reach_sd": _nanstd(reach),
+                         "dT_reach_sd": _nanstd(reach), "dT_fingers": fingers_by_tp[t_p],
+                         "fingers_not_rejoined": int(np.sum(~np.isfinite(fingers))),
                          "reopening": float(np.mean([m["reopening"] for m in sel])),
-                         "what": f"mean dT_adapt (fingers back within {ADAPT_TOL} curl of the "
-                                 "inferred posture for good; not_recovered: never), dT_react "
-                                 "(90 % of the first finger error undone), dT_reach (hand "
-                                 "within 2 cm of the new grasp point), reopening amplitude "
-                                 f"(curl) at T_p = {t_p} s"})
+                         "what": "mean dT_adapt (recovery: fingers back in step and hand "
+                                 f"at the new grasp; not_recovered: never), dT_fingers "
+                                 f"(fingers back within {ADAPT_TOL} curl of the inferred "
+                                 "posture for good), dT_reach (hand within 2 cm of the new "
+                                 "grasp point), dT_react (90 % of the first finger error "
+                                 f"undone), reopening amplitude (curl) at T_p = {t_p} s"})
         prefix = "" if method == "cds" else "gmm_"
         summary[f"{prefix}dT_adapt_by_Tp"] = {str(t): v for t, v in by_tp.items()}
         summary[f"{prefix}dT_react_by_Tp"] = {str(t): v for t, v in react_by_tp.items()}
         summary[f"{prefix}dT_reach_by_Tp"] = {str(t): v for t, v in reach_by_tp.items()}
+        summary[f"{prefix}dT_fingers_by_Tp"] = {str(t): v for t, v in fingers_by_tp.items()}
     spread = _spread(summary["dT_adapt_by_Tp"].values())
     summary["dT_adapt_spread"] = spread
     summary["dT_react_spread"] = _spread(summary["dT_react_by_Tp"].values())
     summary["dT_reach_spread"] = _spread(summary["dT_reach_by_Tp"].values())
+    summary["dT_fingers_spread"] = _spread(summary["dT_fingers_by_Tp"].values())
     summary["dT_adapt_target_met"] = bool(spread < TARGET_DT_SPREAD)
     summary["switch_trials"] = n_trials
     alpha_rows, alpha_summary, alpha_runs = _alpha_sweep(models, alpha_trials, seed)
@@ -166,7 +177,8 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
                                 [measures["cds"][i] for i in sel], list(SWITCH_TIMES),
                                 summary["dT_adapt_by_Tp"], measures["cds"], t_ps)
         plots.plot_alpha(plots_dir / "cds_sim_alpha.png", alpha_runs,
-                         alpha_summary["dT_adapt_by_alpha"], alpha_summary["dT_react_by_alpha"])
+                         alpha_summary["dT_adapt_by_alpha"], alpha_summary["dT_react_by_alpha"],
+                         alpha_summary["dT_fingers_by_alpha"])
     return rows, summary
 
 
@@ -175,7 +187,7 @@ def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
     rng = np.random.default_rng([seed, 20])
     pairs = [side_by_side_pair(rng) for _ in range(n_per_alpha)]
     base = float(models.power.alpha)
-    rows, by_alpha, react_by_alpha, examples = [], {}, {}, {}
+    rows, by_alpha, react_by_alpha, fingers_by_alpha, examples = [], {}, {}, {}, {}
     for factor in ALPHA_FACTORS:
         alpha = base * factor
         cds = with_alpha(models.power, alpha)
@@ -184,15 +196,17 @@ def _alpha_sweep(models: SimModels, n_per_alpha: int, seed: int):
         dts = np.array([m["dT_adapt"] for m in ms])
         by_alpha[alpha] = _nanmean(dts)
         react_by_alpha[alpha] = _nanmean(np.array([m["dT_react"] for m in ms]))
+        fingers_by_alpha[alpha] = _nanmean(np.array([m["dT_fingers"] for m in ms]))
         examples[alpha] = (results[0], ms[0])
         rows.append({"measure": f"cds_alpha_{alpha:.3g}", "value": by_alpha[alpha], "unit": "s",
                      "trials": len(pairs), "success_rate": success_rate(results),
                      "not_recovered": int(np.sum(~np.isfinite(dts))),
-                     "dT_react": react_by_alpha[alpha],
-                     "what": f"mean dT_adapt at T_p = {ALPHA_SWITCH_TIME} s with alpha = "
-                             f"{factor} x the robot's"})
+                     "dT_react": react_by_alpha[alpha], "dT_fingers": fingers_by_alpha[alpha],
+                     "what": f"mean dT_adapt (recovery), dT_fingers and dT_react at T_p = "
+                             f"{ALPHA_SWITCH_TIME} s with alpha = {factor} x the robot's"})
     summary = {"dT_adapt_by_alpha": {f"{a:.3g}": v for a, v in by_alpha.items()},
                "dT_react_by_alpha": {f"{a:.3g}": v for a, v in react_by_alpha.items()},
+               "dT_fingers_by_alpha": {f"{a:.3g}": v for a, v in fingers_by_alpha.items()},
                "alpha_robot": base}
     return rows, summary, examples
 
@@ -253,12 +267,15 @@ TOOL_FRAME = HeadingFrame(yaw_offset=HAND.top_grasp_yaw, offsets={"tool": tool_o
 
 def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> CoupledRun:
     """Reach for the thin tool with the pinch model; at ``t_p`` (None: never) the
-    target becomes the ball and the power model takes over."""
+    target becomes the ball and the power model takes over. The tool's enclosure is
+    judged at its pinched point (``grasp_point``), not at its middle 4 cm lower, which no
+    pinch encloses."""
     from ..coupled import CDSSet
 
     x, y, _ = tool.centre
     objects = [Cylinder("tool", position=(x, y, TOOL_HALF_HEIGHT), radius=TOOL_RADIUS,
-                        half_height=TOOL_HALF_HEIGHT, mass=0.05, rgba=(0.95, 0.6, 0.1, 1.0)),
+                        half_height=TOOL_HALF_HEIGHT, mass=0.05, rgba=(0.95, 0.6, 0.1, 1.0),
+                        grasp_point=tuple(tool_offset().tolist())),
                ball_object("ball", ball)]
     hold = {"tool": np.array(PINCH_POINT), **hold_points({"ball": ball})}
     models_by_target = CDSSet({"tool": models.pinch, "ball": models.power})
@@ -284,8 +301,10 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
             ref = inferred_reference(run.trace, cds_of)
             runs.append(run)
             t_ps.append(t_p)
-            ms.append({"reference": ref,
-                       "dT_adapt": adaptation_time(run.trace.time, run.trace.fingers, ref, t_p),
+            fingers = finger_rejoin_time(run.trace.time, run.trace.fingers, ref, t_p)
+            reach = reach_time(run.trace.time, run.trace.x, t_p)
+            ms.append({"reference": ref, "dT_fingers": fingers,
+                       "dT_adapt": recovery_time(fingers, reach),
                        "reopening": reopening_amplitude(run.trace.time, run.trace.fingers, t_p)})
     control = [_grasp_switch_run(models, tool, ball, None)
                for tool, ball in (side_by_side_pair(rng) for _ in range(pinch_trials))]

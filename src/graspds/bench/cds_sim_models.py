@@ -27,13 +27,15 @@ from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGras
 #: that distance (~0.45 curl): 0 of 6 unperturbed grasps at trial-workspace positions
 #: held the ball, against 5 of 6 with 0 (seed-0 fits, diagnostic runs).
 PRESS = 0.0
-#: Ball radii (m) of the CDS trials. The grasp-trial workspace goes to 4.5 cm for the
-#: scripted grasp, which presses and closes the fingers fully; with the grasp points
-#: 1 cm into the ball, the CDS hand stopped on the ball short of its attractor, where
-#: the fingers are at the inferred posture (~0.7 curl), and balls of 4.3-4.5 cm ended
-#: 2-6 mm outside the hand's hull (8 of 8 unperturbed grasps failed the enclosure
-#: test, seed 3; not re-measured with PRESS = 0).
-RADIUS_RANGE = (0.03, 0.04)
+#: Ball radii (m) of the CDS trials. One power-grasp CDS has one finger closure per
+#: distance, whatever the ball's size (the demos' balls span the grasp-trial
+#: workspace, 3-4.5 cm): on balls of 3.8 cm and more the fingers, already at ~0.6 curl
+#: 2 cm before the grasp, touch the upper hemisphere before the palm arrives and hold
+#: the hand up, so the ball's centre ends just outside the hand's hull (by 1.5 mm, 4
+#: fingers on it, lifted 9 cm; seed 0). With hand K chosen by reproduction error, of
+#: the switch failures over seeds 0-1 (2 and 10 of 52) all but one had a second ball
+#: of 3.8-3.9 cm. Larger balls need their own model (demos with a wider aperture).
+RADIUS_RANGE = (0.03, 0.036)
 #: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's. (The
 #: fits are sensitive to the draws: demos drawn with RADIUS_RANGE instead gave a power
 #: CDS that succeeded in 25 % of the switch and 58 % of the push trials, seed 0.)
@@ -48,9 +50,10 @@ PINCH_DEPTH = 0.02
 #: Demo targets and demos per target (quick mode: fewer).
 TARGETS, PER_TARGET = 6, 2
 QUICK_TARGETS, QUICK_PER_TARGET = 4, 2
-#: Gaussians of the robot CDS (see make_cds).
-CDS_COMPONENTS = dict(n_components_hand=4, n_components_fingers=3, n_components_inference=4,
-                      n_components_orientation=2)
+#: Gaussians of the robot CDS (see make_cds); the hand's K is chosen among candidates
+#: by reproduction error (graspds.ds.seds_choice).
+CDS_COMPONENTS = dict(n_components_hand=(3, 4, 5), n_components_fingers=3,
+                      n_components_inference=4, n_components_orientation=2)
 #: SEDS options of every sub-model (CDS and baseline): a stability margin of 0.3
 #: (normalised units; SEDS default 0.02) removes nearly undamped modes of the finger
 #: SEDS (eigenvalues -0.04 +- 2.45i with 0.02, real parts <= -0.56 with 0.3) and
@@ -58,8 +61,9 @@ CDS_COMPONENTS = dict(n_components_hand=4, n_components_fingers=3, n_components_
 #: starts, median time to 1 cm of the grasp: 2.66 s against 2.78 s with 0.02 for 4
 #: Gaussians, 3.38 s against 3.88 s for 3; the demos take 3.24 s).
 SEDS_OPTIONS = {"stability_margin": 0.3}
-#: Gaussians of the single-GMM baseline over the 12-D joint state.
-GMM_COMPONENTS = 4
+#: Gaussians of the single-GMM baseline over the 12-D joint state: candidates, chosen
+#: as the CDS hand's.
+GMM_COMPONENTS = (3, 4, 5)
 #: Reaction speed on the robot. The finger SEDS fitted on these demos answers a finger
 #: error e with about 0.2 e /s (it averages the long still phase of the open hand with
 #: the closure), so with alpha = 1 the fingers would lag the inferred posture by

@@ -96,15 +96,17 @@ def plot_switch_times(path, runs: list[CoupledRun], measures: list[dict], t_ps: 
     bx.plot([float(k) for k in keys], [dt_by_tp[k] for k in keys], "o-", color="black",
             label="mean")
     bx.set_xlabel("switch instant T_p (s)")
-    bx.set_ylabel("dT_adapt (s)")
+    bx.set_ylabel("dT_adapt (s): fingers in step, hand at the grasp")
     bx.set_ylim(bottom=0.0)
     bx.set_title("Recovery time per T_p (thesis Table 2.1)")
     bx.legend(fontsize=8)
     return _save(fig, path)
 
 
-def plot_alpha(path, examples: dict, dt_by_alpha: dict, react_by_alpha: dict) -> Path:
-    """Fig. 2.14: index proximal traces for several alpha and dT_adapt versus alpha."""
+def plot_alpha(path, examples: dict, dt_by_alpha: dict, react_by_alpha: dict,
+               fingers_by_alpha: dict) -> Path:
+    """Fig. 2.14: index proximal traces for several alpha; dT_adapt, dT_fingers and
+    dT_react versus alpha."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     colors = plt.cm.plasma(np.linspace(0.0, 0.8, len(examples)))
     t_p = None
@@ -118,7 +120,9 @@ def plot_alpha(path, examples: dict, dt_by_alpha: dict, react_by_alpha: dict) ->
     ax.set_title("CDS, target switch: faster reaction with larger alpha")
     ax.legend(fontsize=8)
     alphas = [float(a) for a in dt_by_alpha]
-    bx.plot(alphas, list(dt_by_alpha.values()), "o-", label="dT_adapt (back in step for good)")
+    bx.plot(alphas, list(dt_by_alpha.values()), "o-",
+            label="dT_adapt (recovered: fingers in step, hand at the grasp)")
+    bx.plot(alphas, list(fingers_by_alpha.values()), "^-.", label="dT_fingers (back in step for good)")
     bx.plot(alphas, list(react_by_alpha.values()), "s--", label="dT_react (90 % of first error)")
     bx.set_xscale("log")
     bx.set_xlabel("alpha")

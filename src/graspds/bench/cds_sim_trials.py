@@ -10,15 +10,21 @@ reopening amplitude
     perturbation below its running maximum since the perturbation (curl units): how
     far the fingers reopen (Fig. 2.13(c)); before the peak aperture of the reach this
     includes the opening the reach would have made anyway;
-adaptation time ``dT_adapt``
+finger rejoin time ``dT_fingers``
     the time from the perturbation until the finger reference rejoins the posture the
     inference model assigns to the current hand position,
     ``phi~ = grasp_posture + E[f | Psi(x)]`` (Fig. 2.14: "the position the finger
     should have been in the unperturbed case"), and stays with it:
     ``e(t) = |phi(t) - phi~(t)|_inf <= ADAPT_TOL`` from then to the end of the policy's
     time (nan if never). A finger reference that lags the closing posture by more
-    than the tolerance has not recovered, so with a slow ``alpha`` this runs to the
+    than the tolerance has not rejoined, so with a slow ``alpha`` this runs to the
     end of the grasp;
+recovery time ``dT_adapt``
+    the thesis' "time it takes for the robot to completely recover from the
+    perturbation and reach the target position" (Sec. 2.5.3, Table 2.1, Fig. 2.14):
+    the later of ``dT_fingers`` and ``dT_reach`` (nan if either is). With a fast
+    ``alpha`` the fingers rejoin within tens of ms and the reach sets it; with a
+    slow one the fingers do;
 reaction time ``dT_react``
     the first reaction only: with ``e`` peaking at ``e_max`` within ``PEAK_WINDOW`` s
     of the perturbation, the first time after the peak with
@@ -164,7 +170,9 @@ def success_rate(runs: list[CoupledRun]) -> float:
 
 def failure_summary(runs: list[CoupledRun], labels: list[str]) -> str:
     """The failed trials, by label, with what the lift test found."""
-    bad = [f"{label}: enclosed={r.outcome.enclosed}, fingers={len(r.outcome.fingers)}"
+    bad = [f"{label}: enclosed={r.outcome.enclosed} (margin "
+           f"{1000 * r.outcome.enclosure_margin:.0f} mm), fingers={len(r.outcome.fingers)}, "
+           f"rise {100 * r.outcome.object_rise:.1f} cm"
            for r, label in zip(runs, labels) if not r.success]
     return "; ".join(bad) or "none"
 
@@ -185,9 +193,9 @@ def reopening_amplitude(time: np.ndarray, fingers: np.ndarray, t_p: float) -> fl
     return float(np.max(np.maximum.accumulate(fbar) - fbar))
 
 
-def adaptation_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
+def finger_rejoin_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
                     t_p: float) -> float:
-    """``dT_adapt`` (s, module docstring): from ``t_p`` until the inf-norm error stays
+    """``dT_fingers`` (s, module docstring): from ``t_p`` until the inf-norm error stays
     within ADAPT_TOL (0 if it never leaves, nan if it is still out at the end).
 
     ``fingers`` and ``reference`` are (n, 6) at ``time`` (n,).
@@ -216,6 +224,13 @@ def reaction_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
         return 0.0
     below = np.flatnonzero(err[peak:] <= max(REACT_FRACTION * err[peak], ADAPT_FLOOR))
     return float(t[peak + below[0]] - t_p) if below.size else float("nan")
+
+
+def recovery_time(dt_fingers: float, dt_reach: float) -> float:
+    """``dT_adapt`` (s, module docstring): the later of the finger rejoin time and the
+    hand's reach time (nan if either is nan)."""
+    return float(max(dt_fingers, dt_reach)) if np.isfinite(dt_fingers) and np.isfinite(dt_reach) \
+        else float("nan")
 
 
 def reach_time(time: np.ndarray, x: np.ndarray, t_p: float) -> float:

@@ -11,10 +11,11 @@ if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)
 
 import graspds.bench.cds_sim_falling as falling  # noqa: E402
+import graspds.bench.cds_sim_trials as trials  # noqa: E402
 from graspds.bench.cds_sim_falling import (B_MIN_AZIMUTH, CatchPlanner,  # noqa: E402
-                                           FullWeightOnTouch, azimuth, fall_time,
-                                           falling_pair, plan_catch, time_to_curl,
-                                           touch_checks)
+                                           azimuth, fall_time, falling_pair, plan_catch,
+                                           time_to_curl)
+from graspds.bench.cds_sim_trials import SlowFall  # noqa: E402
 from graspds.errors import ParameterError  # noqa: E402
 from graspds.sim.coupled_policy import HeadingFrame  # noqa: E402
 
@@ -129,26 +130,30 @@ class FakeScene:
     def __init__(self):
         self.handles = {"ball2": SimpleNamespace(body=3)}
         self.data = SimpleNamespace(xfrc_applied=np.zeros((5, 6)))
+        self.model = SimpleNamespace(body_subtreemass=np.full(5, 0.1))
 
 
-def test_full_weight_on_touch_removes_the_slow_fall_force_only_when_touched(monkeypatch):
-    scene = FakeScene()
-    scene.data.xfrc_applied[3, 2] = 0.4
-    ctx = SimpleNamespace(scene=scene)
+class FakeContext:
+    def __init__(self):
+        self.scene, self.watches = FakeScene(), []
+
+    def watch(self, check):
+        self.watches.append(check)
+
+
+def test_slow_fall_until_touch_restores_the_full_weight_at_the_first_touch(monkeypatch):
+    ctx = FakeContext()
     touching = []
-    monkeypatch.setattr(falling, "fingers_touching", lambda s, name: tuple(touching))
-    event = FullWeightOnTouch(1.5, "ball2")
-    assert event.apply(ctx) == "" and scene.data.xfrc_applied[3, 2] == 0.4
+    monkeypatch.setattr(trials, "fingers_touching", lambda scene, name: tuple(touching))
+    assert "until it touches" in SlowFall(1.0, "ball2", 0.9, until_touch=True).apply(ctx)
+    force = ctx.scene.data.xfrc_applied
+    assert force[3, 2] == pytest.approx(0.9 * 0.1 * 9.81) and len(ctx.watches) == 1
+    check = ctx.watches[0]
+    assert check(ctx) is None and force[3, 2] > 0.0  # not touched yet: still slowed
     touching.append("palm")
-    assert "full weight" in event.apply(ctx)
-    assert scene.data.xfrc_applied[3, 2] == 0.0
-    assert event.apply(ctx) == ""  # once only
-
-
-def test_touch_checks_cover_every_control_period_after_the_release():
-    checks = touch_checks("ball2", 1.0, 2.0, rate_hz=100.0)
-    assert len(checks) == 99 and all(c.name == "ball2" for c in checks)
-    np.testing.assert_allclose([c.time for c in checks], 1.0 + np.arange(1, 100) / 100.0)
+    assert "full weight" in check(ctx) and force[3, 2] == 0.0
+    SlowFall(1.0, "ball2", 0.9).apply(ctx)
+    assert len(ctx.watches) == 1  # without until_touch nothing is watched
 
 
 def test_falling_pairs_put_b_left_of_a_and_off_the_x_axis():

@@ -98,3 +98,22 @@ def test_run_episode_validates_its_inputs(ball_scene):
         run_episode(Bad(), ball_scene, duration=0.1)
     with pytest.raises(ParameterError, match="finger_target"):
         Command(finger_target=np.zeros(3))
+
+
+@pytest.mark.sim
+def test_watches_run_every_step_until_they_fire_and_are_logged_once():
+    from graspds.sim.perturbations import Perturbation
+
+    calls = []
+
+    class WatchAfter(Perturbation):
+        def apply(self, ctx):
+            ctx.watch(lambda c: (calls.append(c.scene.data.time)
+                                 or ("fired" if len(calls) == 5 else None)))
+            return "watching"
+
+    scene = build_scene("panda", "inspire", objects=[Sphere("b", position=(0.5, 0.0, 0.04))])
+    ep = run_episode(HoldPolicy(), scene, duration=0.2, perturbations=[WatchAfter(0.05)])
+    assert len(calls) == 5 and np.all(np.diff(calls) > 0)
+    fired = [(t, what) for t, what in ep.events if what == "fired"]
+    assert len(fired) == 1 and fired[0][0] == pytest.approx(0.05 + 0.04, abs=0.011)

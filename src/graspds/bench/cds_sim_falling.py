@@ -13,26 +13,24 @@ stands for slow motion of the flight only. Left on, it leaves a ball of 1.5 % of
 weight in the hand, which the closing fingers push out across the palm: 2 of 12
 catches held with the force on against 11 of 12 with the ball at its real weight from
 its first touch of the hand on (the same trials, seed-0 models; 0 vs 10 of 12 for
-seed 1). So the force goes when B first touches the hand (:class:`FullWeightOnTouch`);
+seed 1). So the force goes when B first touches the hand (``SlowFall(until_touch=True)``);
 the ball's own physics (mass, friction, contact) is unchanged.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..sim.grasp import fingers_touching
 from ..sim.objects import Sphere
-from ..sim.perturbations import DropObject, Perturbation, SwapTarget
+from ..sim.perturbations import DropObject, SwapTarget
 from ..sim.rotations import quat_to_matrix
 from . import cds_sim_plots as plots
 from .cds_sim_demos import FRAME
 from .cds_sim_models import SimModels, side_by_side_pair
-from .cds_sim_trials import (MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SlowFall, ball_object,
+from .cds_sim_trials import (MIN_SPEED, MIN_SPEED_RADIUS, SlowFall, ball_object,
                              failure_summary, hold_points, run_coupled, success_rate,
                              with_alpha)
 
@@ -207,32 +205,6 @@ class CatchPlanner:
         return c, self.rotation(c, target)
 
 
-@dataclass(frozen=True)
-class FullWeightOnTouch(Perturbation):
-    """At ``time``, if free object ``name`` touches the hand (palm or a finger), remove the
-    :class:`SlowFall` force on it (it weighs its real weight from then on); scheduled
-    every control period (:func:`touch_checks`), since the episode loop has no
-    per-step hook."""
-
-    name: str = ""
-
-    def apply(self, ctx) -> str:
-        scene = ctx.scene
-        body = scene.handles[self.name].body
-        if scene.data.xfrc_applied[body, 2] == 0.0 or not fingers_touching(scene, self.name):
-            return ""
-        scene.data.xfrc_applied[body, 2] = 0.0
-        return f"{self.name!r} touches the hand: full weight"
-
-
-def touch_checks(name: str, start: float, end: float,
-                 rate_hz: float = RATE_HZ) -> list[FullWeightOnTouch]:
-    """:class:`FullWeightOnTouch` checks of ``name`` every control period in
-    ``(start, end)`` s."""
-    n = int(round((end - start) * rate_hz))
-    return [FullWeightOnTouch(start + k / rate_hz, name) for k in range(1, n)]
-
-
 def azimuth(ball) -> float:
     """Azimuth (rad) of a drawn ball's centre about the base's z axis."""
     return float(np.arctan2(ball.centre[1], ball.centre[0]))
@@ -283,7 +255,7 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
                           hold=True, rgba=(0.2, 0.6, 0.9, 1.0))]
         events = [SlowFall(0.0, "ball2", fraction), SwapTarget(FALL_SWITCH_TIME, "ball2"),
                   DropObject(FALL_SWITCH_TIME, "ball2"),
-                  *touch_checks("ball2", FALL_SWITCH_TIME, FALL_POLICY_TIME),
+                  SlowFall(FALL_SWITCH_TIME, "ball2", fraction, until_touch=True),
                   SlowFall(FALL_POLICY_TIME, "ball2", 0.0)]  # full weight for the lift
         run = run_coupled(plan.models, objects, holds, FALL_POLICY_TIME, events, target="ball",
                           select=plan.select, frame=plan)

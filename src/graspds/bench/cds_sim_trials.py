@@ -47,7 +47,7 @@ import numpy as np
 
 from ..sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
 from ..sim.episode import Episode, run_episode
-from ..sim.grasp import GraspOutcome
+from ..sim.grasp import GraspOutcome, fingers_touching
 from ..sim.objects import SceneObject, Sphere
 from ..sim.perturbations import Perturbation
 from ..sim.rotations import quat_to_matrix
@@ -78,18 +78,31 @@ class SlowFall(Perturbation):
     falls (and weighs, in the hand) with ``(1 - fraction) g``.
 
     The force is written to the object's row of ``xfrc_applied``, which the episode loop
-    leaves alone (it only writes the palm's), so it stays until the next reset.
+    leaves alone (it only writes the palm's), so it stays until the next reset, or, with
+    ``until_touch``, until the object first touches the hand (palm or a finger; checked
+    every control step, :meth:`graspds.sim.episode.EpisodeContext.watch`), from when on
+    it has its real weight.
     """
 
     name: str = ""
     fraction: float = 0.0
+    until_touch: bool = False
 
     def apply(self, ctx) -> str:
         scene = ctx.scene
         body = scene.handles[self.name].body
         weight = float(scene.model.body_subtreemass[body]) * 9.81
         scene.data.xfrc_applied[body, 2] = self.fraction * weight
-        return f"{self.name!r} falls with {1 - self.fraction:.2f} g"
+        if self.until_touch:
+            ctx.watch(self._full_weight_on_touch)
+        return f"{self.name!r} falls with {1 - self.fraction:.2f} g" + (
+            " until it touches the hand" if self.until_touch else "")
+
+    def _full_weight_on_touch(self, ctx) -> str | None:
+        if not fingers_touching(ctx.scene, self.name):
+            return None
+        ctx.scene.data.xfrc_applied[ctx.scene.handles[self.name].body, 2] = 0.0
+        return f"{self.name!r} touches the hand: full weight"
 
 
 @dataclass

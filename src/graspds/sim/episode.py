@@ -15,7 +15,7 @@ the target object is judged then.
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -126,14 +126,35 @@ class Episode:
 
 
 class EpisodeContext:
-    """What perturbation events may act on: the scene, controllers, a kinematics copy
-    and the external pushes in progress."""
+    """What perturbation events may act on: the scene, controllers, a kinematics copy,
+    the external pushes in progress and the watches (conditions checked every control
+    step)."""
 
     def __init__(self, scene: Scene, arm: ArmController, fingers: FingerController) -> None:
         self.scene, self.arm, self.fingers = scene, arm, fingers
         self.kinematics = Kinematics(scene)
         self.palm_body = int(scene.hand_bodies[0])
         self._pushes: list[tuple[np.ndarray, float]] = []
+        self._watches: list[Callable[[EpisodeContext], str | None]] = []
+
+    def watch(self, check: Callable[[EpisodeContext], str | None]) -> None:
+        """Call ``check(ctx)`` at every later control step until it returns a
+        description (an event that happened, logged in :attr:`Episode.events`); then it
+        is dropped. For perturbations that wait for a condition, e.g. a first contact."""
+        self._watches.append(check)
+
+    def run_watches(self) -> list[str]:
+        """One round of the watches: the descriptions of those that fired (and are
+        dropped)."""
+        fired, kept = [], []
+        for check in self._watches:
+            what = check(self)
+            if what is None:
+                kept.append(check)
+            else:
+                fired.append(what)
+        self._watches = kept
+        return fired
 
     def push(self, force: np.ndarray, until: float) -> None:
         """Apply ``force`` (3,) N to the palm body until simulation time ``until``."""
@@ -243,6 +264,7 @@ def run_episode(
                 event = events[next_event]
                 ep.events.append((float(t), event.apply(ctx)))
                 next_event += 1
+            ep.events.extend((float(t), what) for what in ctx.run_watches())
             ctx.update_forces(t)
             mujoco.mj_step1(m, d)
             pairs = contact_pairs(scene)

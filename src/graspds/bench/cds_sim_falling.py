@@ -9,11 +9,11 @@ there, and ``alpha`` is set from the time to intercept (:func:`intercept_alpha`)
 
 Slowed gravity: a real 0.3 m fall lasts 0.25 s, far less than the arm needs to turn the
 palm up, so B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`). That force
-stands for slow motion of the flight only. Left on, it leaves a ball of 1.5 % of its
+stands for slow motion of the flight only. Left on, it leaves a ball of 1-1.5 % of its
 weight in the hand, which the closing fingers push out across the palm: 2 of 12
 catches held with the force on against 11 of 12 with the ball at its real weight from
-its first touch of the hand on (the same trials, seed-0 models; 0 vs 10 of 12 for
-seed 1). So the force goes when B first touches the hand (``SlowFall(until_touch=True)``);
+its first touch of the hand on (the same trials, 0.15 m/s^2, seed-0 models with hand
+K = 4; 0 vs 10 of 12 for seed 1). So the force goes when B first touches the hand (``SlowFall(until_touch=True)``);
 the ball's own physics (mass, friction, contact) is unchanged.
 """
 
@@ -37,7 +37,11 @@ from .cds_sim_trials import (MIN_SPEED, MIN_SPEED_RADIUS, SlowFall, ball_object,
 FALL_TRIALS, QUICK_FALL_TRIALS = 6, 1
 FALL_SWITCH_TIME = 1.0  # s: B is released and becomes the target
 FALL_HEIGHT = (0.40, 0.50)  # m: B's centre when released
-FALL_GRAVITY = 0.15  # m/s^2: the slowed free fall (SlowFall fraction 1 - 0.15 / 9.81)
+#: Slowed gravity of the fall (m/s^2, about 1 % of g: slow motion by ~10x). With the
+#: palm-up CDS of hand K chosen by reproduction error, 0.15 m/s^2 left the slower fit
+#: no catch point it reaches in time (the lowest, 0.12 m, in 10 of 12 trials): 3 and
+#: 10 of 12 catches (seed-0 and seed-1 models) against 7 and 12 of 12 with 0.10.
+FALL_GRAVITY = 0.10
 FALL_POLICY_TIME = 6.5  # s
 B_MIN_AZIMUTH = 0.4  # rad: B at least this far left of the base's x axis (falling_pair)
 #: Candidate catch heights (m, the ball centre's) on B's fall line, highest first.
@@ -281,6 +285,8 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
                "falling_time_to_intercept": float(np.nanmean(intercepts)),
                "falling_catch_height": float(np.nanmean(catch_z))}
     if plots_dir is not None:
-        shown = next((r for r in runs if r.success), runs[0])
-        plots.plot_falling(plots_dir / "cds_sim_falling.png", shown, FALL_SWITCH_TIME)
+        k = next((i for i, r in enumerate(runs) if r.success), 0)
+        which = f"trial {k + 1} of {n_trials}, " + (
+            "the first successful one" if runs[k].success else "none succeeded")
+        plots.plot_falling(plots_dir / "cds_sim_falling.png", runs[k], FALL_SWITCH_TIME, which)
     return rows, summary

@@ -205,9 +205,10 @@ def plot_grasp_switch(path, runs: list[CoupledRun], inferred: list[dict], t_ps: 
     return _save(fig, path)
 
 
-def plot_falling(path, run: CoupledRun, t_p: float) -> Path:
+def plot_falling(path, run: CoupledRun, t_p: float, which: str = "") -> Path:
     """Fig. 2.15: the falling-ball switch: heights, distance to target, fingers and the
-    orientation error, palm-down model before ``t_p``, palm-up after."""
+    orientation error, palm-down model before ``t_p``, palm-up after; ``which`` says
+    which trial is shown (in the title)."""
     tr, ep = run.trace, run.episode
     n = len(tr.time)
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
@@ -216,7 +217,8 @@ def plot_falling(path, run: CoupledRun, t_p: float) -> Path:
     ax.plot(tr.time, ep.objects["ball2"][:n, 2], label="falling ball B")
     _mark(ax, [t_p], "B released, model switched")
     ax.set_ylabel("height (m)")
-    ax.set_title(f"Falling ball caught palm-up: {_status(run)}")
+    ax.set_title(f"Falling ball caught palm-up: {_status(run)}"
+                 + (f"\n({which})" if which else ""), fontsize=10)
     ax.legend(fontsize=8)
     ax = axes[0, 1]
     ax.plot(tr.time, np.linalg.norm(tr.x, axis=1), color="tab:purple")

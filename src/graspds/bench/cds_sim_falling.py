@@ -13,8 +13,9 @@ stands for slow motion of the flight only. Left on, it leaves a ball of 1-1.5 % 
 weight in the hand, which the closing fingers push out across the palm: 2 of 12
 catches held with the force on against 11 of 12 with the ball at its real weight from
 its first touch of the hand on (the same trials, 0.15 m/s^2, seed-0 models with hand
-K = 4; 0 vs 10 of 12 for seed 1). So the force goes when B first touches the hand (``SlowFall(until_touch=True)``);
-the ball's own physics (mass, friction, contact) is unchanged.
+K = 4; 0 vs 10 of 12 for seed 1). So the force goes when B first touches the hand
+(``SlowFall(until_touch=True)``); the ball's own physics (mass, friction, contact) is
+unchanged.
 """
 
 from __future__ import annotations

@@ -239,3 +239,15 @@ def test_closed_loop_reaches_the_top_grasp_pose_of_the_ball():
     assert np.linalg.norm(episode.ee_position[-1] - (p_ref + [0, 0, 0.03])) < 0.01
     assert np.linalg.norm(relative_rotation_vector(q_ref, episode.ee_quat[-1])) < 0.05
     assert np.linalg.norm(policy.trace().orientation[0]) > 1.0
+
+
+def test_floor_speed_raises_only_slow_nonzero_velocities():
+    from graspds.sim.coupled_policy import floor_speed
+
+    v = np.array([[0.01, 0.0, 0.0], [0.0, 0.3, 0.0], [0.0, 0.0, 0.0], [0.0, 0.01, 0.0]])
+    out = floor_speed(v, np.array([1.0, 1.0, 1.0, 0.025]), 0.08, 0.05)
+    np.testing.assert_allclose(out[0], [0.08, 0.0, 0.0])  # raised to the floor
+    np.testing.assert_allclose(out[1], v[1])  # already faster
+    np.testing.assert_allclose(out[2], 0.0)  # a still model stays still
+    np.testing.assert_allclose(out[3], [0.0, 0.04, 0.0])  # floor fades inside the radius
+    np.testing.assert_allclose(floor_speed(v[0], 1.0, 0.08, 0.05), [0.08, 0.0, 0.0])

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..sim.coupled_policy import DEFAULT_MAX_SPEED, floor_speed
 from ..sim.objects import Sphere
 from ..sim.perturbations import DropObject, SwapTarget
 from ..sim.rotations import quat_to_matrix
@@ -54,7 +55,6 @@ CATCH_HEIGHTS = tuple(float(h) for h in np.round(np.arange(0.50, 0.115, -0.01), 
 #: distance differs between fits.)
 CATCH_CURL = 0.3
 PLAN_DT, PLAN_HORIZON = 0.02, 6.0  # s: Euler step and horizon of the catch rollout
-MAX_SPEED = 0.5  # m/s: CoupledPolicy's default clip of the commanded hand speed
 ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
 MAX_ALPHA_FACTOR = 2.0  # the largest alpha factor of experiment 2 (cds_sim.ALPHA_FACTORS)
 
@@ -79,7 +79,7 @@ def fall_time(drop: np.ndarray | float, gravity: float = FALL_GRAVITY) -> np.nda
 def time_to_curl(model, x0: np.ndarray, curl: float = CATCH_CURL, *, dt: float = PLAN_DT,
                  horizon: float = PLAN_HORIZON, min_speed: float = MIN_SPEED,
                  min_speed_radius: float = MIN_SPEED_RADIUS,
-                 max_speed: float = MAX_SPEED) -> np.ndarray:
+                 max_speed: float = DEFAULT_MAX_SPEED) -> np.ndarray:
     """Predicted time (s) until the fingers of CDS ``model`` reach mean curl ``curl``,
     from hand positions ``x0`` (k, 3) m in the object frame.
 
@@ -98,12 +98,10 @@ def time_to_curl(model, x0: np.ndarray, curl: float = CATCH_CURL, *, dt: float =
         out[reached] = step * dt
         if not np.any(open_ & ~reached):
             break
-        v = np.asarray(model.hand_ds_.velocity(x), float).reshape(-1, 3)
-        speed = np.linalg.norm(v, axis=1)
-        floor = min_speed * np.minimum(1.0, np.linalg.norm(x, axis=1) / min_speed_radius)
-        wanted = np.minimum(np.maximum(speed, floor), max_speed)
-        x = x + v * (np.where(speed > 0.0, wanted / np.where(speed > 0.0, speed, 1.0), 0.0)
-                     * dt)[:, None]
+        v = floor_speed(np.asarray(model.hand_ds_.velocity(x), float).reshape(-1, 3),
+                        np.linalg.norm(x, axis=1), min_speed, min_speed_radius)
+        speed = np.linalg.norm(v, axis=1, keepdims=True)
+        x = x + dt * v * np.minimum(1.0, max_speed / np.where(speed > 0.0, speed, 1.0))
     return out
 
 

@@ -198,6 +198,24 @@ class CoupledTrace:
     finger_state: np.ndarray
 
 
+#: Default clip (m/s) of the commanded linear speed of :class:`CoupledPolicy`.
+DEFAULT_MAX_SPEED = 0.5
+
+
+def floor_speed(xdot: np.ndarray, distance, min_speed: float,
+                min_speed_radius: float) -> np.ndarray:
+    """Hand velocities ``xdot`` (..., 3) rescaled up to the speed floor
+    ``min_speed * min(1, distance / min_speed_radius)`` (m/s) at ``distance`` (...,) m
+    from the grasp point (see :class:`CoupledPolicy`'s ``min_speed``); faster and
+    still velocities are returned as they are."""
+    v = np.asarray(xdot, float)
+    floor = min_speed * np.minimum(1.0, np.asarray(distance, float) / min_speed_radius)
+    speed = np.linalg.norm(v, axis=-1)
+    scale = np.where((speed > 0.0) & (speed < floor), floor / np.where(speed > 0.0, speed, 1.0),
+                     1.0)
+    return v * scale[..., None]
+
+
 class CoupledPolicy:
     """Drive arm, wrist and fingers with a coupled model (see the module docstring).
 
@@ -241,7 +259,7 @@ class CoupledPolicy:
 
     def __init__(self, model, hold_points: Mapping[str, object], frame: Callable | None = None,
                  *, select: str | Callable | None = None,
-                 grasp_types: Mapping[object, str] | None = None, max_speed: float = 0.5,
+                 grasp_types: Mapping[object, str] | None = None, max_speed: float = DEFAULT_MAX_SPEED,
                  min_speed: float = 0.0, min_speed_radius: float = 0.05,
                  max_angular_speed: float = 3.0, substeps: int = 1,
                  record: bool = False) -> None:
@@ -371,11 +389,7 @@ class CoupledPolicy:
     def floored(self, xdot: np.ndarray, distance: float) -> np.ndarray:
         """The hand velocity ``xdot`` (3,) rescaled up to the speed floor at ``distance``
         m from the grasp point (see ``min_speed``); a still model stays still."""
-        floor = self.min_speed * min(1.0, distance / self.min_speed_radius)
-        speed = float(np.linalg.norm(xdot))
-        if speed == 0.0 or speed >= floor:
-            return xdot
-        return xdot * (floor / speed)
+        return floor_speed(xdot, distance, self.min_speed, self.min_speed_radius)
 
     def trace(self) -> CoupledTrace:
         """The recorded steps (``record=True``) as arrays."""

@@ -4,7 +4,7 @@ Fits SEDS on a handful of LASA shapes with the dsopt split (see
 :mod:`graspds.bench.lasa`), saves and reloads each model, prints a results table, and
 writes streamline plots and a Markdown report; with the ``sim`` extra installed it also
 renders a simulated reach-and-grasp episode and one perturbed CDS grasp (the target
-switches to the other ball mid-reach, :mod:`graspds.bench.cds_demo`).
+switches to the other ball mid-reach, :mod:`graspds.bench.cds.demo`).
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def run_demo(out: Path, console: Console) -> Path:
         lines += [f"- `{p.relative_to(out)}`" for p in media]
         console.print(f"simulated reach-and-grasp: {', '.join(str(p) for p in media)}")
 
-        from .cds_demo import SWITCH_TIME, render_cds_demo_episode
+        from .cds.demo import SWITCH_TIME, render_cds_demo_episode
 
         with console.status("fitting a CDS and simulating a grasp with a target switch..."):
             cds_media, success = render_cds_demo_episode(out / "cds")

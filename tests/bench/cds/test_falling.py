@@ -10,12 +10,12 @@ pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)
 
-import graspds.bench.cds_sim_falling as falling  # noqa: E402
-import graspds.bench.cds_sim_trials as trials  # noqa: E402
-from graspds.bench.cds_sim_falling import (B_MIN_AZIMUTH, CatchPlanner,  # noqa: E402
+import graspds.bench.cds.falling as falling  # noqa: E402
+import graspds.bench.cds.trials as trials  # noqa: E402
+from graspds.bench.cds.falling import (B_MIN_AZIMUTH, CatchPlanner,  # noqa: E402
                                            azimuth, fall_time, falling_pair, plan_catch,
                                            time_to_curl)
-from graspds.bench.cds_sim_trials import SlowFall  # noqa: E402
+from graspds.bench.cds.trials import SlowFall  # noqa: E402
 from graspds.errors import ParameterError  # noqa: E402
 from graspds.sim.coupled_policy import HeadingFrame  # noqa: E402
 

@@ -1,6 +1,6 @@
 """The models of the robot CDS experiments, fitted once per bench run.
 
-Three grasps (:mod:`.cds_sim_demos`): a top power grasp of a ball (experiments 2, 4, 3's
+Three grasps (:mod:`.demos`): a top power grasp of a ball (experiments 2, 4, 3's
 second model and 5's first), a top pinch of a thin upright tool (experiment 3) and a
 palm-up power grasp (experiment 5). The power grasp is learned twice from the same
 demos, by a :class:`graspds.coupled.CDS` and by the single-GMM baseline
@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..data.reach_grasp import ReachGraspDemoSet
-from ..sim.coupled_policy import sphere_hold_points
-from ..sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
-from ..sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE
-from .cds_sim_demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
+from ...data.reach_grasp import ReachGraspDemoSet
+from ...sim.coupled_policy import sphere_hold_points
+from ...sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
+from ...sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE
+from .demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
                             robot_demos)
 
 #: How far (m) the grasp points sit into the ball (sphere_hold_points). 0: the CDS
@@ -181,7 +181,7 @@ def make_cds(seed: int, **params):
     minimum-jerk hand is still at rest, learn a near-zero velocity, so the arm
     creeps away from home for seconds. ``alpha`` is :data:`ROBOT_ALPHA`.
     """
-    from ..coupled import CDS
+    from ...coupled import CDS
 
     options = {**CDS_COMPONENTS, "alpha": ROBOT_ALPHA, "seds_options": dict(SEDS_OPTIONS),
                **params}
@@ -191,7 +191,7 @@ def make_cds(seed: int, **params):
 def make_gmm(seed: int):
     """The single-GMM baseline for the robot experiments: one SEDS over the joint state
     with :data:`GMM_COMPONENTS` Gaussians (fixed for the reason given in make_cds)."""
-    from ..coupled import ImplicitCouplingDS
+    from ...coupled import ImplicitCouplingDS
 
     return ImplicitCouplingDS(GMM_COMPONENTS, orientation=True, seds_options=dict(SEDS_OPTIONS),
                               random_state=seed)

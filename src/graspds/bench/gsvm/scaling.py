@@ -1,6 +1,6 @@
 """Application 4 of the gsvm bench: training time against the number of constraints.
 
-Problems: two-basin trajectories (:func:`~.gsvm_problems.two_basin_trajectories`),
+Problems: two-basin trajectories (:func:`~.problems.two_basin_trajectories`),
 rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, in two families:
 
 * ``clean`` (the summary's headline figures; 500 ... 8,000 constraints): position
@@ -35,15 +35,15 @@ from typing import Any
 import numpy as np
 from sklearn.svm import SVC
 
-from ..svm import (
+from ...svm import (
     GradientEquality,
     GradientInequality,
     GradientSVM,
     ValueEquality,
     ValueInequality,
 )
-from .gsvm_problems import two_basin_trajectories
-from .timing import per_call_us
+from .problems import two_basin_trajectories
+from ..timing import per_call_us
 
 SIGMA = 0.8
 C = 10.0

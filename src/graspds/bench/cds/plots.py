@@ -12,8 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..data import ReachGraspDemoSet  # noqa: E402
-from .plots import draw_streamlines, padded_box  # noqa: E402
+from ...data import ReachGraspDemoSet  # noqa: E402
+from ..plots import draw_streamlines, padded_box  # noqa: E402
 
 HAND_LABEL = r"hand position $\xi_x$ [m]"
 FINGER_LABEL = r"finger $\xi_f$ [curl, 0 = grasp]"
@@ -123,7 +123,7 @@ def plot_fitting(out: Path, cds: Any, demos: ReachGraspDemoSet, grid: Any, relat
       with the model at the grid optimum and at the alpha, beta inferred from the hand
       speed (Fig. 2.11 c).
     """
-    from ..coupled.parameters import finger_replay
+    from ...coupled.parameters import finger_replay
 
     paths = []
     E = grid.errors / grid.errors.reshape(len(grid.errors), -1).min(axis=1)[:, None, None]

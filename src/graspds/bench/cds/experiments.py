@@ -13,8 +13,8 @@ hand, driven by :class:`graspds.sim.coupled_policy.CoupledPolicy`.
    table and the palm-up model must catch it; ``alpha`` is set from the time to
    intercept.
 
-Models and demos: :mod:`.cds_sim_models`; one trial and its measures:
-:mod:`.cds_sim_trials`; plots: :mod:`.cds_sim_plots`.
+Models and demos: :mod:`.models`; one trial and its measures:
+:mod:`.trials`; plots: :mod:`.robot_plots`.
 """
 
 from __future__ import annotations
@@ -24,17 +24,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.grasp_trials import sample_ball_trials
-from ..sim.coupled_policy import HeadingFrame
-from ..sim.objects import Cylinder
-from ..sim.perturbations import PushEndEffector, SwapTarget
-from . import cds_sim_plots as plots
-from .cds_sim_falling import FALL_TRIALS, QUICK_FALL_TRIALS, experiment_falling
-from .cds_sim_demos import HAND
-from .cds_sim_models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
+from ...sim.grasp_trials import sample_ball_trials
+from ...sim.coupled_policy import HeadingFrame
+from ...sim.objects import Cylinder
+from ...sim.perturbations import PushEndEffector, SwapTarget
+from . import robot_plots as plots
+from .falling import FALL_TRIALS, QUICK_FALL_TRIALS, experiment_falling
+from .demos import HAND
+from .models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
                              SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .cds_sim_trials import (ADAPT_TOL, CoupledRun, ball_object, failure_summary,
+from .trials import (ADAPT_TOL, CoupledRun, ball_object, failure_summary,
                              hold_points, success_rate, with_alpha,
                              finger_rejoin_time, inferred_reference, object_frame_positions,
                              reach_time, recovery_time,
@@ -75,7 +75,7 @@ def _spread(values) -> float:
 
 def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
     """Reopening amplitude, dT_fingers, dT_reach, dT_adapt and dT_react (reference: the
-    CDS' inference model; :mod:`.cds_sim_trials`)."""
+    CDS' inference model; :mod:`.trials`)."""
     tr = run.trace
     ref = inferred_reference(tr, lambda key: cds)
     fingers = finger_rejoin_time(tr.time, tr.fingers, ref, t_p)
@@ -270,7 +270,7 @@ def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> Coupl
     target becomes the ball and the power model takes over. The tool's enclosure is
     judged at its pinched point (``grasp_point``), not at its middle 4 cm lower, which no
     pinch encloses."""
-    from ..coupled import CDSSet
+    from ...coupled import CDSSet
 
     x, y, _ = tool.centre
     objects = [Cylinder("tool", position=(x, y, TOOL_HALF_HEIGHT), radius=TOOL_RADIUS,

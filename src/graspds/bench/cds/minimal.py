@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from ..coupled import CDS, ImplicitCouplingDS
-from ..data import ReachGraspDemoSet, synthetic_reach_to_grasp
-from ..metrics import premature_closure
+from ...coupled import CDS, ImplicitCouplingDS
+from ...data import ReachGraspDemoSet, synthetic_reach_to_grasp
+from ...metrics import premature_closure
 
 ALPHAS = (1.0, 4.0)  # the two streamline plots (Fig. 2.6)
 BETAS = (1.0, 3.0)  # the amplitude comparison (Fig. 2.5, right)
@@ -157,7 +157,7 @@ def run_minimal(random_state: np.random.Generator, plots_dir: Path | None = None
         "minimal_premature_margin": margin,
     }
     if plots_dir is not None:
-        from .cds_plots import plot_minimal
+        from .plots import plot_minimal
 
         plot_minimal(Path(plots_dir), demos, models, results, X0, envelope)
     return rows, summary

@@ -24,15 +24,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..sim.coupled_policy import DEFAULT_MAX_SPEED, floor_speed
-from ..sim.objects import Sphere
-from ..sim.perturbations import DropObject, SwapTarget
-from ..sim.rotations import quat_to_matrix
-from . import cds_sim_plots as plots
-from .cds_sim_demos import FRAME
-from .cds_sim_models import SimModels, side_by_side_pair
-from .cds_sim_trials import (MIN_SPEED, MIN_SPEED_RADIUS, SlowFall, ball_object,
+from ...errors import ParameterError
+from ...sim.coupled_policy import DEFAULT_MAX_SPEED, floor_speed
+from ...sim.objects import Sphere
+from ...sim.perturbations import DropObject, SwapTarget
+from ...sim.rotations import quat_to_matrix
+from . import robot_plots as plots
+from .demos import FRAME
+from .models import SimModels, side_by_side_pair
+from .trials import (MIN_SPEED, MIN_SPEED_RADIUS, SlowFall, ball_object,
                              failure_summary, hold_points, run_coupled, success_rate,
                              with_alpha)
 
@@ -56,7 +56,7 @@ CATCH_HEIGHTS = tuple(float(h) for h in np.round(np.arange(0.50, 0.115, -0.01), 
 CATCH_CURL = 0.3
 PLAN_DT, PLAN_HORIZON = 0.02, 6.0  # s: Euler step and horizon of the catch rollout
 ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
-MAX_ALPHA_FACTOR = 2.0  # the largest alpha factor of experiment 2 (cds_sim.ALPHA_FACTORS)
+MAX_ALPHA_FACTOR = 2.0  # the largest alpha factor of experiment 2 (experiments.ALPHA_FACTORS)
 
 
 def intercept_alpha(alpha: float, dt_react: float, time_to_intercept: float) -> float:
@@ -215,7 +215,7 @@ def azimuth(ball) -> float:
 
 def falling_pair(rng: np.random.Generator):
     """Balls A (reached palm-down) and B (held, then falling): a side-by-side pair
-    (:func:`~graspds.bench.cds_sim_models.side_by_side_pair`) with B on the left (the
+    (:func:`~graspds.bench.cds.models.side_by_side_pair`) with B on the left (the
     larger azimuth) and at least B_MIN_AZIMUTH rad left of the base's x axis, redrawn
     until it is. B on the left because the palm-up hand's forearm trails to its right:
     coming from a ball on B's left, it swings the wrist across B's fall line (ray casts

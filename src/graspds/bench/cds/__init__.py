@@ -5,13 +5,13 @@ baseline.
 
 1. the 2-D minimal example (Figs. 2.3-2.8): streamlines for two ``alpha``, premature
    finger closure of CDS and single GMM from a grid of initial states
-   (:mod:`.cds_minimal`);
+   (:mod:`.minimal`);
 2. alpha/beta from perturbed demonstrations (Sec. 2.5.2, Figs. 2.11-2.12) and the
    per-step cost of the full 3-D position + orientation + 6-finger model
-   (:mod:`.cds_fitting`);
+   (:mod:`.fitting`);
 3. the robot experiments in simulation, when the ``sim`` extra is installed: two-ball
    target switch, pinch -> power grasp switch, random pushes, falling object
-   (:mod:`.cds_sim`).
+   (:mod:`.experiments`).
 
 Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``; each
 part gets its own child generator so its results do not depend on which others ran.
@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .report import write_report
+from ..report import write_report
 
 STEP_US_TARGET = 50.0  # us per CDS step, 3-D position + orientation + 6 fingers
 SUCCESS_TARGET = 0.98  # CDS grasp success in the switch and push experiments
@@ -77,8 +77,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     """
     from pathlib import Path
 
-    from .cds_fitting import run_fitting
-    from .cds_minimal import run_minimal
+    from .fitting import run_fitting
+    from .minimal import run_minimal
 
     plots = None if plots_dir is None else Path(plots_dir)
     minimal_rng, fitting_rng = np.random.default_rng(seed).spawn(2)
@@ -90,7 +90,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         rows += part_rows
         summary.update(part_summary)
     if sim_available():
-        from .cds_sim import run_sim_experiments
+        from .experiments import run_sim_experiments
 
         sim_rows, sim_summary = run_sim_experiments(plots, quick=quick, trials=trials, seed=seed)
         rows += sim_rows

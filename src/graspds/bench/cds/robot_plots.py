@@ -1,4 +1,4 @@
-"""PNGs of the robot CDS experiments (:mod:`.cds_sim`): finger traces with the
+"""PNGs of the robot CDS experiments (:mod:`.experiments`): finger traces with the
 perturbation instants, distance to target, dT_adapt versus T_p and alpha, success bars.
 
 Finger values are the policy's finger reference (the commanded curls, 0 open, 1 closed);
@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..sim.robots import FINGER_COMPONENTS  # noqa: E402
-from .cds_sim_trials import CoupledRun, inferred_reference  # noqa: E402
+from ...sim.robots import FINGER_COMPONENTS  # noqa: E402
+from .trials import CoupledRun, inferred_reference  # noqa: E402
 
 INDEX_PROXIMAL = FINGER_COMPONENTS.index("index_proximal")
 INDEX_DISTAL = FINGER_COMPONENTS.index("index_distal")

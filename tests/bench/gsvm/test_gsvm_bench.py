@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from graspds.bench.gsvm_problems import (
+from graspds.bench.gsvm.problems import (
     SINE_DOMAIN,
     sine_sample,
     sine_truth,

@@ -9,13 +9,13 @@ pytest.importorskip("mujoco")
 if importlib.util.find_spec("robosuite") is None:
     pytest.skip("robosuite model files not installed", allow_module_level=True)
 
-from graspds.bench.cds_sim import (ALPHA_FACTORS, PUSH_DISTANCE, PUSH_WINDOW,  # noqa: E402
+from graspds.bench.cds.experiments import (ALPHA_FACTORS, PUSH_DISTANCE, PUSH_WINDOW,  # noqa: E402
                                    push_setups)
-from graspds.bench.cds_sim_falling import ADAPT_SHARE, MAX_ALPHA_FACTOR, intercept_alpha  # noqa: E402
-from graspds.bench.cds_sim_demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
-from graspds.bench.cds_sim_models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
+from graspds.bench.cds.falling import ADAPT_SHARE, MAX_ALPHA_FACTOR, intercept_alpha  # noqa: E402
+from graspds.bench.cds.demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
+from graspds.bench.cds.models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
-from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
+from graspds.bench.cds.trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
                                           finger_rejoin_time, reach_time, reaction_time,
                                           recovery_time,
                                           reopening_amplitude)
@@ -93,7 +93,7 @@ def test_side_by_side_pairs_and_pushes_stay_in_their_ranges():
 
 @pytest.mark.sim
 def test_robot_demos_start_at_the_home_pose_and_end_at_the_grasp():
-    from graspds.bench.cds_sim_demos import robot_demos
+    from graspds.bench.cds.demos import robot_demos
 
     targets = ball_targets(2, np.random.default_rng(1))
     demos = robot_demos(POWER_TOP, targets, 1, 0, start_spread=0.0, orientation_spread=0.0,
@@ -112,7 +112,7 @@ def test_robot_demos_start_at_the_home_pose_and_end_at_the_grasp():
 @pytest.mark.sim
 @pytest.mark.slow
 def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
-    from graspds.bench.cds_sim import run_sim_experiments
+    from graspds.bench.cds.experiments import run_sim_experiments
 
     rows, summary = run_sim_experiments(tmp_path, quick=True)
     for key in ("cds_success_rate_switch", "gmm_success_rate_switch", "cds_success_rate_push",

@@ -13,7 +13,7 @@ Constraints, as in the thesis' mapping to Eq. (4.6): for every trajectory point
 * gradient equality ``grad h(x*) = 0`` at both attractors (hard, ``epsilon = 0``).
 
 Our choices: 3 synthetic spiral trajectories per basin
-(:func:`~.gsvm_problems.two_basin_trajectories`), 25 points each, rbf width
+(:func:`~.problems.two_basin_trajectories`), 25 points each, rbf width
 ``sigma = 0.8``, ``C = 100`` on the inequality sets, learned bias. Two variants:
 
 * ``plain``: the constraints as written (``>= 0``). Its optimum is nearly flat,
@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueInequality
-from .gsvm_problems import TwoBasinData, two_basin_trajectories
+from ...svm import GradientEquality, GradientInequality, GradientSVM, ValueInequality
+from .problems import TwoBasinData, two_basin_trajectories
 
 SIGMA = 0.8
 C = 100.0

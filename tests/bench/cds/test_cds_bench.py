@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from graspds.bench import cds
-from graspds.bench.cds_minimal import opening_envelope, minimal_demos, run_minimal
+from graspds.bench.cds.minimal import opening_envelope, minimal_demos, run_minimal
 
 
 def test_opening_envelope_is_the_least_open_demo_and_closes_at_the_grasp():

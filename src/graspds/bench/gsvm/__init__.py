@@ -3,13 +3,13 @@
 ``graspds bench gsvm --json PATH [--plots DIR]`` runs :func:`run`:
 
 1. ``sine``: 10 sin(x) with and without gradient constraints, few-data and large-noise
-   cases, and the nu sweep of Table 4.1b (:mod:`.gsvm_sine`);
+   cases, and the nu sweep of Table 4.1b (:mod:`.sine`);
 2. ``surface``: implicit surface of a synthetic cup from 300 points and normals, with a
-   marching-cubes render (:mod:`.gsvm_surface`);
+   marching-cubes render (:mod:`.surface`);
 3. ``energy``: a two-basin energy function / classifier from two sets of trajectories
-   (:mod:`.gsvm_energy`, Fig. 4.5);
+   (:mod:`.energy`, Fig. 4.5);
 4. ``scaling``: training time against the number of constraints for SMO, the QP
-   backend and libsvm, and the single-point query cost (:mod:`.gsvm_scaling`).
+   backend and libsvm, and the single-point query cost (:mod:`.scaling`).
 
 Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``, and
 each application gets its own child generator so their results do not depend on
@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .report import write_report
+from ..report import write_report
 
 
 def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
@@ -76,10 +76,10 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     dict
         The report (``suite``, ``version``, ``machine``, ``rows``, ``summary``).
     """
-    from .gsvm_energy import run_energy
-    from .gsvm_scaling import BUDGET_S, run_query_timing, run_scaling
-    from .gsvm_sine import run_sine, test_grid
-    from .gsvm_surface import run_surface
+    from .energy import run_energy
+    from .scaling import BUDGET_S, run_query_timing, run_scaling
+    from .sine import run_sine, test_grid
+    from .surface import run_surface
 
     rng_sine, rng_surface, rng_energy, rng_scaling = (
         np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
@@ -108,7 +108,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     summary["wall_s"] = time.perf_counter() - stamps[0]
 
     if plots_dir is not None:
-        from .gsvm_plots import plot_scaling, plot_sine, plot_surface, plot_two_basin
+        from .plots import plot_scaling, plot_sine, plot_surface, plot_two_basin
 
         out = Path(plots_dir)
         out.mkdir(parents=True, exist_ok=True)

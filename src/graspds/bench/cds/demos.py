@@ -21,13 +21,13 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from ..data import DemoSet
-from ..data.reach_grasp import ReachGraspDemoSet
-from ..data.synthetic_reach_to_grasp import synthetic_reach_to_grasp
-from ..sim.coupled_policy import HeadingFrame, relative_rotation_vector
-from ..sim.grasp_pose import top_grasp_quat
-from ..sim.robots import HANDS
-from ..sim.rotations import quat_from_axes, quat_to_matrix
+from ...data import DemoSet
+from ...data.reach_grasp import ReachGraspDemoSet
+from ...data.synthetic_reach_to_grasp import synthetic_reach_to_grasp
+from ...sim.coupled_policy import HeadingFrame, relative_rotation_vector
+from ...sim.grasp_pose import top_grasp_quat
+from ...sim.robots import HANDS
+from ...sim.rotations import quat_from_axes, quat_to_matrix
 
 HAND = HANDS["inspire"]
 #: Heading frame of every experiment: the Inspire hand's top-grasp heading offset.
@@ -91,7 +91,7 @@ POWER_PALM_UP = RobotGrasp("power_palm_up", "power", PALM_UP_QUAT, (0.8,) * 6,
 @lru_cache(maxsize=4)
 def home_grasp_pose(arm: str = "panda", hand: str = "inspire") -> tuple[np.ndarray, np.ndarray]:
     """World grasp-frame position (3,) m and quaternion (4,) at the arm's home pose."""
-    from ..sim.scene import GRASP_SITE, build_scene
+    from ...sim.scene import GRASP_SITE, build_scene
 
     scene = build_scene(arm, hand)
     return scene.site_pose(GRASP_SITE)

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-from .gsvm_problems import sine_truth  # noqa: E402
+from .problems import sine_truth  # noqa: E402
 
 
 def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:

@@ -2,7 +2,7 @@
 
 A top power grasp of a ball is learned by a :class:`graspds.coupled.CDS` from
 synthetic human-like demonstrations placed in the Panda's workspace (the robot bench's
-models, :mod:`.cds_sim_models`, quick size). The Panda + Inspire hand then reaches for
+models, :mod:`.models`, quick size). The Panda + Inspire hand then reaches for
 one of two balls side by side; at ``SWITCH_TIME`` the target switches to the other ball
 (the thesis' two-ball experiment, Sec. 2.5.3). The fingers reopen for the new hand-ball
 distance and close again in step with the hand; the grasp is judged by the 10 cm lift
@@ -30,14 +30,14 @@ def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], b
 
     Returns the written paths and whether the grasp succeeded.
     """
-    from ..sim import build_scene, save_clip  # sets MUJOCO_GL first
-    from ..sim.coupled_policy import CoupledPolicy, sphere_hold_points
-    from ..sim.episode import Recording, run_episode
-    from ..sim.objects import Sphere
-    from ..sim.perturbations import SwapTarget
-    from .cds_sim_demos import FRAME, HAND, POWER_TOP
-    from .cds_sim_models import PRESS, grasp_demos, make_cds, side_by_side_pair
-    from .cds_sim_trials import MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SUBSTEPS
+    from ...sim import build_scene, save_clip  # sets MUJOCO_GL first
+    from ...sim.coupled_policy import CoupledPolicy, sphere_hold_points
+    from ...sim.episode import Recording, run_episode
+    from ...sim.objects import Sphere
+    from ...sim.perturbations import SwapTarget
+    from .demos import FRAME, HAND, POWER_TOP
+    from .models import PRESS, grasp_demos, make_cds, side_by_side_pair
+    from .trials import MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SUBSTEPS
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -30,8 +30,8 @@ from typing import Any
 import numpy as np
 from skimage.measure import marching_cubes
 
-from ..data.synthetic_cup import sample_synthetic_cup, synthetic_cup
-from ..svm import GradientEquality, GradientSVM, ValueEquality
+from ...data.synthetic_cup import sample_synthetic_cup, synthetic_cup
+from ...svm import GradientEquality, GradientSVM, ValueEquality
 
 SIGMA = 0.25
 BIAS = 2.0

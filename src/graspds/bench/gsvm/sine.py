@@ -14,7 +14,7 @@ Setup (what the thesis gives, and what we had to choose):
   of 0.3 cannot bridge 5 points spread over 2 pi (the fit collapses to the bias between
   points, value RMSE ~4 with or without gradients), so we read it on inputs scaled to
   the unit interval: ``sigma_x = 0.3 * 2 pi``, ``gamma = 1 / (2 sigma_x^2)``. Points are
-  stratified (one per fifth of the domain, see :func:`~.gsvm_problems.sine_sample`).
+  stratified (one per fifth of the domain, see :func:`~.problems.sine_sample`).
 * Large-noise case: noise 10.0 / 5.0; "sufficient data" is not quantified, we use 100
   i.i.d. uniform points (40 in quick mode), the same kernel width, and, since the
   thesis gives no ``C`` or ``epsilon`` for it, the rules of Cherkassky & Ma (2004) per
@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from ..svm import GradientEquality, GradientSVM, ValueEquality
-from .gsvm_problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth
+from ...svm import GradientEquality, GradientSVM, ValueEquality
+from .problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth
 
 FEW_SIGMA = 0.3 * (SINE_DOMAIN[1] - SINE_DOMAIN[0])
 FEW_C = 100.0

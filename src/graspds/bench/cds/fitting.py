@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from ..coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS, fit_coupling_grid
-from ..coupled.parameters import finger_replay
-from ..data import ReachGraspDemoSet, reopening_stats, synthetic_reach_to_grasp
-from .timing import per_call_us
+from ...coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS, fit_coupling_grid
+from ...coupled.parameters import finger_replay
+from ...data import ReachGraspDemoSet, reopening_stats, synthetic_reach_to_grasp
+from ..timing import per_call_us
 
 N_DEMOS = 40
 N_DEMOS_QUICK = 16
@@ -114,7 +114,7 @@ def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None
         "step_state_dim": int(cds.dim),
     }
     if plots_dir is not None:
-        from .cds_plots import plot_fitting
+        from .plots import plot_fitting
 
         plot_fitting(Path(plots_dir), cds, demos, grid, relation, stats, rows)
     return rows, summary

@@ -45,15 +45,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
-from ..sim.episode import Episode, run_episode
-from ..sim.grasp import GraspOutcome, fingers_touching
-from ..sim.objects import SceneObject, Sphere
-from ..sim.perturbations import Perturbation
-from ..sim.rotations import quat_to_matrix
-from ..sim.scene import Scene, build_scene
-from .cds_sim_demos import FRAME, HAND
-from .cds_sim_models import PRESS
+from ...sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
+from ...sim.episode import Episode, run_episode
+from ...sim.grasp import GraspOutcome, fingers_touching
+from ...sim.objects import SceneObject, Sphere
+from ...sim.perturbations import Perturbation
+from ...sim.rotations import quat_to_matrix
+from ...sim.scene import Scene, build_scene
+from .demos import FRAME, HAND
+from .models import PRESS
 
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)

@@ -14,6 +14,11 @@ from graspds.metrics import (
     dimensionless_jerk,
     dtw_distance,
     final_point_error,
+    finger_rejoin_time,
+    reach_time,
+    reaction_time,
+    recovery_time,
+    reopening,
     swept_error_area,
     time_to_converge,
     velocity_rmse,
@@ -307,3 +312,68 @@ def test_premature_closure_rejects_bad_input():
         premature_closure(np.ones(3), np.ones(3), np.array([1.0, 0.0]), ref[1], margin=0.1)
     with pytest.raises(ParameterError, match="margin"):
         premature_closure(np.ones(3), np.ones(3), *ref, margin=-1.0)
+
+
+# Perturbed-reach measures, with the cds bench's constants (bench/cds/trials.py).
+ADAPT_TOL, ADAPT_FLOOR, REACH_RADIUS = 0.05, 0.01, 0.02
+REACTION = {"fraction": 0.1, "floor": ADAPT_FLOOR, "peak_window": 0.5}
+
+
+def test_finger_rejoin_time_waits_until_the_fingers_stay_within_the_tolerance():
+    t = np.arange(0.0, 5.0, 0.01)
+    ref = np.zeros((t.size, 6))
+    err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
+    err = err + np.where((t > 2.5) & (t < 3.0), 0.1, 0.0)  # a second excursion
+    fingers = ref + err[:, None]
+    assert finger_rejoin_time(t, fingers, ref, 1.0, ADAPT_TOL) == pytest.approx(2.0, abs=0.011)
+    never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
+    assert np.isnan(finger_rejoin_time(t, never, ref, 1.0, ADAPT_TOL))
+    assert finger_rejoin_time(t, ref + 0.5 * ADAPT_TOL, ref, 1.0, ADAPT_TOL) == 0.0
+
+
+def test_reaction_time_is_the_90_percent_recovery_after_the_peak():
+    t = np.arange(0.0, 5.0, 0.01)
+    ref = np.zeros((t.size, 6))
+    err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
+    fingers = ref + err[:, None]
+    assert reaction_time(t, fingers, ref, 1.0, **REACTION) == pytest.approx(0.5 * np.log(10.0),
+                                                                          abs=0.011)
+    never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
+    assert np.isnan(reaction_time(t, never, ref, 1.0, **REACTION))
+    assert reaction_time(t, ref + 0.5 * ADAPT_FLOOR, ref, 1.0, **REACTION) == 0.0
+
+
+def test_reopening_and_reach_time():
+    t = np.arange(0.0, 4.0, 0.01)
+    fbar = np.where(t < 2.0, 0.5 + 0.1 * t, 0.7 - 0.3 * np.sin(np.pi * np.clip(t - 2, 0, 1)))
+    fingers = np.repeat(fbar[:, None], 6, axis=1)
+    assert reopening(t, fingers.mean(axis=1), 1.5).amplitude == pytest.approx(0.3, abs=1e-3)
+    x = np.zeros((t.size, 3))
+    x[:, 2] = np.maximum(0.3 - 0.1 * t, 0.0)
+    assert reach_time(t, x, 1.0, REACH_RADIUS) == pytest.approx((0.3 - REACH_RADIUS) / 0.1 - 1.0,
+                                                                abs=0.011)
+    assert np.isnan(reach_time(t, x + 1.0, 1.0, REACH_RADIUS))
+
+
+def test_recovery_is_the_later_of_fingers_and_reach():
+    assert recovery_time(0.1, 3.0) == 3.0
+    assert recovery_time(4.5, 3.0) == 4.5
+    assert np.isnan(recovery_time(float("nan"), 3.0))
+    assert np.isnan(recovery_time(0.1, float("nan")))
+
+
+def test_reopening_is_peak_to_trough_with_the_level_at_t_p_interpolated():
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    c = np.array([0.2, 0.6, 0.7, 0.3, 0.5])
+    drop = reopening(t, c, 1.0)  # keeps closing to 0.7 at t = 2, then reopens to 0.3
+    assert drop.amplitude == pytest.approx(0.4) and (drop.start, drop.end) == (2, 3)
+    falling = np.array([0.2, 0.8, 0.4, 0.3, 0.5])
+    drop = reopening(t, falling, 0.5)  # reopening already: from the sample 0.8 at t = 1
+    assert drop.amplitude == pytest.approx(0.5) and (drop.start, drop.end) == (1, 3)
+    drop = reopening(t, falling, 1.5)  # the top is c(1.5) = 0.6 itself, not a sample
+    assert drop.amplitude == pytest.approx(0.3) and (drop.start, drop.end) == (2, 3)
+    assert reopening(t, np.arange(5.0), 1.0).amplitude == 0.0  # closing only
+    with pytest.raises(ParameterError, match="no sample at or after"):
+        reopening(t, c, 4.5)
+    with pytest.raises(ParameterError, match="same n"):
+        reopening(t, c[:3], 1.0)

@@ -11,12 +11,17 @@ These are the measures of the LASA benchmark literature (Khansari-Zadeh & Billar
 cosine error e-dot, DTW distance (DTWD), swept error area (SEA), plus the final-point
 error and time to converge used as success criteria, and the dimensionless jerk as a
 smoothness measure; for reach-to-grasp, :func:`premature_closure` (thesis Sec. 2.4.3,
-Fig. 2.8: fingers that close before the hand has arrived).
+Fig. 2.8: fingers that close before the hand has arrived), and the measures of a
+reach perturbed at ``T_p`` (thesis Sec. 2.5.3, Figs. 2.11, 2.13, 2.14, Table 2.1): the
+fingers' :func:`reopening`, the finger rejoin time :func:`finger_rejoin_time`, the
+reaction time :func:`reaction_time`, the hand's :func:`reach_time` and the recovery
+time :func:`recovery_time` (``dT_adapt``).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -29,11 +34,21 @@ __all__ = [
     "dimensionless_jerk",
     "dtw_distance",
     "final_point_error",
+    "finger_rejoin_time",
     "premature_closure",
+    "reach_time",
+    "reaction_time",
+    "recovery_time",
+    "Reopening",
+    "reopening",
     "swept_error_area",
     "time_to_converge",
     "velocity_rmse",
 ]
+
+CLOCK_TOL = 1e-9
+"""s: a sample this close to a perturbation time ``T_p`` counts as taken at ``T_p``
+(simulation clocks accumulate rounding error)."""
 
 
 def _points(value: ArrayLike, name: str, min_rows: int = 1) -> np.ndarray:
@@ -467,3 +482,189 @@ def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
     inside = (d >= rd[0]) & (d <= rd[-1])
     shortfall = np.interp(d[inside], rd, ro) - opening[inside]
     return bool(np.any(shortfall > margin))
+
+
+def _time_series(t: ArrayLike, values: ArrayLike, name: str, ndim: int) -> tuple[np.ndarray,
+                                                                              np.ndarray]:
+    times = np.asarray(t, dtype=np.float64)
+    vals = np.asarray(values, dtype=np.float64)
+    if times.ndim != 1 or vals.ndim != ndim or vals.shape[0] != times.shape[0]:
+        shape = "(n,)" if ndim == 1 else "(n, d)"
+        raise ParameterError(f"t must be (n,) and {name} {shape} with the same n; got "
+                             f"{times.shape} and {vals.shape}")
+    return times, vals
+
+
+@dataclass(frozen=True)
+class Reopening:
+    """The largest reopening of the fingers after a perturbation (:func:`reopening`).
+
+    Attributes
+    ----------
+    amplitude : float
+        Peak-to-trough drop of the curl, curl units (>= 0).
+    start, end : int
+        Indices into ``t`` of the peak ``t1`` (the first sample at the drop's top level;
+        the top may be ``c(T_p)`` itself) and of the trough ``t2``.
+    """
+
+    amplitude: float
+    start: int
+    end: int
+
+
+def reopening(t: ArrayLike, curl: ArrayLike, t_p: float) -> Reopening:
+    r"""How far a (mean) finger curl reopened after ``t_p`` (thesis Figs. 2.11, 2.13(c)).
+
+    .. math::
+        A = \max_{T_p \le t_1 \le t_2} c(t_1) - c(t_2)
+
+    peak to trough: the fingers may keep closing for a moment before they reopen.
+    ``c(T_p)`` is the sample at ``T_p`` (within :data:`CLOCK_TOL`) or else linearly
+    interpolated.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s, increasing.
+    curl : array_like, shape (n,)
+        The curl ``c`` (larger = more closed), e.g. the mean of the finger joints.
+    t_p : float
+        Perturbation time ``T_p``, s.
+
+    Returns
+    -------
+    Reopening
+
+    Raises
+    ------
+    ParameterError
+        Mismatched shapes, or no sample at or after ``t_p``.
+    """
+    times, c = _time_series(t, curl, "curl", 1)
+    after = np.flatnonzero(times >= t_p - CLOCK_TOL)
+    if after.size == 0:
+        raise ParameterError(f"reopening: no sample at or after t_p={t_p:g} s "
+                             f"(last at {times[-1]:g} s)")
+    c_after = c[after]
+    at_t_p = abs(times[after[0]] - t_p) <= CLOCK_TOL
+    start_level = c_after[0] if at_t_p else np.interp(t_p, times, c)
+    tops = np.maximum.accumulate(np.maximum(c_after, start_level))
+    end = int(np.argmax(tops - c_after))
+    start = int(np.argmax(c_after[: end + 1]))
+    return Reopening(float(tops[end] - c_after[end]), int(after[start]), int(after[end]))
+
+
+def _finger_error_after(t: ArrayLike, fingers: ArrayLike, reference: ArrayLike,
+                        t_p: float) -> tuple[np.ndarray, np.ndarray]:
+    times, f = _time_series(t, fingers, "fingers", 2)
+    _, ref = _time_series(t, reference, "reference", 2)
+    if ref.shape != f.shape:
+        raise ParameterError(f"fingers {f.shape} and reference {ref.shape} must match")
+    after = times >= t_p - CLOCK_TOL
+    return times[after], np.max(np.abs(f[after] - ref[after]), axis=1)
+
+
+def finger_rejoin_time(t: ArrayLike, fingers: ArrayLike, reference: ArrayLike, t_p: float,
+                       tol: float) -> float:
+    r"""``dT_fingers``: time from ``t_p`` until the fingers rejoin ``reference`` for good.
+
+    With ``e(t) = \|\phi(t) - \tilde\phi(t)\|_\infty``, the time from ``t_p`` until
+    ``e <= tol`` from then to the last sample (thesis Fig. 2.14: the reference is "the
+    position the finger should have been in the unperturbed case").
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s.
+    fingers, reference : array_like, shape (n, d_f)
+        Finger joints and the posture they should rejoin (curl units).
+    t_p : float
+        Perturbation time, s.
+    tol : float
+        Tolerance of ``e``, curl units.
+
+    Returns
+    -------
+    float
+        s; 0 if ``e`` never exceeds ``tol``, nan if it is still above at the end.
+    """
+    times, err = _finger_error_after(t, fingers, reference, t_p)
+    above = np.flatnonzero(err > tol)
+    if above.size == 0:
+        return 0.0
+    if above[-1] == times.size - 1:
+        return float("nan")
+    return float(times[above[-1] + 1] - t_p)
+
+
+def reaction_time(t: ArrayLike, fingers: ArrayLike, reference: ArrayLike, t_p: float, *,
+                  fraction: float, floor: float, peak_window: float) -> float:
+    r"""``dT_react``: the fingers' first reaction to a perturbation at ``t_p``.
+
+    With ``e(t) = \|\phi(t) - \tilde\phi(t)\|_\infty`` peaking at ``e_max`` within
+    ``peak_window`` s of ``t_p``, the time from ``t_p`` to the first sample after the peak
+    with ``e <= max(fraction e_max, floor)``.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s.
+    fingers, reference : array_like, shape (n, d_f)
+        Finger joints and the posture they should follow (curl units).
+    t_p : float
+        Perturbation time, s.
+    fraction : float
+        Share of the peak error the reaction must come down to.
+    floor : float
+        Error (curl units) below which the fingers count as on the reference.
+    peak_window : float
+        s after ``t_p`` in which the peak is sought.
+
+    Returns
+    -------
+    float
+        s; 0 if ``e`` never exceeds ``floor``, nan if it never comes back down.
+    """
+    times, err = _finger_error_after(t, fingers, reference, t_p)
+    if times.size == 0:
+        return float("nan")
+    peak = int(np.argmax(np.where(times <= t_p + peak_window, err, -np.inf)))
+    if err[peak] <= floor:
+        return 0.0
+    below = np.flatnonzero(err[peak:] <= max(fraction * err[peak], floor))
+    return float(times[peak + below[0]] - t_p) if below.size else float("nan")
+
+
+def reach_time(t: ArrayLike, x: ArrayLike, t_p: float, radius: float) -> float:
+    """``dT_reach``: time from ``t_p`` until the hand is within ``radius`` of its target.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s.
+    x : array_like, shape (n, d)
+        Hand positions relative to the (current) grasp point, m.
+    t_p : float
+        Perturbation time, s.
+    radius : float
+        m.
+
+    Returns
+    -------
+    float
+        s; nan if the hand never gets there after ``t_p``.
+    """
+    times, pos = _time_series(t, x, "x", 2)
+    hit = np.flatnonzero((times >= t_p - CLOCK_TOL) & (np.linalg.norm(pos, axis=1) <= radius))
+    return float(times[hit[0]] - t_p) if hit.size else float("nan")
+
+
+def recovery_time(dt_fingers: float, dt_reach: float) -> float:
+    """``dT_adapt``: the time to "completely recover from the perturbation and reach the
+    target position" (thesis Sec. 2.5.3, Table 2.1), the later of the finger rejoin time
+    (:func:`finger_rejoin_time`) and the reach time (:func:`reach_time`), s; nan if
+    either is nan."""
+    if np.isfinite(dt_fingers) and np.isfinite(dt_reach):
+        return float(max(dt_fingers, dt_reach))
+    return float("nan")

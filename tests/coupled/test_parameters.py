@@ -7,7 +7,7 @@ import graspds
 from graspds.coupled import CouplingFromHandSpeed, fit_coupling_grid, pre_perturbation_speed
 from graspds.coupled.parameters import finger_replay
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
-from graspds.data.reach_grasp import reopening_stats
+from graspds.data.reach_grasp_demos import reopening_stats
 from graspds.errors import ConvergenceWarning, DemoError, NotFittedError, ParameterError
 
 DT = 0.01

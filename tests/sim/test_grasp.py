@@ -12,7 +12,7 @@ from graspds.sim.grasp_trials import (HAND_GAP, RADIUS_RANGE, TRIAL_KINDS, BallT
                                       ball_scene, run_trial, sample_trials)
 from graspds.sim.lift import LIFT_HEIGHT
 from graspds.sim.policies import HoldPolicy
-from graspds.sim.reach_grasp import ReachGraspPolicy
+from graspds.sim.scripted_grasp import ReachGraspPolicy
 from graspds.sim.rotations import quat_to_matrix
 
 

@@ -4,7 +4,7 @@ the success rate of the scripted reach-and-grasp.
 Reports the model load time (compose + compile a scene), one ``mj_step``, one DLS IK
 iteration, collision checks per second at random configurations, and the real-time
 factor of a 1 kHz closed loop with a trivial (hold) policy; then the scripted top grasp
-(:class:`graspds.sim.reach_grasp.ReachGraspPolicy`) over randomized trials
+(:class:`graspds.sim.scripted_grasp.ReachGraspPolicy`) over randomized trials
 (:mod:`graspds.sim.grasp_trials`: balls of 3-4.5 cm on the table at random reachable
 places, plus pushed hands, switched targets and dropped balls), with its policy compute
 time; and PNG snapshots. Timings are medians (see :mod:`graspds.bench.timing`); other
@@ -69,7 +69,7 @@ def render_demo_episode(out_dir: Path) -> list[Path]:
     """
     from ..sim import SceneRenderer, save_clip
     from ..sim.episode import Recording, run_episode
-    from ..sim.reach_grasp import ReachGraspPolicy
+    from ..sim.scripted_grasp import ReachGraspPolicy
 
     out_dir = Path(out_dir)
     scene = _demo_scene()

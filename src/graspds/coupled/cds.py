@@ -31,7 +31,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..ds import SEDS, DynamicalSystem, Trajectory
-from ..ds.base import Perturbation
+from ..ds.base import StatePerturbation
 from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
 from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
@@ -380,7 +380,7 @@ class CDS(JointLayout, DynamicalSystem):
         return u[0] if X.ndim == 1 else u
 
     def reproduce(self, s0: Any, dt: float = 0.01, max_steps: int = 3000, tol: float = 1e-3,
-                  perturb: Perturbation | None = None) -> Trajectory:
+                  perturb: StatePerturbation | None = None) -> Trajectory:
         """Run thesis Algorithm 2.1 from ``s0`` (explicit Euler, step ``dt``).
 
         Each iteration: hand velocity at ``x(t)``, ``x(t+1) = x(t) + dxi_x dt``; the
@@ -408,7 +408,7 @@ class CDS(JointLayout, DynamicalSystem):
             Speed threshold ``eps`` (state units per second).
         perturb : callable, optional
             ``perturb(t, s) -> s_new | None`` after each step (a target switch or a
-            push moves ``x``; see :data:`graspds.ds.base.Perturbation`).
+            push moves ``x``; see :data:`graspds.ds.base.StatePerturbation`).
 
         Warns
         -----

@@ -32,7 +32,7 @@ from .preprocessing import (
     subsample,
     trim_still,
 )
-from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
+from .reach_grasp_demos import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
 from .reach_grasp_files import load_reach_grasp, save_reach_grasp
 from .synthetic_reach_to_grasp import synthetic_reach_to_grasp
 

@@ -1,7 +1,7 @@
 """Reach-to-grasp recordings in NPZ and CSV files (hand pose + finger joints).
 
 One row per sample; every field is in the frame of the grasped object (grasp point at
-the origin, see :mod:`graspds.data.reach_grasp`):
+the origin, see :mod:`graspds.data.reach_grasp_demos`):
 
 =====================  ====================  ==========================================
 CSV columns            NPZ field             meaning
@@ -49,7 +49,7 @@ from ..errors import DemoError, ParameterError
 from .csvfile import demo_id_column, read_commented_csv
 from .demoset import DEFAULT_END_TOL, DemoSet
 from .npz import _check_numeric, _read_arrays
-from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
+from .reach_grasp_demos import FINGERS, ORIENTATION, ReachGraspDemoSet
 from .schema import CHANNEL_PREFIX, Table, _agreed, table_demos, write_atomically
 
 HAND_COLUMNS = ("x", "y", "z")

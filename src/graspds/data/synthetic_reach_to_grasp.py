@@ -121,7 +121,7 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     is capped by it, raised to at least 0.01 (the fingers always reopen) and capped
     so that curls stay >= 0; ``D_r`` is kept in ``[0.02 s, (T_end - T_p) / 2]``. With
     the default parameters (switches at 75-90 % of the reach, in the closing phase)
-    no cap binds, and :func:`graspds.data.reach_grasp.reopening_stats` measures
+    no cap binds, and :func:`graspds.data.reach_grasp_demos.reopening_stats` measures
     ``vbar``, ``A`` and ``S`` back from the demos (exactly without sensor noise), so
     a linear regression recovers the coefficients. This reopening is much smaller
     than the reset's, so a CDS fitted on unperturbed demos (which infers the expected
@@ -152,7 +152,7 @@ from scipy.signal import lfilter
 from ..errors import ParameterError
 from .demo import Demo
 from .demoset import DemoSet
-from .reach_grasp import FINGERS, ORIENTATION, ReachGraspDemoSet
+from .reach_grasp_demos import FINGERS, ORIENTATION, ReachGraspDemoSet
 
 APPROACH_FIRST_END = 0.75
 """End of the segment to the pre-grasp point, as a fraction of the duration."""

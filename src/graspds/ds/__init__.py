@@ -1,8 +1,8 @@
 """Dynamical systems ``xdot = f(x)``: the base contract and the learned models."""
 
-from .base import BatchRollout, DynamicalSystem, Perturbation, Trajectory
+from .base import BatchRollout, DynamicalSystem, StatePerturbation, Trajectory
 from .gmrds import GMRDS, MixtureDS
 from .linear import LinearDS
 from .seds import SEDS
 
-__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LinearDS", "MixtureDS", "Perturbation", "SEDS", "Trajectory"]
+__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LinearDS", "MixtureDS", "SEDS", "StatePerturbation", "Trajectory"]

@@ -24,7 +24,7 @@ import numpy as np
 from ..base import Model
 from ..errors import ParameterError
 
-Perturbation = Callable[[float, np.ndarray], "np.ndarray | None"]
+StatePerturbation = Callable[[float, np.ndarray], "np.ndarray | None"]
 """``perturb(t, x) -> x_new | None``: called after every integration step with the
 time (s) and state; returning an array displaces the state to it (same shape)."""
 
@@ -176,7 +176,7 @@ class DynamicalSystem(Model):
         max_steps: int = 3000,
         tol: float = 1e-3,
         method: str = "euler",
-        perturb: Perturbation | None = None,
+        perturb: StatePerturbation | None = None,
     ) -> Trajectory:
         """Integrate ``xdot = f(x)`` from ``x0`` until ``|x - x*| <= tol`` or ``max_steps``.
 
@@ -194,7 +194,7 @@ class DynamicalSystem(Model):
             Explicit Euler or classic fourth-order Runge-Kutta.
         perturb : callable, optional
             ``perturb(t, x) -> x_new | None`` called after each step (see
-            :data:`Perturbation`); a returned state replaces ``x``.
+            :data:`StatePerturbation`); a returned state replaces ``x``.
         """
         x = self._checked_states(x0)
         if x.ndim != 1:

@@ -148,7 +148,7 @@ def sphere_hold_points(hand: HandSpec | str, radii: Mapping[str, float],
     ``press`` (m) puts the grasp point that far into the sphere along the approach
     axis, so that a model converging to it rests the palm on the sphere with some
     force instead of creeping towards first contact (as the scripted grasp's ``press``,
-    :class:`graspds.sim.reach_grasp.ReachGraspPolicy`).
+    :class:`graspds.sim.scripted_grasp.ReachGraspPolicy`).
     """
     spec = HANDS[hand] if isinstance(hand, str) else hand
     return {name: np.asarray(spec.palm_point, float) + np.array([0.0, 0.0, float(r) - press])

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .control import ArmController, FingerController
+from .episode_context import EpisodeContext
 from .grasp import GraspOutcome, contact_pairs
 from .kinematics import Kinematics
 from .lift import LIFT_DURATION, LiftTest
@@ -125,9 +126,10 @@ class Episode:
         return self.duration / self.wall_time if self.wall_time > 0 else float("nan")
 
 
-class EpisodeContext:
-    """What perturbation events may act on: the scene, controllers, a kinematics copy,
-    the external pushes in progress and the watches (conditions checked every control
+class LoopContext:
+    """The episode loop's :class:`~graspds.sim.episode_context.EpisodeContext`: what
+    perturbation events may act on (the scene, controllers, a kinematics copy), the
+    external pushes in progress and the watches (conditions checked every control
     step)."""
 
     def __init__(self, scene: Scene, arm: ArmController, fingers: FingerController) -> None:
@@ -228,7 +230,7 @@ def run_episode(
     dt = 1.0 / rate_hz
     arm = ArmController(scene, mode, **(controller_options or {}))
     fingers = FingerController(scene)
-    ctx = EpisodeContext(scene, arm, fingers)
+    ctx = LoopContext(scene, arm, fingers)
     events = sorted(perturbations, key=lambda e: e.time)
     for event in events:
         if not isinstance(event, Perturbation):

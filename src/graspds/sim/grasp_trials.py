@@ -34,7 +34,7 @@ from .episode import Episode, Recording, run_episode
 from .grasp import GraspOutcome
 from .objects import Sphere
 from .perturbations import DropObject, Perturbation, PushEndEffector, SwapTarget
-from .reach_grasp import ReachGraspPolicy
+from .scripted_grasp import ReachGraspPolicy
 from .scene import Scene, build_scene
 
 RADIUS_RANGE = (0.03, 0.045)  # m

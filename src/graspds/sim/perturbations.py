@@ -2,20 +2,23 @@
 
 Each event fires once, at the first control step whose time is >= ``time`` (s), before
 the state for that step is read, so the policy sees the perturbed state at the scheduled
-time. :meth:`Perturbation.apply` returns a one-line description for the episode log.
+time. :meth:`Perturbation.apply` acts on the running episode through the
+:class:`~graspds.sim.episode_context.EpisodeContext` protocol and returns a one-line
+description for the episode log.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
+import mujoco
 import numpy as np
 
 from ..errors import ParameterError
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .episode import EpisodeContext
+from .episode_context import EpisodeContext
+from .grasp import fingers_touching
+from .kinematics import solve_ik
+from .scene import GRASP_SITE
 
 
 @dataclass(frozen=True)
@@ -50,11 +53,6 @@ class PushEndEffector(Perturbation):
             force = np.asarray(self.impulse, float) / self.duration
             ctx.push(force, self.time + self.duration)
             return f"push: impulse {np.round(self.impulse, 3).tolist()} N s over {self.duration} s"
-        import mujoco
-
-        from .kinematics import solve_ik
-        from .scene import GRASP_SITE
-
         s = ctx.scene
         ctx.kinematics.sync()
         pos, quat = s.site_pose(GRASP_SITE)
@@ -116,3 +114,36 @@ class ChangeGraspType(Perturbation):
         old, ctx.scene.grasp_type = ctx.scene.grasp_type, self.grasp_type
         ctx.fingers.apply()
         return f"grasp type {old!r} -> {self.grasp_type!r}"
+
+
+@dataclass(frozen=True)
+class SlowFall(Perturbation):
+    """From ``time`` on, an upward force ``fraction m g`` on free object ``name``: it
+    falls (and weighs, in the hand) with ``(1 - fraction) g``.
+
+    The force is written to the object's row of ``xfrc_applied``, which the episode loop
+    leaves alone (it only writes the palm's), so it stays until the next reset, or, with
+    ``until_touch``, until the object first touches the hand (palm or a finger; checked
+    every control step, :meth:`EpisodeContext.watch`), from when on it has its real
+    weight.
+    """
+
+    name: str = ""
+    fraction: float = 0.0
+    until_touch: bool = False
+
+    def apply(self, ctx: EpisodeContext) -> str:
+        scene = ctx.scene
+        body = scene.handles[self.name].body
+        weight = float(scene.model.body_subtreemass[body]) * 9.81
+        scene.data.xfrc_applied[body, 2] = self.fraction * weight
+        if self.until_touch:
+            ctx.watch(self._full_weight_on_touch)
+        return f"{self.name!r} falls with {1 - self.fraction:.2f} g" + (
+            " until it touches the hand" if self.until_touch else "")
+
+    def _full_weight_on_touch(self, ctx: EpisodeContext) -> str | None:
+        if not fingers_touching(ctx.scene, self.name):
+            return None
+        ctx.scene.data.xfrc_applied[ctx.scene.handles[self.name].body, 2] = 0.0
+        return f"{self.name!r} touches the hand: full weight"

@@ -1,5 +1,5 @@
 """Ready-made policies: a DS adapter, a hold policy and the scripted reach-and-grasp
-(:class:`~graspds.sim.reach_grasp.ReachGraspPolicy`, re-exported here).
+(:class:`~graspds.sim.scripted_grasp.ReachGraspPolicy`, re-exported here).
 
 :class:`DSPolicy` lets any graspds dynamical system (``step(x, dt) -> xdot``, ``dim``,
 ``attractor``) drive the hand: a 3-D position DS is expressed in a frame attached to the
@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import ParameterError
 from .control import clip_norm
 from .kinematics import orientation_error
-from .reach_grasp import ReachGraspPolicy
+from .scripted_grasp import ReachGraspPolicy
 from .robots import FINGER_DIM
 from .rotations import quat_from_axes, quat_multiply, quat_to_matrix
 from .state import Command, RobotState

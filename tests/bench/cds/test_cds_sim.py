@@ -11,63 +11,14 @@ if importlib.util.find_spec("robosuite") is None:
 
 from graspds.bench.cds.experiments import (ALPHA_FACTORS, PUSH_DISTANCE, PUSH_WINDOW,  # noqa: E402
                                    push_setups)
-from graspds.bench.cds.falling import ADAPT_SHARE, MAX_ALPHA_FACTOR, intercept_alpha  # noqa: E402
+from graspds.bench.cds.falling import MAX_ALPHA_FACTOR  # noqa: E402
 from graspds.bench.cds.demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
 from graspds.bench.cds.models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
-from graspds.bench.cds.trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS,  # noqa: E402
-                                          finger_rejoin_time, reach_time, reaction_time,
-                                          recovery_time,
-                                          reopening_amplitude)
 from graspds.sim.coupled_policy import relative_rotation_vector  # noqa: E402
 
 
-def test_finger_rejoin_time_waits_until_the_fingers_stay_within_the_tolerance():
-    t = np.arange(0.0, 5.0, 0.01)
-    ref = np.zeros((t.size, 6))
-    err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
-    err = err + np.where((t > 2.5) & (t < 3.0), 0.1, 0.0)  # a second excursion
-    fingers = ref + err[:, None]
-    assert finger_rejoin_time(t, fingers, ref, 1.0) == pytest.approx(2.0, abs=0.011)
-    never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
-    assert np.isnan(finger_rejoin_time(t, never, ref, 1.0))
-    assert finger_rejoin_time(t, ref + 0.5 * ADAPT_TOL, ref, 1.0) == 0.0
-
-
-def test_reaction_time_is_the_90_percent_recovery_after_the_peak():
-    t = np.arange(0.0, 5.0, 0.01)
-    ref = np.zeros((t.size, 6))
-    err = np.where(t < 1.0, 0.0, 0.4 * np.exp(-(t - 1.0) / 0.5))
-    fingers = ref + err[:, None]
-    assert reaction_time(t, fingers, ref, 1.0) == pytest.approx(0.5 * np.log(10.0), abs=0.011)
-    never = ref + np.where(t < 1.0, 0.0, 0.4)[:, None]
-    assert np.isnan(reaction_time(t, never, ref, 1.0))
-    assert reaction_time(t, ref + 0.5 * ADAPT_FLOOR, ref, 1.0) == 0.0
-
-
-def test_reopening_amplitude_and_reach_time():
-    t = np.arange(0.0, 4.0, 0.01)
-    fbar = np.where(t < 2.0, 0.5 + 0.1 * t, 0.7 - 0.3 * np.sin(np.pi * np.clip(t - 2, 0, 1)))
-    fingers = np.repeat(fbar[:, None], 6, axis=1)
-    assert reopening_amplitude(t, fingers, 1.5) == pytest.approx(0.3, abs=1e-3)
-    x = np.zeros((t.size, 3))
-    x[:, 2] = np.maximum(0.3 - 0.1 * t, 0.0)
-    assert reach_time(t, x, 1.0) == pytest.approx((0.3 - REACH_RADIUS) / 0.1 - 1.0, abs=0.011)
-    assert np.isnan(reach_time(t, x + 1.0, 1.0))
-
-
-def test_recovery_is_the_later_of_fingers_and_reach():
-    assert recovery_time(0.1, 3.0) == 3.0
-    assert recovery_time(4.5, 3.0) == 4.5
-    assert np.isnan(recovery_time(float("nan"), 3.0))
-    assert np.isnan(recovery_time(0.1, float("nan")))
-
-
-def test_intercept_alpha_speeds_up_only_when_the_reaction_is_too_slow():
-    assert intercept_alpha(10.0, 0.05, 2.0) == 10.0
-    assert intercept_alpha(10.0, 0.6, 2.0) == pytest.approx(10.0 * 0.6 / (ADAPT_SHARE * 2.0))
-    assert intercept_alpha(10.0, 100.0, 2.0) == 10.0 * MAX_ALPHA_FACTOR
-    assert intercept_alpha(10.0, float("nan"), 2.0) == 10.0
+def test_intercept_alpha_is_capped_at_the_fastest_alpha_experiment_2_ran():
     assert MAX_ALPHA_FACTOR == max(ALPHA_FACTORS)  # no faster than experiment 2 measured
 
 

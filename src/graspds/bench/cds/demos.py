@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from ...data import DemoSet
-from ...data.reach_grasp import ReachGraspDemoSet
+from ...data.reach_grasp_demos import ReachGraspDemoSet
 from ...data.synthetic_reach_to_grasp import synthetic_reach_to_grasp
 from ...sim.coupled_policy import HeadingFrame, relative_rotation_vector
 from ...sim.grasp_pose import top_grasp_quat

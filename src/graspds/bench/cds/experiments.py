@@ -34,11 +34,9 @@ from .demos import HAND
 from .models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
                              SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .trials import (ADAPT_TOL, CoupledRun, ball_object, failure_summary,
-                             hold_points, success_rate, with_alpha,
-                             finger_rejoin_time, inferred_reference, object_frame_positions,
-                             reach_time, recovery_time,
-                             reaction_time, reopening_amplitude, run_coupled)
+from .trials import (ADAPT_TOL, CoupledRun, adaptation_measures, ball_object,
+                     failure_summary, hold_points, inferred_reference, mean_curl_reopening,
+                     object_frame_positions, run_coupled, success_rate, with_alpha)
 
 SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
 SWITCH_POLICY_TIME = 7.5  # s before the lift test
@@ -76,13 +74,8 @@ def _spread(values) -> float:
 def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
     """Reopening amplitude, dT_fingers, dT_reach, dT_adapt and dT_react (reference: the
     CDS' inference model; :mod:`.trials`)."""
-    tr = run.trace
-    ref = inferred_reference(tr, lambda key: cds)
-    fingers = finger_rejoin_time(tr.time, tr.fingers, ref, t_p)
-    reach = reach_time(tr.time, tr.x, t_p)
-    return {"reopening": reopening_amplitude(tr.time, tr.fingers, t_p),
-            "dT_fingers": fingers, "dT_reach": reach, "dT_adapt": recovery_time(fingers, reach),
-            "dT_react": reaction_time(tr.time, tr.fingers, ref, t_p), "reference": ref}
+    ref = inferred_reference(run.trace, lambda key: cds)
+    return {**adaptation_measures(run, ref, t_p), "reference": ref}
 
 
 def _switch_run(model, pair, t_p: float) -> CoupledRun:
@@ -246,7 +239,7 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
     rows, summary = [], {}
     for method in ("cds", "gmm"):
         rate = success_rate(runs[method])
-        reopen = [reopening_amplitude(r.trace.time, r.trace.fingers, ps[0].time)
+        reopen = [mean_curl_reopening(r, ps[0].time)
                   for r, (_, ps) in zip(runs[method], setups)]
         rows.append({"measure": f"{method}_success_push", "value": rate, "unit": "fraction",
                      "trials": n_trials, "reopening": float(np.mean(reopen)),
@@ -301,11 +294,7 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
             ref = inferred_reference(run.trace, cds_of)
             runs.append(run)
             t_ps.append(t_p)
-            fingers = finger_rejoin_time(run.trace.time, run.trace.fingers, ref, t_p)
-            reach = reach_time(run.trace.time, run.trace.x, t_p)
-            ms.append({"reference": ref, "dT_fingers": fingers,
-                       "dT_adapt": recovery_time(fingers, reach),
-                       "reopening": reopening_amplitude(run.trace.time, run.trace.fingers, t_p)})
+            ms.append({"reference": ref, **adaptation_measures(run, ref, t_p)})
     control = [_grasp_switch_run(models, tool, ball, None)
                for tool, ball in (side_by_side_pair(rng) for _ in range(pinch_trials))]
     rate = success_rate(runs)

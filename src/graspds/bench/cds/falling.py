@@ -24,17 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import ParameterError
-from ...sim.coupled_policy import DEFAULT_MAX_SPEED, floor_speed
+from ...sim.catching import CatchPlanner, CatchRule
 from ...sim.objects import Sphere
-from ...sim.perturbations import DropObject, SwapTarget
-from ...sim.rotations import quat_to_matrix
+from ...sim.perturbations import DropObject, SlowFall, SwapTarget
 from . import robot_plots as plots
 from .demos import FRAME
 from .models import SimModels, side_by_side_pair
-from .trials import (MIN_SPEED, MIN_SPEED_RADIUS, SlowFall, ball_object,
-                             failure_summary, hold_points, run_coupled, success_rate,
-                             with_alpha)
+from .trials import (MIN_SPEED, MIN_SPEED_RADIUS, ball_object, failure_summary, hold_points,
+                     run_coupled, success_rate)
 
 FALL_TRIALS, QUICK_FALL_TRIALS = 6, 1
 FALL_SWITCH_TIME = 1.0  # s: B is released and becomes the target
@@ -57,155 +54,10 @@ CATCH_CURL = 0.3
 PLAN_DT, PLAN_HORIZON = 0.02, 6.0  # s: Euler step and horizon of the catch rollout
 ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
 MAX_ALPHA_FACTOR = 2.0  # the largest alpha factor of experiment 2 (experiments.ALPHA_FACTORS)
-
-
-def intercept_alpha(alpha: float, dt_react: float, time_to_intercept: float) -> float:
-    """Reaction speed for an interception (thesis Sec. 2.5.3, after Kim et al. 2010):
-    the finger reaction time scales as ``1 / alpha``, so the smallest ``alpha' >= alpha``
-    whose reaction fits ADAPT_SHARE of the time to intercept is
-    ``alpha max(1, dt_react / (ADAPT_SHARE time_to_intercept))``, capped at
-    ``MAX_ALPHA_FACTOR alpha`` (the largest alpha experiment 2 ran)."""
-    if not np.isfinite(dt_react):
-        return alpha
-    factor = max(1.0, dt_react / (ADAPT_SHARE * time_to_intercept))
-    return float(alpha * min(factor, MAX_ALPHA_FACTOR))
-
-
-def fall_time(drop: np.ndarray | float, gravity: float = FALL_GRAVITY) -> np.ndarray | float:
-    """Time (s) a ball released at rest takes to fall ``drop`` m: ``sqrt(2 drop / g)``."""
-    return np.sqrt(2.0 * np.maximum(drop, 0.0) / gravity)
-
-
-def time_to_curl(model, x0: np.ndarray, curl: float = CATCH_CURL, *, dt: float = PLAN_DT,
-                 horizon: float = PLAN_HORIZON, min_speed: float = MIN_SPEED,
-                 min_speed_radius: float = MIN_SPEED_RADIUS,
-                 max_speed: float = DEFAULT_MAX_SPEED) -> np.ndarray:
-    """Predicted time (s) until the fingers of CDS ``model`` reach mean curl ``curl``,
-    from hand positions ``x0`` (k, 3) m in the object frame.
-
-    The hand follows the model's hand DS as the policy runs it (speed floor
-    ``min_speed`` fading out within ``min_speed_radius``, clip ``max_speed``; explicit
-    Euler, step ``dt``) and the fingers are taken at the inferred posture
-    ``grasp_posture_ + E[f | x]`` (thesis Eq. 2.7: with the robot's alpha they follow it
-    closely). Returns (k,) times, ``inf`` where ``horizon`` s do not suffice.
-    """
-    x = np.array(x0, float).reshape(-1, 3)
-    out = np.full(len(x), np.inf)
-    posture = np.asarray(model.grasp_posture_, float)
-    for step in range(int(round(horizon / dt)) + 1):
-        open_ = np.isinf(out)
-        reached = open_ & ((posture + model.inferred_fingers(x)).mean(axis=1) >= curl)
-        out[reached] = step * dt
-        if not np.any(open_ & ~reached):
-            break
-        v = floor_speed(np.asarray(model.hand_ds_.velocity(x), float).reshape(-1, 3),
-                        np.linalg.norm(x, axis=1), min_speed, min_speed_radius)
-        speed = np.linalg.norm(v, axis=1, keepdims=True)
-        x = x + dt * v * np.minimum(1.0, max_speed / np.where(speed > 0.0, speed, 1.0))
-    return out
-
-
-def plan_catch(model, hold_point: np.ndarray, ee_position: np.ndarray,
-               ball_position: np.ndarray, *, gravity: float = FALL_GRAVITY,
-               heights=CATCH_HEIGHTS, curl: float = CATCH_CURL, frame=FRAME,
-               name: str = "") -> tuple[np.ndarray, float]:
-    """Catch point for a ball released at rest at ``ball_position`` (3,) m, with the hand's
-    grasp frame at ``ee_position`` (3,) m.
-
-    The ball falls vertically (``z(t) = z_0 - g t^2 / 2``); of the points of its fall line
-    at ``heights`` (m, highest first), the catch point is the first where the palm-up
-    CDS ``model``, started now, has its fingers at ``curl`` (:func:`time_to_curl`) no
-    later than the ball arrives: the highest point the hand gets to in time (the lowest
-    candidate if none). The grasp point of each candidate is ``c - R_g hold_point`` in
-    ``frame``.
-
-    Returns
-    -------
-    catch_point : ndarray (3,)
-        Ball centre at the catch, m (world).
-    time_to_intercept : float
-        Time (s) the ball takes to fall there.
-    """
-    p0 = np.asarray(ball_position, float)
-    z = np.asarray(heights, float)
-    z = z[z < p0[2]]
-    if z.size == 0:
-        raise ParameterError(f"plan_catch: no catch height below the ball's {p0[2]:.3f} m; "
-                             f"heights are {np.min(heights):.3f}-{np.max(heights):.3f} m")
-    centres = np.column_stack([np.full(z.size, p0[0]), np.full(z.size, p0[1]), z])
-    R_f = frame.rotation(centres[0], name)
-    R_g = R_f @ quat_to_matrix(np.asarray(model.grasp_quat_, float))
-    grasp_points = centres - (R_g @ np.asarray(hold_point, float))[None, :]
-    x0 = (np.asarray(ee_position, float)[None, :] - grasp_points) @ R_f
-    ball_time = fall_time(p0[2] - z, gravity)
-    ok = np.flatnonzero(time_to_curl(model, x0, curl) <= ball_time)
-    k = int(ok[0]) if ok.size else z.size - 1
-    return centres[k], float(ball_time[k])
-
-
-class CatchPlanner:
-    """The catch of the falling target ``name``, planned the first time the policy
-    meets it as its target (the release: the target switch and the drop coincide).
-
-    Used as the policy's model selection (:meth:`select`, called before the model is
-    taken) and as its object frames (``__call__``): at the release it predicts the
-    catch point with :func:`plan_catch`, sets ``alpha`` of the target's model from
-    the predicted time to intercept (:func:`intercept_alpha`) and from then on places
-    the target's frame at the catch point, turned by that point's heading; the other
-    objects keep their frames in ``base``.
-
-    Parameters
-    ----------
-    models : dict of str to CDS
-        Models by target name; the falling target's entry is replaced by a copy with
-        the intercept ``alpha`` (if it differs).
-    name : str
-        The falling target.
-    hold_point : array-like (3,)
-        Its hold point (grasp frame, m).
-    dt_react : float
-        Finger reaction time (s) at the model's alpha (nan: keep alpha).
-    gravity : float
-        Its (slowed) gravity, m/s^2.
-    base : HeadingFrame
-    """
-
-    def __init__(self, models: dict, name: str, hold_point, dt_react: float = float("nan"),
-                 gravity: float = FALL_GRAVITY, base=FRAME) -> None:
-        self.models, self.name = models, name
-        self.hold_point = np.asarray(hold_point, float)
-        self.dt_react, self.gravity, self.base = dt_react, gravity, base
-        self.catch_point: np.ndarray | None = None
-        self.time_to_intercept = float("nan")
-        self.alpha = float(models[name].alpha)
-
-    def select(self, state) -> str:
-        """Model key of ``state``: its target (planning the catch at the release)."""
-        if state.target == self.name and self.catch_point is None:
-            model = self.models[self.name]
-            self.catch_point, self.time_to_intercept = plan_catch(
-                model, self.hold_point, state.ee_position, state.objects[self.name].position,
-                gravity=self.gravity, frame=self.base, name=self.name)
-            self.alpha = intercept_alpha(float(model.alpha), self.dt_react,
-                                         self.time_to_intercept)
-            if self.alpha != model.alpha:
-                self.models[self.name] = with_alpha(model, self.alpha)
-        return state.target
-
-    def centre(self, position: np.ndarray, target: str) -> np.ndarray:
-        """Frame centre (3,) m of ``target`` at ``position``: the catch point once planned."""
-        if target == self.name and self.catch_point is not None:
-            return self.catch_point
-        return self.base.centre(position, target)
-
-    def rotation(self, centre: np.ndarray, target: str) -> np.ndarray:
-        """Frame rotation (3, 3) of ``target`` centred at ``centre``."""
-        return self.base.rotation(centre, target)
-
-    def __call__(self, state, target: str) -> tuple[np.ndarray, np.ndarray]:
-        """Centre (3,) m and rotation (3, 3) of the frame of ``target`` in ``state``."""
-        c = self.centre(np.asarray(state.objects[target].position, float), target)
-        return c, self.rotation(c, target)
+CATCH_RULE = CatchRule(gravity=FALL_GRAVITY, heights=CATCH_HEIGHTS, curl=CATCH_CURL,
+                       dt=PLAN_DT, horizon=PLAN_HORIZON, min_speed=MIN_SPEED,
+                       min_speed_radius=MIN_SPEED_RADIUS, adapt_share=ADAPT_SHARE,
+                       max_alpha_factor=MAX_ALPHA_FACTOR)
 
 
 def azimuth(ball) -> float:
@@ -252,7 +104,7 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
         height = float(rng.uniform(*FALL_HEIGHT))
         holds = hold_points({"ball": a, "ball2": b})
         plan = CatchPlanner({"ball": models.power, "ball2": models.palm_up}, "ball2",
-                            holds["ball2"], dt_react)
+                            holds["ball2"], CATCH_RULE, FRAME, dt_react)
         objects = [ball_object("ball", a),
                    Sphere("ball2", position=(b.centre[0], b.centre[1], height), radius=b.radius,
                           hold=True, rgba=(0.2, 0.6, 0.9, 1.0))]

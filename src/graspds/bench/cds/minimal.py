@@ -28,7 +28,7 @@ import numpy as np
 
 from ...coupled import CDS, ImplicitCouplingDS
 from ...data import ReachGraspDemoSet, synthetic_reach_to_grasp
-from ...metrics import premature_closure
+from ...metrics import premature_closure, reopening
 
 ALPHAS = (1.0, 4.0)  # the two streamline plots (Fig. 2.6)
 BETAS = (1.0, 3.0)  # the amplitude comparison (Fig. 2.5, right)
@@ -104,13 +104,12 @@ def pushed_reproduction(model, s0: np.ndarray, reach: float) -> tuple[Any, float
     return trajectory, float(pushed_at[0])
 
 
-def reopening(trajectory: Any, push_time: float) -> float:
-    """How far the finger reopened after the push: its value at the push minus its
-    smallest value afterwards (curl units, >= 0; 0 if it was never pushed)."""
+def push_reopening(trajectory: Any, push_time: float) -> float:
+    """How far the finger reopened after the push (curl units,
+    :func:`graspds.metrics.reopening`; 0 if it was never pushed)."""
     if not np.isfinite(push_time):
         return 0.0
-    f_after = trajectory.x[trajectory.t >= push_time, 1]
-    return float(max(0.0, f_after[0] - f_after.min()))
+    return reopening(trajectory.t, trajectory.x[:, 1], push_time).amplitude
 
 
 def run_minimal(random_state: np.random.Generator, plots_dir: Path | None = None,
@@ -143,7 +142,7 @@ def run_minimal(random_state: np.random.Generator, plots_dir: Path | None = None
         pushed, push_time = pushed_reproduction(model, s0, reach)
         results[name] = (flags, paths, pushed, push_time)
         rows.append({"experiment": "minimal", "model": name, "premature_closure": fraction,
-                     "n_starts": int(X0.shape[0]), "reopening_after_push": reopening(pushed, push_time),
+                     "n_starts": int(X0.shape[0]), "reopening_after_push": push_reopening(pushed, push_time),
                      "push_time_s": push_time,
                      "pushed_converged": bool(pushed.converged)})
     by = {r["model"]: r for r in rows}

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...data.reach_grasp import ReachGraspDemoSet
+from ...data.reach_grasp_demos import ReachGraspDemoSet
 from ...sim.coupled_policy import sphere_hold_points
 from ...sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
 from ...sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE

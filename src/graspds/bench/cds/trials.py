@@ -45,9 +45,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...metrics import (finger_rejoin_time, reach_time, reaction_time, recovery_time,
+                        reopening)
 from ...sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
 from ...sim.episode import Episode, run_episode
-from ...sim.grasp import GraspOutcome, fingers_touching
+from ...sim.grasp import GraspOutcome
 from ...sim.objects import SceneObject, Sphere
 from ...sim.perturbations import Perturbation
 from ...sim.rotations import quat_to_matrix
@@ -70,39 +72,6 @@ REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...
 ADAPT_FLOOR = 0.01  # ... or to this many curl units (inf-norm), whichever is larger
 PEAK_WINDOW = 0.5  # s after the perturbation in which the error peaks
 REACH_RADIUS = 0.02  # m
-
-
-@dataclass(frozen=True)
-class SlowFall(Perturbation):
-    """From ``time`` on, an upward force ``fraction m g`` on free object ``name``: it
-    falls (and weighs, in the hand) with ``(1 - fraction) g``.
-
-    The force is written to the object's row of ``xfrc_applied``, which the episode loop
-    leaves alone (it only writes the palm's), so it stays until the next reset, or, with
-    ``until_touch``, until the object first touches the hand (palm or a finger; checked
-    every control step, :meth:`graspds.sim.episode.EpisodeContext.watch`), from when on
-    it has its real weight.
-    """
-
-    name: str = ""
-    fraction: float = 0.0
-    until_touch: bool = False
-
-    def apply(self, ctx) -> str:
-        scene = ctx.scene
-        body = scene.handles[self.name].body
-        weight = float(scene.model.body_subtreemass[body]) * 9.81
-        scene.data.xfrc_applied[body, 2] = self.fraction * weight
-        if self.until_touch:
-            ctx.watch(self._full_weight_on_touch)
-        return f"{self.name!r} falls with {1 - self.fraction:.2f} g" + (
-            " until it touches the hand" if self.until_touch else "")
-
-    def _full_weight_on_touch(self, ctx) -> str | None:
-        if not fingers_touching(ctx.scene, self.name):
-            return None
-        ctx.scene.data.xfrc_applied[ctx.scene.handles[self.name].body, 2] = 0.0
-        return f"{self.name!r} touches the hand: full weight"
 
 
 @dataclass
@@ -197,60 +166,24 @@ def with_alpha(cds, alpha: float):
     return out
 
 
-def reopening_amplitude(time: np.ndarray, fingers: np.ndarray, t_p: float) -> float:
-    """Largest drop (curl) of the mean finger curl after ``t_p`` below its running
-    maximum since ``t_p``; ``fingers`` (n, 6) at ``time`` (n,)."""
-    fbar = fingers[time >= t_p - 1e-9].mean(axis=1)
-    if fbar.size == 0:
-        return float("nan")
-    return float(np.max(np.maximum.accumulate(fbar) - fbar))
+def adaptation_measures(run: CoupledRun, reference: np.ndarray, t_p: float) -> dict:
+    """The measures of a trial perturbed at ``t_p`` (s; module docstring), computed by
+    :mod:`graspds.metrics` with this bench's constants: ``reopening`` (of the mean
+    finger curl), ``dT_fingers``, ``dT_reach``, ``dT_adapt`` and ``dT_react``;
+    ``reference`` (n, 6) is the finger posture to rejoin (:func:`inferred_reference`)."""
+    tr = run.trace
+    fingers = finger_rejoin_time(tr.time, tr.fingers, reference, t_p, ADAPT_TOL)
+    reach = reach_time(tr.time, tr.x, t_p, REACH_RADIUS)
+    return {"reopening": mean_curl_reopening(run, t_p), "dT_fingers": fingers,
+            "dT_reach": reach, "dT_adapt": recovery_time(fingers, reach),
+            "dT_react": reaction_time(tr.time, tr.fingers, reference, t_p,
+                                      fraction=REACT_FRACTION, floor=ADAPT_FLOOR,
+                                      peak_window=PEAK_WINDOW)}
 
 
-def finger_rejoin_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
-                    t_p: float) -> float:
-    """``dT_fingers`` (s, module docstring): from ``t_p`` until the inf-norm error stays
-    within ADAPT_TOL (0 if it never leaves, nan if it is still out at the end).
-
-    ``fingers`` and ``reference`` are (n, 6) at ``time`` (n,).
-    """
-    after = time >= t_p - 1e-9
-    t = time[after]
-    err = np.max(np.abs(fingers[after] - reference[after]), axis=1)
-    above = np.flatnonzero(err > ADAPT_TOL)
-    if above.size == 0:
-        return 0.0
-    if above[-1] == t.size - 1:
-        return float("nan")
-    return float(t[above[-1] + 1] - t_p)
-
-
-def reaction_time(time: np.ndarray, fingers: np.ndarray, reference: np.ndarray,
-                  t_p: float) -> float:
-    """``dT_react`` (s, module docstring; nan if the error never falls back)."""
-    after = time >= t_p - 1e-9
-    t = time[after]
-    err = np.max(np.abs(fingers[after] - reference[after]), axis=1)
-    if t.size == 0:
-        return float("nan")
-    peak = int(np.argmax(np.where(t <= t_p + PEAK_WINDOW, err, -np.inf)))
-    if err[peak] <= ADAPT_FLOOR:
-        return 0.0
-    below = np.flatnonzero(err[peak:] <= max(REACT_FRACTION * err[peak], ADAPT_FLOOR))
-    return float(t[peak + below[0]] - t_p) if below.size else float("nan")
-
-
-def recovery_time(dt_fingers: float, dt_reach: float) -> float:
-    """``dT_adapt`` (s, module docstring): the later of the finger rejoin time and the
-    hand's reach time (nan if either is nan)."""
-    return float(max(dt_fingers, dt_reach)) if np.isfinite(dt_fingers) and np.isfinite(dt_reach) \
-        else float("nan")
-
-
-def reach_time(time: np.ndarray, x: np.ndarray, t_p: float) -> float:
-    """``dT_reach`` (s): from ``t_p`` until ``|x| <= REACH_RADIUS`` (nan if never);
-    ``x`` (n, 3) hand positions relative to the current grasp point."""
-    hit = np.flatnonzero((time >= t_p - 1e-9) & (np.linalg.norm(x, axis=1) <= REACH_RADIUS))
-    return float(time[hit[0]] - t_p) if hit.size else float("nan")
+def mean_curl_reopening(run: CoupledRun, t_p: float) -> float:
+    """Reopening (curl units) of the mean finger curl after ``t_p`` (s)."""
+    return reopening(run.trace.time, run.trace.fingers.mean(axis=1), t_p).amplitude
 
 
 def object_frame_positions(run: CoupledRun, name: str, grasp_quat: np.ndarray,

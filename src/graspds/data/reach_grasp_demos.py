@@ -26,6 +26,7 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from ..errors import DemoError
+from ..metrics import reopening
 from .demo import Demo, finite_difference
 from .demoset import DemoSet
 
@@ -395,9 +396,8 @@ class ReopeningStats:
         trapezoid integral of ``||xdot||``), m/s.
     amplitude : ndarray, shape (n,)
         The largest drop of the mean finger curl ``fbar`` after ``T_p``:
-        ``max_{T_p <= t1 <= t2} fbar(t1) - fbar(t2)`` (peak to trough; the fingers may
-        keep closing for a moment before they reopen; ``fbar(T_p)`` is interpolated),
-        curl units.
+        ``max_{T_p <= t1 <= t2} fbar(t1) - fbar(t2)``, curl units
+        (:func:`graspds.metrics.reopening`).
     peak_speed : ndarray, shape (n,)
         Largest ``-dfbar/dt`` (finite differences) over ``[t1, t2]``, curl/s.
     time_of_minimum : ndarray, shape (n,)
@@ -452,12 +452,10 @@ def reopening_stats(demos: ReachGraspDemoSet, smooth_window: int | None = None) 
         speed = np.linalg.norm(demo.xdot, axis=1)
         path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
         vbar = float(np.interp(t_p, t, path)) / (t_p - t[0]) if t_p > t[0] else 0.0
-        tops = np.maximum.accumulate(np.maximum(fbar[after], np.interp(t_p, t, fbar)))
-        k2 = int(np.argmax(tops - fbar[after]))
-        k1 = int(np.argmax(fbar[after][: k2 + 1]))
-        rate = -finite_difference(t, fbar[:, None])[after, 0]
-        rows.append((i, t_p, vbar, float(tops[k2] - fbar[after][k2]),
-                     float(np.max(rate[k1:k2 + 1])), t[after][k2]))
+        drop = reopening(t, fbar, t_p)
+        rate = -finite_difference(t, fbar[:, None])[:, 0]
+        rows.append((i, t_p, vbar, drop.amplitude,
+                     float(np.max(rate[drop.start:drop.end + 1])), t[drop.end]))
     if not rows:
         raise DemoError("reopening_stats: no demo has a perturbation time")
     cols = list(zip(*rows))

@@ -1,4 +1,5 @@
-"""Tests for ReachGraspDemoSet: validation, sub-system demo sets and reopening_stats."""
+"""Tests for graspds.data.reach_grasp_demos: ReachGraspDemoSet (validation, sub-system
+demo sets) and reopening_stats."""
 
 import pickle
 

@@ -19,7 +19,7 @@ $(VENV)/.installed-run: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-run
-	$(BIN)/python -m pip install --quiet -e ".[sim,planning,test]"
+	$(BIN)/python -m pip install --quiet -e ".[sim,planning,bench,test]"
 	touch $@
 
 demo: $(VENV)/.installed-run
@@ -32,7 +32,7 @@ bench-lasa: $(VENV)/.installed-run
 	$(BIN)/graspds bench lasa --protocol dsopt --methods gmr,seds --shapes all --json bench-out/lasa.json --plots bench-out/lasa
 
 docs: $(VENV)/.installed-run
-	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	$(BIN)/python -m pip install --quiet -e ".[docs,bench]"
 	$(BIN)/python -m pdoc graspds graspds.data graspds.mixtures graspds.ds graspds.svm graspds.coupled graspds.sim graspds.metrics graspds.io graspds.bench -o site
 
 clean:

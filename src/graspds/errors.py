@@ -28,6 +28,11 @@ class NotFittedError(GraspdsError, _SklearnNotFittedError):
     """A model was used before ``fit`` (also a scikit-learn ``NotFittedError``)."""
 
 
+class MissingExtraError(GraspdsError, ImportError):
+    """An optional dependency is not installed; the message names the extra that
+    provides it (``pip install "graspds[EXTRA]"``)."""
+
+
 class ParameterError(GraspdsError, ValueError):
     """A hyper-parameter or call argument is out of its valid range or of the wrong shape."""
 

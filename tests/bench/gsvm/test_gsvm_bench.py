@@ -2,6 +2,7 @@
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from graspds.bench.gsvm.problems import (
     sine_truth,
     two_basin_trajectories,
 )
+from graspds.cli import main
 
 REQUIRED_KEYS = (
     "sine_few_value_rmse_grad", "sine_few_value_rmse_nograd", "sine_few_grad_rmse_grad",
@@ -66,3 +68,18 @@ def test_quick_run_writes_wellformed_report(tmp_path):
     # SMO and the QP backend agree on every problem they both solved
     compared = [r for r in on_disk["rows"] if "objective_rel_diff_smo" in r]
     assert compared and all(r["objective_rel_diff_smo"] < 1e-3 for r in compared)
+
+
+def test_without_scikit_image_the_cli_names_the_extra(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "skimage", None)
+    monkeypatch.setitem(sys.modules, "skimage.measure", None)
+    monkeypatch.delitem(sys.modules, "graspds.bench.gsvm.surface", raising=False)
+    monkeypatch.setattr(sys, "argv", ["graspds", "bench", "gsvm", "--quick",
+                                      "--json", str(tmp_path / "gsvm.json")])
+    monkeypatch.setenv("COLUMNS", "200")
+    with pytest.raises(SystemExit) as exc:
+        main()
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert 'pip install "graspds[bench]"' in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "gsvm.json").exists()

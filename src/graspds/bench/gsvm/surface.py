@@ -28,10 +28,16 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from skimage.measure import marching_cubes
 
 from ...data.synthetic_cup import sample_synthetic_cup, synthetic_cup
+from ...errors import MissingExtraError
 from ...svm import GradientEquality, GradientSVM, ValueEquality
+
+try:
+    from skimage.measure import marching_cubes
+except ImportError as exc:  # the optional extra "bench"
+    raise MissingExtraError('the gsvm bench meshes the cup surface with scikit-image, which is '
+                            'not installed: pip install "graspds[bench]"') from exc
 
 SIGMA = 0.25
 BIAS = 2.0

@@ -4,7 +4,7 @@ MuJoCo's contacts are soft constraints whose stiffness is set per unit of *effec
 mass* (``solref`` = (time constant s, damping ratio)). The defaults (0.02 s) suit heavy
 bodies; a finger phalanx weighs ~10-100 g, so a finger actuator pressing on a ball with
 a few newtons sinks 1-2 cm into it, and a "grasp" then holds the ball by interpenetration
-(measured: 19 mm with the defaults, 0.1 mm with the values below). The time constant
+(the values below are chosen by that depth, well under a millimetre). The time constant
 ``SOLREF[0]`` = 4 ms is twice the recommended minimum of two physics steps at 1 kHz;
 ``SOLIMP`` makes the constraint reach 95-99 % of its impedance within 1 mm.
 

@@ -2,8 +2,7 @@
 
 :func:`graspds.sim.grasp_pose.sphere_top_grasp` fixes the grasp up to the heading of the
 fingers. With other objects on the table the hand or forearm can land on one of them
-(measured: two balls whose surfaces are 12 cm apart, default heading: the wrist rests
-on the other ball and the descent stalls 2.6 cm short). :class:`TopGraspPlanner` tries
+(a wrist resting on a neighbouring ball stalls the descent). :class:`TopGraspPlanner` tries
 the heading offsets of :func:`~graspds.sim.grasp_pose.yaw_candidates`, nearest the
 hand's default first, solves the arm's IK for each
 (seeded at the home pose, as the reach starts there) and keeps the first whose arm

@@ -17,9 +17,8 @@ kinds (:data:`TRIAL_KINDS`) add the perturbations of the thesis' experiments:
 ``RADIUS_RANGE`` stops at 4.5 cm because of the hand, not the policy: the Inspire hand
 (palm 8 cm wide, fingers 9.5 cm long) wraps a ball from above only down to about its
 equator, so the ball's centre moves to the boundary of the hand's hull as the radius
-grows (enclosure margin at the end of the lift, 40 random trials: 27 mm at r = 3 cm,
-16 mm at 4 cm, 4.4 mm at 4.5 cm, -0.3 to +1 mm at 4.75 cm, negative at 5 cm, where the
-ball is still lifted by all five fingers without slipping).
+grows (chosen by the enclosure margin at the end of the lift test, a few mm at 4.5 cm
+and negative at 5 cm, where the ball is still lifted without slipping).
 """
 
 from __future__ import annotations

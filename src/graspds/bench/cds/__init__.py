@@ -13,6 +13,14 @@ baseline.
    target switch, pinch -> power grasp switch, random pushes, falling object
    (:mod:`.experiments`).
 
+Constants chosen from bench outcomes (each states its outcome where it is defined):
+``trials.MIN_SPEED``/``MIN_SPEED_RADIUS`` (push success), ``models.PRESS`` (unperturbed
+grasp success), ``models.RADIUS_RANGE`` and ``DEMO_RADIUS_RANGE`` (switch and push
+success), ``models.SEDS_OPTIONS`` (reach time, finger SEDS eigenvalues),
+``demos.PINCH_TOP`` (pinch success), ``experiments.PUSH_POLICY_TIME`` (push success),
+``falling.FALL_GRAVITY``, ``CATCH_CURL`` and ``B_MIN_AZIMUTH`` (catch success), and
+:mod:`graspds.sim.contact`'s contact parameters (ball penetration).
+
 Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``; each
 part gets its own child generator so its results do not depend on which others ran.
 """

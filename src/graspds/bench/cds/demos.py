@@ -78,9 +78,9 @@ GENERATOR_DEFAULTS = dict(start_spread=0.03, approach_distance=0.15, duration=(3
 POWER_TOP = RobotGrasp("power_top", "power", top_grasp_quat(0.0), (0.8,) * 6)
 #: The pinch of a thin tool pre-shapes early (thesis Fig. 2.17: "during the first phase
 #: of the motion, the finger closes rapidly so as to yield a pinch grasp"): its demos
-#: start half closed and their maximum aperture, for a 1.6 cm tool, is small. With the
-#: power grasp's open hand instead, the fingers closed only in the last centimetres
-#: and, 7 mm beside the tool, knocked it over (pinch alone: 0 of 4 held, seed 0).
+#: start half closed and their maximum aperture, for a 1.6 cm tool, is small (chosen by
+#: the pinch-only trials: from the power grasp's open hand the fingers closed only in
+#: the last centimetres and knocked the tool over).
 PINCH_TOP = RobotGrasp("pinch_top", "pinch", top_grasp_quat(0.0),
                        (0.95, 0.95, 0.7, 0.95, 0.7, 0.95),
                        generator=dict(rest_posture=0.45, open_posture=0.4))

@@ -47,9 +47,9 @@ ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
 PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
 GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 3, 1  # each at every T_p (quick: 1.5 s)
 PINCH_TRIALS, QUICK_PINCH_TRIALS = 4, 0  # pinch-only control trials
-#: Policy time (s) of a push trial before the lift test. A push at up to 3 s leaves a
-#: re-reach of ~3.2 s (dT_reach of the switch) and the closure: with 6.5 s, 5 and 7
-#: of 50 trials (seeds 1, 2) ended 2-3 cm short of the grasp, fingers half closed.
+#: Policy time (s) of a push trial before the lift test: a push at up to 3 s leaves a
+#: re-reach of about the switch's dT_reach and the closure (chosen by push trials that
+#: ended short of the grasp with 6.5 s).
 PUSH_POLICY_TIME = 8.0
 PUSH_WINDOW = (0.5, 3.0)  # s: when pushes happen
 PUSH_DISTANCE = (0.05, 0.12)  # m

@@ -1,20 +1,16 @@
 """Experiment 5 of the CDS bench (thesis Fig. 2.15): a falling-object switch.
 
 The hand reaches palm-down for ball A; ball B, held above the table to the left of A, is
-released and becomes the target, and the palm-up model must catch it. As in the thesis
-(after Kim et al. 2010), the catch point and the time the ball takes to reach it come
-from a prediction of the fall made at the release (:func:`plan_catch`); the target's
-object frame sits at that catch point, so the palm-up CDS brings hand, wrist and fingers
-there, and ``alpha`` is set from the time to intercept (:func:`intercept_alpha`).
+released and becomes the target, and the palm-up model must catch it at the catch point
+predicted at the release (:class:`graspds.sim.catching.CatchPlanner` with
+:data:`CATCH_RULE`, which also sets ``alpha`` from the time to intercept).
 
 Slowed gravity: a real 0.3 m fall lasts 0.25 s, far less than the arm needs to turn the
-palm up, so B falls with FALL_GRAVITY (an upward force, :class:`SlowFall`). That force
-stands for slow motion of the flight only. Left on, it leaves a ball of 1-1.5 % of its
-weight in the hand, which the closing fingers push out across the palm: 2 of 12
-catches held with the force on against 11 of 12 with the ball at its real weight from
-its first touch of the hand on (the same trials, 0.15 m/s^2, seed-0 models with hand
-K = 4; 0 vs 10 of 12 for seed 1). So the force goes when B first touches the hand
-(``SlowFall(until_touch=True)``); the ball's own physics (mass, friction, contact) is
+palm up, so B falls with FALL_GRAVITY (an upward force,
+:class:`graspds.sim.perturbations.SlowFall`). That force stands for slow motion of the
+flight only, so it goes when B first touches the hand (``SlowFall(until_touch=True)``;
+chosen by catch success: a ball left at about 1 % of its weight is pushed out of the
+palm by the closing fingers); the ball's own physics (mass, friction, contact) is
 unchanged.
 """
 
@@ -36,20 +32,17 @@ from .trials import (MIN_SPEED, MIN_SPEED_RADIUS, ball_object, failure_summary, 
 FALL_TRIALS, QUICK_FALL_TRIALS = 6, 1
 FALL_SWITCH_TIME = 1.0  # s: B is released and becomes the target
 FALL_HEIGHT = (0.40, 0.50)  # m: B's centre when released
-#: Slowed gravity of the fall (m/s^2, about 1 % of g: slow motion by ~10x). With the
-#: palm-up CDS of hand K chosen by reproduction error, 0.15 m/s^2 left the slower fit
-#: no catch point it reaches in time (the lowest, 0.12 m, in 10 of 12 trials): 3 and
-#: 10 of 12 catches (seed-0 and seed-1 models) against 7 and 12 of 12 with 0.10.
+#: Slowed gravity of the fall (m/s^2, about 1 % of g: slow motion by ~10x); chosen by
+#: catch success (a faster fall leaves the slower palm-up fit no catch point in time).
 FALL_GRAVITY = 0.10
 FALL_POLICY_TIME = 6.5  # s
 B_MIN_AZIMUTH = 0.4  # rad: B at least this far left of the base's x axis (falling_pair)
-#: Candidate catch heights (m, the ball centre's) on B's fall line, highest first.
+#: Catch planning (graspds.sim.catching.CatchRule): candidate catch heights (m, the
+#: ball centre's) on B's fall line, highest first.
 CATCH_HEIGHTS = tuple(float(h) for h in np.round(np.arange(0.50, 0.115, -0.01), 2))
 #: Mean finger curl the palm-up CDS should have reached when the ball arrives: closing,
-#: but open enough for the ball to land in the palm. (Catches timed on the hand's
-#: distance instead, 2 cm, met the ball with the fingers at 0.23-0.31 curl for the
-#: seed-0 model and at 0.41-0.51 for seed 1's, B from 0.6-0.7 m: the posture at a given
-#: distance differs between fits.)
+#: but open enough for the ball to land in the palm (chosen over timing the catch on the
+#: hand's distance, which met the ball at a finger curl that differed between fits).
 CATCH_CURL = 0.3
 PLAN_DT, PLAN_HORIZON = 0.02, 6.0  # s: Euler step and horizon of the catch rollout
 ADAPT_SHARE = 0.25  # the finger reaction must fit this share of the time to intercept
@@ -70,13 +63,9 @@ def falling_pair(rng: np.random.Generator):
     (:func:`~graspds.bench.cds.models.side_by_side_pair`) with B on the left (the
     larger azimuth) and at least B_MIN_AZIMUTH rad left of the base's x axis, redrawn
     until it is. B on the left because the palm-up hand's forearm trails to its right:
-    coming from a ball on B's left, it swings the wrist across B's fall line (ray casts
-    along the fall line 1 s after the release met the Panda's links 5-7 at 0.45-0.55 m
-    in 4 of 5 such trials, seed-1 models, B from 0.6-0.7 m). Away from the x axis
-    because there the hand at home or on its palm-down way out touched the held B
-    before its release and the slowed ball drifted off (5 of 12 trials with B anywhere
-    left of A, seed-0 models; seeds 0-2 together, 29 of 36 catches with and without
-    the bound)."""
+    coming from a ball on B's left, it swings the wrist across B's fall line. Away from
+    the x axis because there the hand at home or on its palm-down way out touches the
+    held B before its release (B_MIN_AZIMUTH chosen by catch success)."""
     while True:
         a, b = side_by_side_pair(rng)
         if azimuth(b) < azimuth(a):
@@ -91,9 +80,9 @@ def experiment_falling(models: SimModels, n_trials: int, seed: int = 0, *,
     """Experiment 5: palm-down reach for ball A; at FALL_SWITCH_TIME ball B, held above
     the table to its left (:func:`falling_pair`), is released and becomes the target, and
     the palm-up model must catch it at the catch point planned at the release
-    (:class:`CatchPlanner`, which also sets its ``alpha`` from the predicted time to
-    intercept and the finger reaction time ``dt_react`` measured at the robot's alpha
-    in experiment 2). B falls with FALL_GRAVITY until it first touches the hand
+    (:class:`~graspds.sim.catching.CatchPlanner`, which also sets its ``alpha`` from the
+    predicted time to intercept and the finger reaction time ``dt_react`` measured at
+    the robot's alpha in experiment 2). B falls with FALL_GRAVITY until it first touches the hand
     (module docstring; the upward force is also gone for the lift test). The plot
     shows the first successful trial (the first trial if none succeeded)."""
     rng = np.random.default_rng([seed, 5])

@@ -22,23 +22,17 @@ from .demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp
                             robot_demos)
 
 #: How far (m) the grasp points sit into the ball (sphere_hold_points). 0: the CDS
-#: attractor must be reachable. With 0.01 the palm met the ball 1 cm short of the
-#: attractor, the hand stalled there and the fingers stayed at the inferred posture for
-#: that distance (~0.45 curl): 0 of 6 unperturbed grasps at trial-workspace positions
-#: held the ball, against 5 of 6 with 0 (seed-0 fits, diagnostic runs).
+#: attractor must be reachable (chosen by unperturbed grasp success: with 0.01 the palm
+#: stalled 1 cm short of it and the fingers stayed at the posture inferred there).
 PRESS = 0.0
 #: Ball radii (m) of the CDS trials. One power-grasp CDS has one finger closure per
-#: distance, whatever the ball's size (the demos' balls span the grasp-trial
-#: workspace, 3-4.5 cm): on balls of 3.8 cm and more the fingers, already at ~0.6 curl
-#: 2 cm before the grasp, touch the upper hemisphere before the palm arrives and hold
-#: the hand up, so the ball's centre ends just outside the hand's hull (by 1.5 mm, 4
-#: fingers on it, lifted 9 cm; seed 0). With hand K chosen by reproduction error, of
-#: the switch failures over seeds 0-1 (2 and 10 of 52) all but one had a second ball
-#: of 3.8-3.9 cm. Larger balls need their own model (demos with a wider aperture).
+#: distance, whatever the ball's size: on larger balls the closing fingers touch the
+#: upper hemisphere before the palm arrives and hold the hand up (chosen by the switch
+#: experiment's failures). Larger balls need their own model (demos with a wider
+#: aperture).
 RADIUS_RANGE = (0.03, 0.036)
-#: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's. (The
-#: fits are sensitive to the draws: demos drawn with RADIUS_RANGE instead gave a power
-#: CDS that succeeded in 25 % of the switch and 58 % of the push trials, seed 0.)
+#: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's (chosen
+#: over RADIUS_RANGE by switch and push success).
 DEMO_RADIUS_RANGE = TRIAL_RADIUS_RANGE
 #: Thin tool of the pinch grasp: radius and half height (m) of an upright cylinder.
 TOOL_RADIUS, TOOL_HALF_HEIGHT = 0.008, 0.06
@@ -56,19 +50,17 @@ CDS_COMPONENTS = dict(n_components_hand=(3, 4, 5), n_components_fingers=3,
                       n_components_inference=4, n_components_orientation=2)
 #: SEDS options of every sub-model (CDS and baseline): a stability margin of 0.3
 #: (normalised units; SEDS default 0.02) removes nearly undamped modes of the finger
-#: SEDS (eigenvalues -0.04 +- 2.45i with 0.02, real parts <= -0.56 with 0.3) and
-#: speeds up the last centimetres of the reach (hand SEDS rolled out from the demos'
-#: starts, median time to 1 cm of the grasp: 2.66 s against 2.78 s with 0.02 for 4
-#: Gaussians, 3.38 s against 3.88 s for 3; the demos take 3.24 s).
+#: SEDS and speeds up the last centimetres of the reach (chosen by the finger SEDS'
+#: eigenvalues and the hand SEDS' time to 1 cm of the grasp from the demos' starts).
 SEDS_OPTIONS = {"stability_margin": 0.3}
 #: Gaussians of the single-GMM baseline over the 12-D joint state: candidates, chosen
 #: as the CDS hand's.
 GMM_COMPONENTS = (3, 4, 5)
 #: Reaction speed on the robot. The finger SEDS fitted on these demos answers a finger
-#: error e with about 0.2 e /s (it averages the long still phase of the open hand with
-#: the closure), so with alpha = 1 the fingers would lag the inferred posture by
-#: seconds; robots may react faster than humans (thesis Sec. 2.5.3, Fig. 2.14), and 10
-#: makes the fingers follow the inferred posture through the reach.
+#: error slowly (it averages the long still phase of the open hand with the closure),
+#: so with alpha = 1 the fingers would lag the inferred posture by seconds; robots may
+#: react faster than humans (thesis Sec. 2.5.3, Fig. 2.14), and 10 makes the fingers
+#: follow the inferred posture through the reach.
 ROBOT_ALPHA = 10.0
 #: Side-by-side ball pairs: distance from the base (m) and azimuth separation (rad;
 #: 0.35 rad at 0.45 m leaves >= 7 cm between two 4.5 cm balls).

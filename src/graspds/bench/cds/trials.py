@@ -3,13 +3,14 @@
 :func:`run_coupled` builds the scene (Panda + Inspire hand, the table and the trial's
 objects), runs a :class:`graspds.sim.coupled_policy.CoupledPolicy` under the scheduled
 perturbations and judges the grasp of the final target with the lift test of
-:mod:`graspds.sim.lift`. The measures (thesis Sec. 2.5.3):
+:mod:`graspds.sim.lift`. The measures (thesis Sec. 2.5.3), computed by
+:mod:`graspds.metrics` with the constants below (:func:`adaptation_measures`):
 
 reopening amplitude
-    the largest drop of the mean finger curl ``fbar = mean_j phi_j`` after the
-    perturbation below its running maximum since the perturbation (curl units): how
-    far the fingers reopen (Fig. 2.13(c)); before the peak aperture of the reach this
-    includes the opening the reach would have made anyway;
+    the largest peak-to-trough drop of the mean finger curl ``fbar = mean_j phi_j``
+    after the perturbation (curl units, :func:`graspds.metrics.reopening`): how far the
+    fingers reopen (Fig. 2.13(c)); before the peak aperture of the reach this includes
+    the opening the reach would have made anyway;
 finger rejoin time ``dT_fingers``
     the time from the perturbation until the finger reference rejoins the posture the
     inference model assigns to the current hand position,
@@ -62,10 +63,7 @@ SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPo
 #: Hand speed floor of the policy (m/s) and the radius (m) inside which it fades out
 #: (CoupledPolicy.min_speed), for both the CDS and the single-GMM baseline: the hand
 #: SEDS fitted on minimum-jerk demos is nearly still where the demos never went (where
-#: a push leaves the hand). Push experiment, seed 0, 50 trials, CDS vs baseline: no
-#: floor 52 % vs 0 %; 0.08 m/s within 5 cm 100 % vs 76 %; 0.12 m/s within 15 cm 94 % vs
-#: 8 %. (With the grasp points 1 cm inside the ball, before PRESS = 0, floors had
-#: helped only the baseline.)
+#: a push leaves the hand); chosen by the push experiment's success of both methods.
 MIN_SPEED, MIN_SPEED_RADIUS = 0.08, 0.05
 ADAPT_TOL = 0.05  # curl units (inf-norm): the demos' finger tolerance at the grasp
 REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...

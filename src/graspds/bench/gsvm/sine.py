@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from ...svm import GradientEquality, GradientSVM, ValueEquality
+from ...svm.parameter_rules import cherkassky_ma
 from .problems import SINE_DOMAIN, SineSample, sine_sample, sine_truth
 
 FEW_SIGMA = 0.3 * (SINE_DOMAIN[1] - SINE_DOMAIN[0])
@@ -61,13 +62,6 @@ class SineCase:
 def test_grid(n: int = 200) -> np.ndarray:
     """Evenly spaced test inputs over :data:`SINE_DOMAIN`, shape (n,)."""
     return np.linspace(*SINE_DOMAIN, n)
-
-
-def cherkassky_ma(targets: np.ndarray, noise_std: float) -> tuple[float, float]:
-    """SVR parameters ``(C, epsilon)`` from the data (Cherkassky & Ma, Neural Netw. 2004)."""
-    n = len(targets)
-    m, s = float(np.mean(targets)), float(np.std(targets))
-    return max(abs(m + 3 * s), abs(m - 3 * s)), 3.0 * noise_std * np.sqrt(np.log(n) / n)
 
 
 def sine_sets(sample: SineSample, with_gradient: bool, params: dict[str, float]) -> list:

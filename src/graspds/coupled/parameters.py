@@ -22,18 +22,10 @@ import numpy as np
 
 from ..base import Model
 from ..data import Demo, ReachGraspDemoSet
+from ..data.reach_grasp_demos import pre_perturbation_speed
 from ..errors import ConvergenceWarning, DemoError, ParameterError
 from ..io import register_model
 from .cds import CDS, check_gains
-
-
-def pre_perturbation_speed(demo: Demo, t_p: float) -> float:
-    """Mean hand speed (m/s) over ``[t_0, T_p]``: the path length (trapezoid integral
-    of ``|xdot|``) divided by ``T_p - t_0``; 0 when ``T_p = t_0``."""
-    speed = np.linalg.norm(demo.xdot, axis=1)
-    path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(demo.t))])
-    span = t_p - float(demo.t[0])
-    return float(np.interp(t_p, demo.t, path)) / span if span > 0 else 0.0
 
 
 @dataclass(frozen=True)

@@ -379,6 +379,16 @@ class ReachGraspDemoSet:
         )
 
 
+def pre_perturbation_speed(demo: Demo, t_p: float) -> float:
+    """Mean hand speed ``vbar`` (m/s) of ``demo`` over ``[t_0, T_p]`` (thesis Fig. 2.11(a)):
+    the path length (trapezoid integral of ``|xdot|``) divided by ``T_p - t_0``; 0 when
+    ``T_p = t_0``."""
+    speed = np.linalg.norm(demo.xdot, axis=1)
+    path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(demo.t))])
+    span = t_p - float(demo.t[0])
+    return float(np.interp(t_p, demo.t, path)) / span if span > 0 else 0.0
+
+
 @dataclass(frozen=True)
 class ReopeningStats:
     """How the fingers reopened after each target switch (thesis Fig. 2.11).
@@ -392,8 +402,7 @@ class ReopeningStats:
     perturbation_time : ndarray, shape (n,)
         ``T_p``, s.
     mean_hand_speed : ndarray, shape (n,)
-        ``vbar``: hand path length over ``[t_0, T_p]`` divided by ``T_p - t_0`` (the
-        trapezoid integral of ``||xdot||``), m/s.
+        ``vbar`` (:func:`pre_perturbation_speed`), m/s.
     amplitude : ndarray, shape (n,)
         The largest drop of the mean finger curl ``fbar`` after ``T_p``:
         ``max_{T_p <= t1 <= t2} fbar(t1) - fbar(t2)``, curl units
@@ -449,9 +458,7 @@ def reopening_stats(demos: ReachGraspDemoSet, smooth_window: int | None = None) 
                 f"reopening_stats: {_label(i)} has {after.size} samples after its "
                 f"perturbation time {t_p:g} s; at least 3 are needed"
             )
-        speed = np.linalg.norm(demo.xdot, axis=1)
-        path = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
-        vbar = float(np.interp(t_p, t, path)) / (t_p - t[0]) if t_p > t[0] else 0.0
+        vbar = pre_perturbation_speed(demo, t_p)
         drop = reopening(t, fbar, t_p)
         rate = -finite_difference(t, fbar[:, None])[:, 0]
         rows.append((i, t_p, vbar, drop.amplitude,

@@ -19,7 +19,7 @@ from graspds.bench.cds_sim_trials import (ADAPT_FLOOR, ADAPT_TOL, REACH_RADIUS, 
                                           finger_rejoin_time, reach_time, reaction_time,
                                           recovery_time,
                                           reopening_amplitude)
-from graspds.sim.coupled_policy import relative_rotation_vector  # noqa: E402
+from graspds.geometry import relative_rotation_vector  # noqa: E402
 
 
 def test_finger_rejoin_time_waits_until_the_fingers_stay_within_the_tolerance():

@@ -4,14 +4,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspds.errors import ParameterError
+from graspds.geometry import (left_jacobian, quat_to_matrix, relative_rotation_vector,
+                              rotation_about_z)
 from graspds.sim import Sphere, build_scene
-from graspds.sim.coupled_policy import (CoupledPolicy, HeadingFrame, heading_rotation,
-                                        left_jacobian, relative_rotation_vector,
-                                        sphere_hold_points)
+from graspds.sim.coupled_policy import CoupledPolicy, HeadingFrame, sphere_hold_points
 from graspds.sim.episode import run_episode
 from graspds.sim.grasp_pose import sphere_top_grasp, top_grasp_quat
 from graspds.sim.robots import HANDS
-from graspds.sim.rotations import quat_to_matrix
 from graspds.sim.state import ObjectState, RobotState
 
 
@@ -66,28 +65,6 @@ def make_state(ee=(0.4, 0.0, 0.3), quat=(1.0, 0.0, 0.0, 0.0), fingers=None, t=0.
                       np.zeros(6), objects, target, grasp_type, frozenset())
 
 
-@settings(max_examples=50, deadline=None)
-@given(st.lists(st.floats(-2.5, 2.5), min_size=3, max_size=3),
-       st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
-def test_left_jacobian_maps_rotation_vector_rates_to_angular_velocity(phi, rate):
-    phi, rate = np.array(phi), np.array(rate)
-    h = 1e-6
-    Rdot = (rotvec_matrix(phi + h * rate) - rotvec_matrix(phi - h * rate)) / (2 * h)
-    W = Rdot @ rotvec_matrix(phi).T
-    omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
-    np.testing.assert_allclose(left_jacobian(phi) @ rate, omega, atol=1e-6)
-
-
-@settings(max_examples=50, deadline=None)
-@given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
-       st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3))
-def test_relative_rotation_vector_is_log_of_grasp_transpose_times_hand(g, phi):
-    Rg = rotvec_matrix(np.array(g))
-    R = Rg @ rotvec_matrix(np.array(phi))
-    o = relative_rotation_vector(matrix_quat(Rg), matrix_quat(R))
-    np.testing.assert_allclose(o, phi, atol=1e-7)
-
-
 def test_heading_frame_reproduces_the_top_grasp_of_grasp_pose():
     hand = HANDS["inspire"]
     centre, r = np.array([0.55, 0.12, 0.04]), 0.04
@@ -116,7 +93,7 @@ def test_model_state_and_command_follow_the_module_equations():
     state = make_state(quat=matrix_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
     command = policy.step(state, 0.01)
     s = model.calls[-1]
-    R_f = heading_rotation(np.arctan2(0.1, 0.5) + 0.3)
+    R_f = rotation_about_z(np.arctan2(0.1, 0.5) + 0.3)
     R_g = R_f @ quat_to_matrix(model.grasp_quat_)
     p_g = state.objects["ball"].position - R_g @ hold["ball"]
     np.testing.assert_allclose(s[:3], R_f.T @ (state.ee_position - p_g), atol=1e-12)

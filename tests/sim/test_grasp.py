@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from graspds.geometry import quat_to_matrix
 from graspds.errors import ParameterError
 from graspds.sim import HANDS, Sphere, Stand, build_scene
 from graspds.sim.episode import run_episode
@@ -13,7 +14,6 @@ from graspds.sim.grasp_trials import (HAND_GAP, RADIUS_RANGE, TRIAL_KINDS, BallT
 from graspds.sim.lift import LIFT_HEIGHT
 from graspds.sim.policies import HoldPolicy
 from graspds.sim.reach_grasp import ReachGraspPolicy
-from graspds.sim.rotations import quat_to_matrix
 
 
 def test_top_grasp_puts_the_palm_on_top_of_the_ball():

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from graspds.sim import build_scene
-from graspds.sim.kinematics import Kinematics, orientation_error, solve_ik
+from graspds.geometry import world_rotation_error
+from graspds.sim.kinematics import Kinematics, solve_ik
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +23,7 @@ def test_jacobian_matches_finite_differences(kin):
         dq[j] = eps
         p1, r1 = kin.fk(q + dq)
         np.testing.assert_allclose((p1 - p0) / eps, J[:3, j], atol=1e-5)
-        np.testing.assert_allclose(orientation_error(r1, r0) / eps, J[3:, j], atol=1e-5)
+        np.testing.assert_allclose(world_rotation_error(r1, r0) / eps, J[3:, j], atol=1e-5)
 
 
 @pytest.mark.sim
@@ -37,7 +38,7 @@ def test_ik_reaches_95_of_100_random_reachable_poses(arm, hand):
         result = solve_ik(kin, p, quat, random_state=i)
         p_hat, quat_hat = kin.fk(result.q)
         pos_err = np.linalg.norm(p_hat - p)
-        rot_err = np.linalg.norm(orientation_error(quat, quat_hat))
+        rot_err = np.linalg.norm(world_rotation_error(quat, quat_hat))
         hits += pos_err <= 1e-3 and rot_err <= np.deg2rad(1.0)
         assert np.all(result.q >= kin.lower) and np.all(result.q <= kin.upper)
     assert hits >= 95
@@ -47,9 +48,9 @@ def test_ik_reaches_95_of_100_random_reachable_poses(arm, hand):
 def test_orientation_error_is_a_world_frame_rotation_vector():
     q_from = np.array([np.cos(0.3), np.sin(0.3), 0.0, 0.0])  # 0.6 rad about x
     q_to = np.array([1.0, 0.0, 0.0, 0.0])
-    np.testing.assert_allclose(orientation_error(q_to, q_from), [-0.6, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(world_rotation_error(q_to, q_from), [-0.6, 0, 0], atol=1e-12)
     # a rotation about world z seen from a frame rotated about x is still about world z
     rz = np.array([np.cos(0.1), 0, 0, np.sin(0.1)])
     composed = np.empty(4)
     mujoco.mju_mulQuat(composed, rz, q_from)
-    np.testing.assert_allclose(orientation_error(composed, q_from), [0, 0, 0.2], atol=1e-9)
+    np.testing.assert_allclose(world_rotation_error(composed, q_from), [0, 0, 0.2], atol=1e-9)

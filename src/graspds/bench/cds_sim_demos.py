@@ -18,16 +18,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-import mujoco
 import numpy as np
 
 from ..data import DemoSet
 from ..data.reach_grasp import ReachGraspDemoSet
 from ..data.synthetic_reach_to_grasp import synthetic_reach_to_grasp
-from ..sim.coupled_policy import HeadingFrame, relative_rotation_vector
+from ..geometry import matrix_to_quat, quat_from_axes, quat_to_matrix, relative_rotation_vector
+from ..sim.coupled_policy import HeadingFrame
 from ..sim.grasp_pose import top_grasp_quat
 from ..sim.robots import HANDS
-from ..sim.rotations import quat_from_axes, quat_to_matrix
 
 HAND = HANDS["inspire"]
 #: Heading frame of every experiment: the Inspire hand's top-grasp heading offset.
@@ -37,8 +36,7 @@ FRAME = HeadingFrame(yaw_offset=HAND.top_grasp_yaw)
 #: direction; the Panda reaches palm-up poses from home (IK) only for headings about
 #: 30-145 degrees left of that direction.
 PALM_UP_TURN = np.pi / 2 - HAND.top_grasp_yaw
-PALM_UP_QUAT = np.array(quat_from_axes((np.cos(PALM_UP_TURN), np.sin(PALM_UP_TURN), 0.0),
-                                       (0.0, 0.0, 1.0)))
+PALM_UP_QUAT = quat_from_axes((np.cos(PALM_UP_TURN), np.sin(PALM_UP_TURN), 0.0), (0.0, 0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -102,9 +100,7 @@ def grasp_pose(grasp: RobotGrasp, centre, hold_point) -> tuple[np.ndarray, np.nd
     at ``centre`` (3,) m held at the grasp-frame point ``hold_point`` (3,)."""
     c = np.asarray(centre, float)
     R_g = FRAME.rotation(c, "") @ quat_to_matrix(grasp.grasp_quat)
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, R_g.ravel())
-    return c - R_g @ np.asarray(hold_point, float), quat
+    return c - R_g @ np.asarray(hold_point, float), matrix_to_quat(R_g)
 
 
 def start_state(grasp: RobotGrasp, centre, hold_point, start=None) -> tuple[np.ndarray,
@@ -117,9 +113,7 @@ def start_state(grasp: RobotGrasp, centre, hold_point, start=None) -> tuple[np.n
     R_f = FRAME.rotation(c, "")
     R_g = R_f @ quat_to_matrix(grasp.grasp_quat)
     p_g = c - R_g @ np.asarray(hold_point, float)
-    quat_g = np.empty(4)
-    mujoco.mju_mat2Quat(quat_g, R_g.ravel())
-    return R_f.T @ (p_home - p_g), relative_rotation_vector(quat_g, q_home)
+    return R_f.T @ (p_home - p_g), relative_rotation_vector(matrix_to_quat(R_g), q_home)
 
 
 def robot_demos(grasp: RobotGrasp, targets: Sequence[tuple[np.ndarray, np.ndarray]],

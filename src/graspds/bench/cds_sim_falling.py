@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import quat_to_matrix
 from ..sim.coupled_policy import DEFAULT_MAX_SPEED, floor_speed
 from ..sim.objects import Sphere
 from ..sim.perturbations import DropObject, SwapTarget
-from ..sim.rotations import quat_to_matrix
 from . import cds_sim_plots as plots
 from .cds_sim_demos import FRAME
 from .cds_sim_models import SimModels, side_by_side_pair

@@ -45,12 +45,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry import quat_to_matrix
 from ..sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
 from ..sim.episode import Episode, run_episode
 from ..sim.grasp import GraspOutcome, fingers_touching
 from ..sim.objects import SceneObject, Sphere
 from ..sim.perturbations import Perturbation
-from ..sim.rotations import quat_to_matrix
 from ..sim.scene import Scene, build_scene
 from .cds_sim_demos import FRAME, HAND
 from .cds_sim_models import PRESS

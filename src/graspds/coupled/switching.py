@@ -15,12 +15,13 @@ from collections.abc import Iterator, Mapping, MutableMapping
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import ParameterError
+from ..geometry import quat_exp, quat_multiply, relative_rotation_vector
 
 LAYOUT = ("hand_slice", "orientation_slice", "finger_slice", "grasp_posture_", "grasp_quat_", "step")
-"""Attributes a model must have to join a set (the CDS layout of CDS_SPEC)."""
+"""Attributes a model must have to join a set (the joint-state layout of
+:class:`graspds.coupled.CDS`, :mod:`graspds.coupled.layout`)."""
 
 
 class UnknownKeyError(ParameterError, KeyError):
@@ -29,11 +30,6 @@ class UnknownKeyError(ParameterError, KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0])
-
-
-def _rotation(quat_wxyz: np.ndarray) -> Rotation:
-    w, x, y, z = np.asarray(quat_wxyz, dtype=np.float64)
-    return Rotation.from_quat([x, y, z, w])
 
 
 class CDSSet(MutableMapping):
@@ -124,8 +120,8 @@ class CDSSet(MutableMapping):
         out[b.hand_slice] = s[a.hand_slice]
         out[b.finger_slice] = s[a.finger_slice] + a.grasp_posture_ - b.grasp_posture_
         if b.orientation_slice is not None:
-            hand = _rotation(a.grasp_quat_)
+            hand = np.asarray(a.grasp_quat_, dtype=np.float64)
             if a.orientation_slice is not None:
-                hand = hand * Rotation.from_rotvec(s[a.orientation_slice])
-            out[b.orientation_slice] = (_rotation(b.grasp_quat_).inv() * hand).as_rotvec()
+                hand = quat_multiply(hand, quat_exp(s[a.orientation_slice]))
+            out[b.orientation_slice] = relative_rotation_vector(b.grasp_quat_, hand)
         return out

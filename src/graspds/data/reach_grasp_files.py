@@ -43,9 +43,9 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial.transform import Rotation
 
 from ..errors import DemoError, ParameterError
+from ..geometry import relative_rotation_vector
 from .csvfile import demo_id_column, read_commented_csv
 from .demoset import DEFAULT_END_TOL, DemoSet
 from .npz import _check_numeric, _read_arrays
@@ -316,9 +316,7 @@ def _quat_to_rotvec(f: _File, grasp_quat: np.ndarray) -> np.ndarray:
             f"{f.table.source}, {f.table.row_label(i)}, columns qw..qz: quaternion norm "
             f"{norms[i]:.6g} is not 1 (allowed: +-{QUAT_TOL:g}); store unit quaternions"
         )
-    hand = Rotation.from_quat(f.quat / norms[:, None], scalar_first=True)
-    grasp = Rotation.from_quat(grasp_quat, scalar_first=True)
-    return (grasp.inv() * hand).as_rotvec()
+    return relative_rotation_vector(grasp_quat, f.quat / norms[:, None])
 
 
 def _expand(paths: str | Path | Sequence[str | Path]) -> list[Path]:

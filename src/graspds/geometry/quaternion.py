@@ -161,9 +161,9 @@ def quat_conjugate(q) -> np.ndarray:
     return out.reshape(lead + (4,))
 
 
-def quat_from_axes(x_axis, z_axis) -> np.ndarray:
-    """Quaternion (4,) of the frame whose x and z axes are the orthonormal ``x_axis`` and
-    ``z_axis`` (3,) (its y axis is ``z x x``)."""
-    xa = np.asarray(x_axis, dtype=np.float64)
-    za = np.asarray(z_axis, dtype=np.float64)
+def quat_from_axes(x, z) -> np.ndarray:
+    """Quaternion (4,) of the frame whose x and z axes are the orthonormal vectors ``x``
+    and ``z`` (3,) (its y axis is ``z cross x``)."""
+    xa = np.asarray(x, dtype=np.float64)
+    za = np.asarray(z, dtype=np.float64)
     return matrix_to_quat(np.column_stack([xa, np.cross(za, xa), za]))

@@ -28,7 +28,8 @@ import mujoco
 import numpy as np
 
 from ..errors import ParameterError
-from .kinematics import dls_pinv, orientation_error
+from ..geometry import matrix_to_quat, rotate_quat_world, world_rotation_error
+from .kinematics import dls_pinv
 from .scene import Scene
 from .state import Command
 
@@ -40,18 +41,6 @@ def clip_norm(v: np.ndarray, limit: float) -> np.ndarray:
     policies apply to their commands)."""
     n = float(np.linalg.norm(v))
     return v * (limit / n) if n > limit else v
-
-
-def _rotate_world(quat: np.ndarray, rotvec: np.ndarray) -> None:
-    """Rotate ``quat`` (4,) in place by the world-frame rotation vector ``rotvec`` (3,)."""
-    angle = float(np.linalg.norm(rotvec))
-    if angle < 1e-12:
-        return
-    delta = np.empty(4)
-    mujoco.mju_axisAngle2Quat(delta, rotvec / angle, angle)
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, delta, quat)
-    quat[:] = out / np.linalg.norm(out)
 
 
 class ArmController:
@@ -111,8 +100,7 @@ class ArmController:
         self.qdot_ref = np.zeros(len(s.arm_dof))
         self.twist = np.zeros(6)
         self.x_ref = d.site_xpos[s.ee_site].copy()
-        self.quat_ref = np.empty(4)
-        mujoco.mju_mat2Quat(self.quat_ref, d.site_xmat[s.ee_site])
+        self.quat_ref = matrix_to_quat(d.site_xmat[s.ee_site].reshape(3, 3))
 
     def _jacobian(self) -> np.ndarray:
         s = self.scene
@@ -150,11 +138,10 @@ class ArmController:
         else:
             J = self._jacobian()
             self.x_ref += self.twist[:3] * h
-            _rotate_world(self.quat_ref, self.twist[3:] * h)
-            cur = np.empty(4)
-            mujoco.mju_mat2Quat(cur, d.site_xmat[s.ee_site])
+            self.quat_ref = rotate_quat_world(self.quat_ref, self.twist[3:] * h)
+            cur = matrix_to_quat(d.site_xmat[s.ee_site].reshape(3, 3))
             err = np.concatenate([self.x_ref - d.site_xpos[s.ee_site],
-                                  orientation_error(self.quat_ref, cur)])
+                                  world_rotation_error(self.quat_ref, cur)])
             wrench = self.task_damping * (self.twist - J @ qdot) + self.task_stiffness * err
             Jp = dls_pinv(J, self.dls_damping)
             posture = self.kp * 0.05 * (s.home - q) - 2.0 * np.sqrt(self.kp * 0.05) * qdot

@@ -45,50 +45,18 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import (left_jacobian, matrix_to_quat, quat_to_matrix, relative_rotation_vector,
+                        rotation_about_z)
 from .control import clip_norm
 from .robots import FINGER_DIM, HANDS, HandSpec
-from .rotations import quat_to_matrix
 from .state import Command, RobotState
 
 _LAYOUT = ("hand_slice", "orientation_slice", "finger_slice", "grasp_posture_",
            "grasp_quat_", "step")
 SELECT_MODES = ("target", "grasp_type")
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """Cross-product matrix (3, 3) of ``v`` (3,)."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def left_jacobian(phi: np.ndarray) -> np.ndarray:
-    """Left Jacobian (3, 3) of SO(3) at the rotation vector ``phi`` (3,) rad.
-
-    For ``R(t) = exp([phi(t)])`` the angular velocity in the fixed frame is
-    ``omega = J_l(phi) phidot``, with
-    ``J_l = I + (1 - cos t)/t^2 [phi] + (t - sin t)/t^3 [phi]^2``, ``t = |phi|``.
-    """
-    t = float(np.linalg.norm(phi))
-    K = skew(phi)
-    if t < 1e-6:
-        return np.eye(3) + 0.5 * K + K @ K / 6.0
-    return np.eye(3) + (1.0 - np.cos(t)) / t**2 * K + (t - np.sin(t)) / t**3 * (K @ K)
-
-
-def relative_rotation_vector(grasp_quat: np.ndarray, quat: np.ndarray) -> np.ndarray:
-    """Rotation vector (3,) rad of ``R(grasp_quat)^T R(quat)`` (both w, x, y, z)."""
-    out = np.empty(3)
-    mujoco.mju_subQuat(out, np.asarray(quat, float), np.asarray(grasp_quat, float))
-    return out
-
-
-def heading_rotation(heading: float) -> np.ndarray:
-    """Rotation (3, 3) by ``heading`` rad about the world z axis."""
-    c, s = np.cos(heading), np.sin(heading)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class HeadingFrame:
@@ -132,7 +100,7 @@ class HeadingFrame:
                                      f"are given for {sorted(offset)}")
             offset = offset[target]
         rel = centre - self.base_position
-        return heading_rotation(float(np.arctan2(rel[1], rel[0])) + float(offset))
+        return rotation_about_z(float(np.arctan2(rel[1], rel[0])) + float(offset))
 
     def __call__(self, state: RobotState, target: str) -> tuple[np.ndarray, np.ndarray]:
         """Centre (3,) m and rotation (3, 3) of the frame of ``target`` in ``state``."""
@@ -342,9 +310,8 @@ class CoupledPolicy:
         s = np.zeros(model.finger_slice.stop)
         s[model.hand_slice] = R_f.T @ (state.ee_position - p_g)
         if model.orientation_slice is not None:
-            quat_g = np.empty(4)
-            mujoco.mju_mat2Quat(quat_g, R_g.ravel())
-            s[model.orientation_slice] = relative_rotation_vector(quat_g, state.ee_quat)
+            s[model.orientation_slice] = relative_rotation_vector(matrix_to_quat(R_g),
+                                                                  state.ee_quat)
         s[model.finger_slice] = self._phi - model.grasp_posture_
         return s, R_f, R_g
 

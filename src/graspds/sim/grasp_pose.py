@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import quat_from_axes, quat_to_matrix
 from .robots import HandSpec
-from .rotations import quat_from_axes, quat_to_matrix
 
 #: Steps (rad) from a hand's default heading offset to candidate offsets, smallest first.
 YAW_STEPS = tuple(sorted(np.deg2rad(np.arange(-45.0, 41.0, 5.0)), key=abs))
@@ -44,7 +44,7 @@ def top_grasp_quat(heading: float) -> np.ndarray:
     """Grasp-frame orientation (4,) (w, x, y, z): palm down, fingers along the horizontal
     direction at ``heading`` rad from the world x axis."""
     x = (np.cos(heading), np.sin(heading), 0.0)
-    return np.array(quat_from_axes(x, (0.0, 0.0, -1.0)))
+    return quat_from_axes(x, (0.0, 0.0, -1.0))
 
 
 def sphere_hold_point(hand: HandSpec, radius: float) -> np.ndarray:

@@ -1,9 +1,9 @@
 """Forward kinematics, Jacobians and damped-least-squares inverse kinematics of the arm.
 
 :class:`Kinematics` works on a private :class:`mujoco.MjData`, so planners and IK never
-disturb the live simulation. Orientation errors are expressed in the **world** frame:
-``mju_subQuat`` returns the error in the local frame of the current orientation, so it
-is rotated by the current orientation before it meets the world-frame Jacobian.
+disturb the live simulation. Orientation errors are world-frame rotation vectors
+``log(R* R^T)`` (:func:`graspds.geometry.world_rotation_error`), the frame of the
+Jacobian's angular rows.
 
 DLS step (Wampler; Nakamura & Hanafusa), with ``e = [p* - p; w * log(R* R^T)]``::
 
@@ -21,23 +21,12 @@ import mujoco
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import matrix_to_quat, world_rotation_error
 from .scene import Scene
 
 _FADE_ERROR = 0.05  # weighted task error (m) below which damping and posture fade out
 _MIN_DAMPING = 1e-3
 _MAX_JOINT_STEP = 0.3  # rad per iteration
-
-
-def orientation_error(target_quat: np.ndarray, quat: np.ndarray) -> np.ndarray:
-    """World-frame rotation vector (3,) rad taking orientation ``quat`` to ``target_quat``.
-
-    Both are unit quaternions (w, x, y, z).
-    """
-    local = np.empty(3)
-    mujoco.mju_subQuat(local, np.asarray(target_quat, float), np.asarray(quat, float))
-    world = np.empty(3)
-    mujoco.mju_rotVecQuat(world, local, np.asarray(quat, float))
-    return world
 
 
 def dls_pinv(J: np.ndarray, damping: float) -> np.ndarray:
@@ -64,7 +53,6 @@ class Kinematics:
         self.dof = len(scene.arm_qpos)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
-        self._quat = np.empty(4)
         self.sync()
 
     def sync(self) -> None:
@@ -94,8 +82,7 @@ class Kinematics:
         """World position (3,) m and quaternion (4,) w, x, y, z of ``site`` at ``q`` (7,)."""
         self._set(q)
         sid = self.site_id(site)
-        mujoco.mju_mat2Quat(self._quat, self.data.site_xmat[sid])
-        return self.data.site_xpos[sid].copy(), self._quat.copy()
+        return self.data.site_xpos[sid].copy(), matrix_to_quat(self.data.site_xmat[sid].reshape(3, 3))
 
     def jacobian(self, q: np.ndarray, site: str | int | None = None) -> np.ndarray:
         """Geometric Jacobian (6, 7) of ``site`` at ``q``: rows 0-2 linear (m/rad), rows 3-5
@@ -112,8 +99,8 @@ class Kinematics:
         """(position (3,), quaternion (4,), Jacobian (6, 7)) with one kinematics pass."""
         self._set(q)
         sid = self.site_id(site)
-        mujoco.mju_mat2Quat(self._quat, self.data.site_xmat[sid])
-        return self.data.site_xpos[sid].copy(), self._quat.copy(), self._site_jacobian(sid)
+        return (self.data.site_xpos[sid].copy(), matrix_to_quat(self.data.site_xmat[sid].reshape(3, 3)),
+                self._site_jacobian(sid))
 
 
 @dataclass(frozen=True)
@@ -138,7 +125,7 @@ def ik_iteration(kin: Kinematics, q: np.ndarray, position: np.ndarray, quat: np.
     if quat is None:
         J, e, er = J[:3], ep, 0.0
     else:
-        eo = orientation_error(quat, cur)
+        eo = world_rotation_error(quat, cur)
         e = np.concatenate([ep, rotation_weight * eo])
         J = J.copy()
         J[3:] *= rotation_weight
@@ -235,7 +222,7 @@ def solve_ik(
             q = q_next
         p, cur = kin.fk(q, sid)
         ep = float(np.linalg.norm(position - p))
-        er = 0.0 if quat is None else float(np.linalg.norm(orientation_error(quat, cur)))
+        er = 0.0 if quat is None else float(np.linalg.norm(world_rotation_error(quat, cur)))
         if ep <= tol_position and er <= tol_rotation:
             return IKResult(q, True, iterations, ep, er)
         score = ep + rotation_weight * er

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import world_rotation_error
 from .grasp import LIFT_HEIGHT, GraspOutcome
-from .kinematics import orientation_error
 from .scene import Scene
 from .state import Command, RobotState
 
@@ -49,7 +49,7 @@ class LiftTest:
         feed = LIFT_SPEED if rise < LIFT_HEIGHT else 0.0
         v = LIFT_GAIN * (goal - state.ee_position)
         v[2] += feed
-        omega = LIFT_GAIN * orientation_error(self.start_quat, state.ee_quat)
+        omega = LIFT_GAIN * world_rotation_error(self.start_quat, state.ee_quat)
         return Command(linear_velocity=v, angular_velocity=omega)
 
     def outcome(self, scene: Scene) -> GraspOutcome:

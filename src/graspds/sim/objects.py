@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import quat_exp
 
 MIN_THICKNESS = 0.01  # m
 #: Geom group of object geoms (rendered; the robot's collision twins, group 0, are not).
@@ -33,7 +34,7 @@ Quat = tuple[float, float, float, float]
 
 
 def _yaw_quat(yaw: float) -> list[float]:
-    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
+    return quat_exp([0.0, 0.0, float(yaw)]).tolist()
 
 
 def _check_positive(owner: str, **values: float) -> None:

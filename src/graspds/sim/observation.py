@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from ..geometry import matrix_to_quat
 from .robots import FINGER_DIM
 from .scene import Scene
 from .state import ObjectState, RobotState
@@ -25,7 +26,6 @@ class StateReader:
         self.scene = scene
         d = scene.data
         self._vel = np.zeros(6)
-        self._quat = np.empty(4)
         self._static = {
             name: ObjectState(d.xpos[h.body].copy(), d.xquat[h.body].copy(), np.zeros(3))
             for name, h in scene.handles.items() if h.qpos_adr is None
@@ -40,7 +40,7 @@ class StateReader:
         current (robot part, object) contacts (:func:`graspds.sim.grasp.contact_pairs`)."""
         s = self.scene
         m, d = s.model, s.data
-        mujoco.mju_mat2Quat(self._quat, d.site_xmat[s.ee_site])
+        ee_quat = matrix_to_quat(d.site_xmat[s.ee_site].reshape(3, 3))
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, s.ee_site, self._vel, 0)
         fingers = s.finger_state()
         prev = self._prev_fingers
@@ -53,7 +53,7 @@ class StateReader:
         touching = frozenset(s.parts[p] for p, o in pairs if p > 0 and o != self._table)
         return RobotState(
             time=float(d.time), q=d.qpos[s.arm_qpos].copy(), qdot=d.qvel[s.arm_dof].copy(),
-            ee_position=d.site_xpos[s.ee_site].copy(), ee_quat=self._quat.copy(),
+            ee_position=d.site_xpos[s.ee_site].copy(), ee_quat=ee_quat,
             ee_linear_velocity=self._vel[3:].copy(), ee_angular_velocity=self._vel[:3].copy(),
             fingers=fingers, finger_velocity=fvel, objects=objects, target=s.target,
             grasp_type=s.grasp_type, contacts=touching,

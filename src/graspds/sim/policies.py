@@ -13,11 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import quat_from_axes, quat_multiply, quat_to_matrix, world_rotation_error
 from .control import clip_norm
-from .kinematics import orientation_error
 from .reach_grasp import ReachGraspPolicy
 from .robots import FINGER_DIM
-from .rotations import quat_from_axes, quat_multiply, quat_to_matrix
 from .state import Command, RobotState
 
 
@@ -99,7 +98,7 @@ class DSPolicy:
             goal = self.orientation
             if self.rotate_with_object:
                 goal = quat_multiply(obj.quat, goal)
-            omega = self.rotation_gain * orientation_error(goal, state.ee_quat)
+            omega = self.rotation_gain * world_rotation_error(goal, state.ee_quat)
         fv = None if self.finger_ds is None else np.asarray(self.finger_ds.step(state.fingers, dt))
         return Command(linear_velocity=clip_norm(v, self.max_speed), angular_velocity=omega,
                        finger_velocity=fv, finger_target=self.finger_target)
@@ -111,7 +110,7 @@ def overhand_grasp(pitch: float = np.pi / 4) -> np.ndarray:
     towards the robot (``pitch = 0``: palm straight down)."""
     x = np.array([np.cos(pitch), 0.0, -np.sin(pitch)])
     z = np.array([-np.sin(pitch), 0.0, -np.cos(pitch)])
-    return np.array(quat_from_axes(tuple(x), tuple(z)))
+    return quat_from_axes(x, z)
 
 
 OVERHAND = overhand_grasp()

@@ -33,11 +33,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import quat_to_matrix, world_rotation_error
 from .control import clip_norm
 from .grasp_pose import sphere_hold_point, sphere_top_grasp
-from .kinematics import orientation_error
 from .robots import FINGER_DIM, HANDS, HandSpec
-from .rotations import quat_to_matrix
 from .state import Command, RobotState
 
 PHASES = ("approach", "descend", "close", "hold")
@@ -242,7 +241,7 @@ class ReachGraspPolicy:
         normal = quat_to_matrix(self._quat)[:, 2]
         approach = -APPROACH_DISTANCE * normal if self.approach is None else self.approach
         x = state.ee_position
-        rot_error = orientation_error(self._quat, state.ee_quat)
+        rot_error = world_rotation_error(self._quat, state.ee_quat)
         if self.phase == "approach":
             goal, speed = self._approach_goal(x, approach), self.max_speed
             if (np.linalg.norm(self._grasp + approach - x) < self.tolerance

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .rotations import quat_from_axes
+from ..geometry import quat_from_axes
 
 FINGER_COMPONENTS = (
     "thumb_curl",
@@ -221,7 +221,7 @@ HANDS: dict[str, HandSpec] = {
             "little": ("r_pinky_proximal", "r_pinky_distal"),
         },
         grasp_site_pos=(-0.045, -0.09, -0.005),
-        grasp_site_quat=quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)),
+        grasp_site_quat=tuple(quat_from_axes(x=(0.0, -1.0, 0.0), z=(-1.0, 0.0, 0.0)).tolist()),
         palm_point=(0.01, 0.0, -0.033),
         top_grasp_yaw=-np.pi / 3,
         kp=5.0,
@@ -240,7 +240,7 @@ HANDS: dict[str, HandSpec] = {
             "middle": ("pinky_proximal", "pinky_distal"),
         },
         grasp_site_pos=(0.0, 0.0, 0.16),
-        grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        grasp_site_quat=tuple(quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)).tolist()),
         palm_point=(0.0, 0.0, -0.031),
         open_at_upper=("joint_thumb", "joint_index", "joint_pinky"),
     ),
@@ -255,7 +255,7 @@ HANDS: dict[str, HandSpec] = {
             "index": ("rightfinger", "finger_joint2_tip"),
         },
         grasp_site_pos=(0.0, 0.0, 0.1),
-        grasp_site_quat=quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)),
+        grasp_site_quat=tuple(quat_from_axes(x=(1.0, 0.0, 0.0), z=(0.0, 0.0, 1.0)).tolist()),
         palm_point=(0.0, 0.0, -0.029),
         top_grasp_yaw=np.pi / 2,
         grasp_symmetry=2,

@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from ..errors import ParameterError
+from ..geometry import matrix_to_quat
 from .assets import arm_file, hand_file
 from .contact import apply_contact_model
 from .fingers import FingerMap
@@ -380,9 +381,8 @@ class Scene:
     def site_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and quaternion (4,) of site ``name`` (current data)."""
         site = self.model.site(name).id
-        quat = np.empty(4)
-        mujoco.mju_mat2Quat(quat, self.data.site_xmat[site])
-        return self.data.site_xpos[site].copy(), quat
+        return (self.data.site_xpos[site].copy(),
+                matrix_to_quat(self.data.site_xmat[site].reshape(3, 3)))
 
     def _handle(self, name: str) -> ObjectHandle:
         if name not in self.handles:

@@ -4,8 +4,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspds.errors import ParameterError
-from graspds.geometry import (left_jacobian, quat_to_matrix, relative_rotation_vector,
-                              rotation_about_z)
+from graspds.geometry import (exp_so3, left_jacobian, matrix_to_quat, quat_to_matrix,
+                              relative_rotation_vector, rotation_about_z)
 from graspds.sim import Sphere, build_scene
 from graspds.sim.coupled_policy import CoupledPolicy, HeadingFrame, sphere_hold_points
 from graspds.sim.episode import run_episode
@@ -34,23 +34,6 @@ class LayoutDS:
         out = -1.5 * s
         out[self.hand_slice] = -self.gains * s[self.hand_slice]
         return out
-
-
-def rotvec_matrix(phi):
-    t = np.linalg.norm(phi)
-    if t < 1e-12:
-        return np.eye(3)
-    k = phi / t
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
-
-
-def matrix_quat(R):
-    import mujoco
-
-    q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).ravel())
-    return q
 
 
 def make_state(ee=(0.4, 0.0, 0.3), quat=(1.0, 0.0, 0.0, 0.0), fingers=None, t=0.0,
@@ -89,8 +72,8 @@ def test_model_state_and_command_follow_the_module_equations():
     hold = {"ball": np.array([0.01, 0.0, 0.005])}
     policy = CoupledPolicy(model, hold, HeadingFrame(yaw_offset=0.3), max_speed=10.0,
                            max_angular_speed=10.0)
-    R_hand = rotvec_matrix(np.array([0.3, -0.2, 0.5]))
-    state = make_state(quat=matrix_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    R_hand = exp_so3(np.array([0.3, -0.2, 0.5]))
+    state = make_state(quat=matrix_to_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
     command = policy.step(state, 0.01)
     s = model.calls[-1]
     R_f = rotation_about_z(np.arctan2(0.1, 0.5) + 0.3)
@@ -98,7 +81,7 @@ def test_model_state_and_command_follow_the_module_equations():
     p_g = state.objects["ball"].position - R_g @ hold["ball"]
     np.testing.assert_allclose(s[:3], R_f.T @ (state.ee_position - p_g), atol=1e-12)
     o = s[3:6]
-    np.testing.assert_allclose(R_g @ rotvec_matrix(o), R_hand, atol=1e-9)
+    np.testing.assert_allclose(R_g @ exp_so3(o), R_hand, atol=1e-9)
     np.testing.assert_allclose(s[6:], state.fingers - 0.8, atol=1e-12)
     np.testing.assert_allclose(command.linear_velocity, R_f @ (-model.gains * s[:3]))
     np.testing.assert_allclose(command.angular_velocity, R_g @ left_jacobian(o) @ (-1.5 * o))

@@ -89,8 +89,7 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     the post-switch fingers stay in the envelope of the unperturbed demos,
     Fig. 2.10); ``resume_rate=None`` keeps the reset rate to the end (a single
     lag, as the CDS finger slave; the fingers then close late, and a small ``k``
-    holds the hand at the grasp for seconds, up to ~12 s with the defaults
-    against < 0.5 s with the resumption). The velocity is continuous at the resumption
+    holds the hand at the grasp for seconds). The velocity is continuous at the resumption
     (``f = f_exp`` there) and jumps at the onset, as the CDS slave's does when its
     inferred posture jumps. The lag is integrated exactly (the exponential update
     of a target linear between sub-steps, :data:`RESET_SUBSTEPS` per sample), so
@@ -124,9 +123,8 @@ Target switches (Sec. 2.5.2, Fig. 2.1(b), Figs. 2.9-2.11)
     no cap binds, and :func:`graspds.data.reach_grasp.reopening_stats` measures
     ``vbar``, ``A`` and ``S`` back from the demos (exactly without sensor noise), so
     a linear regression recovers the coefficients. This reopening is much smaller
-    than the reset's, so a CDS fitted on unperturbed demos (which infers the expected
-    posture for the new distance) fits it poorly for every ``alpha``, ``beta`` (the
-    grid optima of :func:`graspds.coupled.fit_coupling_grid` sit at its corner).
+    than the reset's, which a CDS fitted on unperturbed demos (it infers the expected
+    posture for the new distance) does not reproduce.
 
     Each switch draws two N(0, 1) numbers in either model (the reset model uses the
     first), so a seed gives the same hands and switch times in both.
@@ -345,6 +343,230 @@ class _Subject:
     opened: np.ndarray
 
 
+@dataclass(frozen=True)
+class _Postures:
+    """Finger curls (n_fingers,) at the grasp, at rest and at maximum aperture."""
+
+    grasp: np.ndarray
+    rest: np.ndarray
+    opened: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Spread:
+    """Trial-to-trial sds: start (m), relative duration, aperture (curl), start
+    orientation (rad)."""
+
+    start: float
+    duration: float
+    aperture: float
+    orientation: float
+
+
+@dataclass(frozen=True)
+class _SensorNoise:
+    """Sensor noise sds: hand (m), fingers (curl), orientation (rad)."""
+
+    hand: float
+    fingers: float
+    orientation: float
+
+
+@dataclass(frozen=True)
+class _Schedule:
+    """When demos switch target: a drawn ``T_p / D`` window with a probability, or given
+    per-demo times; the re-aiming reach's duration as a fraction of ``D``."""
+
+    probability: float
+    times: Sequence[float | None] | None
+    window: tuple[float, float]
+    duration: float
+
+
+@dataclass(frozen=True)
+class _GeneratorSettings:
+    """Validated settings of one :func:`synthetic_reach_to_grasp` call (its parameters,
+    grouped; units as there)."""
+
+    n_demos: int
+    hand_dim: int
+    n_subjects: int
+    start: np.ndarray
+    offset: np.ndarray
+    pre_grasp: np.ndarray | None
+    postures: _Postures
+    duration: tuple[float, float]
+    peak_lag: tuple[float, float]
+    sample_rate: float
+    schedule: _Schedule
+    finger_model: _AmplitudeModel | _ResetModel
+    reaction: float
+    orientation_channel: bool
+    start_orientation: np.ndarray
+    grasp_quat: ArrayLike | None
+    spread: _Spread
+    noise: _SensorNoise
+
+
+def _check_counts(n_demos, hand_dim, n_fingers, n_subjects, orientation) -> None:
+    if not isinstance(n_demos, (int, np.integer)) or n_demos < 1:
+        raise ParameterError(f"n_demos must be an int >= 1, got {n_demos!r}")
+    if hand_dim not in (1, 2, 3):
+        raise ParameterError(f"hand_dim must be 1, 2 or 3, got {hand_dim!r}")
+    for name, value in (("n_fingers", n_fingers), ("n_subjects", n_subjects)):
+        if not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(f"{name} must be an int >= 1, got {value!r}")
+    if orientation and hand_dim != 3:
+        raise ParameterError("orientation=True needs hand_dim=3 (a rotation of a 3-D hand)")
+
+
+def _postures(grasp_posture, rest_posture, open_posture, n_fingers: int) -> _Postures:
+    grasp = _vector(grasp_posture, n_fingers, "grasp_posture")
+    rest = _vector(rest_posture, n_fingers, "rest_posture")
+    opened = _vector(open_posture, n_fingers, "open_posture")
+    for name, arr in (("grasp_posture", grasp), ("rest_posture", rest), ("open_posture", opened)):
+        if np.any(arr < 0) or np.any(arr > 1):
+            raise ParameterError(f"{name} must hold curls in [0, 1], got {arr}")
+    if np.any(opened >= rest) or np.any(opened >= grasp):
+        raise ParameterError(
+            "open_posture (maximum aperture) must be below rest_posture and grasp_posture "
+            f"for every joint (curl 0 is open), got open {opened}, rest {rest}, grasp {grasp}"
+        )
+    return _Postures(grasp, rest, opened)
+
+
+def _pre_grasp(approach, approach_distance, hand_dim: int) -> np.ndarray | None:
+    """The pre-grasp point ``-h a`` (3,) m of the approach axis ``a``, or None."""
+    if approach is None:
+        return None
+    if hand_dim != 3:
+        raise ParameterError("approach needs hand_dim=3")
+    axis = _vector(approach, 3, "approach")
+    if np.linalg.norm(axis) == 0:
+        raise ParameterError("approach must be a non-zero (3,) vector")
+    return -_nonneg(approach_distance, "approach_distance") * axis / np.linalg.norm(axis)
+
+
+def _time_ranges(duration, peak_lag,
+                 switch_window) -> tuple[tuple[float, float], tuple[float, float],
+                                         tuple[float, float]]:
+    dur = _pair(duration, "duration", positive=True, increasing=True)
+    if dur[0] <= 0:
+        raise ParameterError(f"duration must be a range of positive times, got {duration!r}")
+    lag = _pair(peak_lag, "peak_lag", positive=True, increasing=True)
+    window = _pair(switch_window, "switch_window", positive=True, increasing=True)
+    if not (0 < window[0] and window[1] < 1):
+        raise ParameterError(f"switch_window must lie inside (0, 1), got {switch_window!r}")
+    return dur, lag, window
+
+
+def _finger_model(switch_fingers, reset_rate, reset_rate_noise, reset_rate_range, resume_rate,
+                  reopen_amplitude, reopen_speed,
+                  reopen_noise) -> _AmplitudeModel | _ResetModel:
+    """The post-switch finger model named by ``switch_fingers`` (module docstring)."""
+    amplitude_model = _AmplitudeModel(_pair(reopen_amplitude, "reopen_amplitude"),
+                                      _pair(reopen_speed, "reopen_speed"),
+                                      _pair(reopen_noise, "reopen_noise", positive=True))
+    rate_lo, rate_hi = _pair(reset_rate_range, "reset_rate_range", positive=True, increasing=True)
+    if rate_lo <= 0:
+        raise ParameterError(f"reset_rate_range must be a range of rates > 0 (1/s), got "
+                             f"{reset_rate_range!r}")
+    if resume_rate is not None and not (
+            isinstance(resume_rate, (int, float, np.integer, np.floating)) and resume_rate > 0):
+        raise ParameterError(f"resume_rate must be None or a rate > 0 (1/s), got {resume_rate!r}")
+    reset_model = _ResetModel(_pair(reset_rate, "reset_rate"),
+                              _nonneg(reset_rate_noise, "reset_rate_noise"), (rate_lo, rate_hi),
+                              None if resume_rate is None else float(resume_rate))
+    models = {"reset": reset_model, "amplitude": amplitude_model}
+    if not isinstance(switch_fingers, str) or switch_fingers not in models:
+        raise ParameterError(
+            f"switch_fingers must be 'reset' or 'amplitude', got {switch_fingers!r}")
+    return models[switch_fingers]
+
+
+def _schedule(switch_probability, switch_times, window, switch_duration, sample_rate,
+              n_demos: int) -> _Schedule:
+    if not (isinstance(sample_rate, (int, float, np.integer, np.floating)) and sample_rate > 0):
+        raise ParameterError(f"sample_rate must be > 0, got {sample_rate!r}")
+    if not (isinstance(switch_duration, (int, float, np.integer, np.floating))
+            and switch_duration > 0):
+        raise ParameterError(f"switch_duration must be > 0, got {switch_duration!r}")
+    if not 0 <= switch_probability <= 1:
+        raise ParameterError(f"switch_probability must be in [0, 1], got {switch_probability!r}")
+    if switch_times is not None and len(switch_times) != n_demos:
+        raise ParameterError(
+            f"switch_times has {len(switch_times)} entries for {n_demos} demos; give one per "
+            "demo (None for an unperturbed one)"
+        )
+    return _Schedule(switch_probability, switch_times, window, switch_duration)
+
+
+def _reaction(reaction_time) -> float:
+    reaction = _nonneg(reaction_time, "reaction_time")
+    if reaction == 0:
+        raise ParameterError("reaction_time must be > 0 (the closing fingers need time to stop)")
+    return reaction
+
+
+def _draw_subjects(rng: np.random.Generator, s: _GeneratorSettings) -> list[_Subject]:
+    """Each subject's mean duration, peak-aperture lag and maximum aperture."""
+    p = s.postures
+    return [
+        _Subject(
+            duration=float(rng.uniform(*s.duration)),
+            lag=float(rng.uniform(*s.peak_lag)),
+            opened=np.clip(p.opened + rng.normal(0.0, s.spread.aperture), 0.0,
+                           np.minimum(p.rest, p.grasp) - 1e-3),
+        )
+        for _ in range(s.n_subjects)
+    ]
+
+
+def _draw_switch_time(rng: np.random.Generator, s: _GeneratorSettings, i: int,
+                      total: float) -> float | None:
+    """Demo ``i``'s switch time ``T_p`` (s) or None: drawn, or given and checked."""
+    sched = s.schedule
+    if sched.times is None:
+        return total * rng.uniform(*sched.window) if rng.random() < sched.probability else None
+    t_p = sched.times[i]
+    if t_p is not None and not 0 < t_p < total:
+        raise ParameterError(
+            f"switch_times[{i}] = {t_p!r} s is outside (0, {total:.3g}) s, the duration "
+            f"drawn for demo {i}; use earlier switch times or a longer duration range"
+        )
+    return t_p
+
+
+def _sensed_demo(rng: np.random.Generator, s: _GeneratorSettings, t, x, f, o) -> Demo:
+    """The demo as a sensor records it: noise from child streams, one per channel (so no
+    draw depends on the length of another channel or demo); velocities from the noisy
+    positions."""
+    noise = [np.random.default_rng(seed) for seed in rng.integers(2**63, size=3)]
+    x = x + noise[0].normal(0.0, s.noise.hand, x.shape)
+    channels = {FINGERS: f + noise[1].normal(0.0, s.noise.fingers, f.shape)}
+    if o is not None:
+        channels[ORIENTATION] = o + noise[2].normal(0.0, s.noise.orientation, o.shape)
+    return Demo.from_positions(t, x, channels)
+
+
+def _draw_demo(rng: np.random.Generator, s: _GeneratorSettings, subject: _Subject,
+               i: int) -> tuple[Demo, float | None]:
+    """Demo ``i`` by ``subject`` and its switch time (None if unperturbed)."""
+    total = subject.duration * max(0.2, 1.0 + rng.normal(0.0, s.spread.duration))
+    y0 = s.start + rng.normal(0.0, s.spread.start, s.hand_dim)
+    o0 = s.start_orientation + rng.normal(0.0, s.spread.orientation, 3)
+    t_p = _draw_switch_time(rng, s, i, total)
+    # two N(0, 1) draws per switch in either finger model, so a seed gives the same
+    # hands (and switch times) in both
+    switch = None if t_p is None else _Switch(float(t_p), s.reaction, s.finger_model,
+                                              rng.standard_normal(2))
+    p = s.postures
+    t, x, f, o = _demo(y0, total, subject, p.rest, p.grasp, s.pre_grasp, s.offset,
+                       float(s.sample_rate), s.schedule.duration, switch,
+                       o0 if s.orientation_channel else None)
+    return _sensed_demo(rng, s, t, x, f, o), None if t_p is None else float(t_p)
+
+
 def synthetic_reach_to_grasp(
     n_demos: int,
     *,
@@ -491,128 +713,47 @@ def synthetic_reach_to_grasp(
         ``(0, D)`` of its demo, or postures that do not open (``open_posture`` must be below
         ``rest_posture`` and ``grasp_posture``).
     """
-    if not isinstance(n_demos, (int, np.integer)) or n_demos < 1:
-        raise ParameterError(f"n_demos must be an int >= 1, got {n_demos!r}")
-    if hand_dim not in (1, 2, 3):
-        raise ParameterError(f"hand_dim must be 1, 2 or 3, got {hand_dim!r}")
-    for name, value in (("n_fingers", n_fingers), ("n_subjects", n_subjects)):
-        if not isinstance(value, (int, np.integer)) or value < 1:
-            raise ParameterError(f"{name} must be an int >= 1, got {value!r}")
-    if orientation and hand_dim != 3:
-        raise ParameterError("orientation=True needs hand_dim=3 (a rotation of a 3-D hand)")
+    _check_counts(n_demos, hand_dim, n_fingers, n_subjects, orientation)
     start = _vector(_DEFAULT_START[hand_dim] if start_mean is None else start_mean,
                     hand_dim, "start_mean")
     offset = _vector(_DEFAULT_OFFSET[hand_dim] if switch_offset is None else switch_offset,
                      hand_dim, "switch_offset")
-    grasp = _vector(grasp_posture, n_fingers, "grasp_posture")
-    rest = _vector(rest_posture, n_fingers, "rest_posture")
-    opened = _vector(open_posture, n_fingers, "open_posture")
-    for name, arr in (("grasp_posture", grasp), ("rest_posture", rest), ("open_posture", opened)):
-        if np.any(arr < 0) or np.any(arr > 1):
-            raise ParameterError(f"{name} must hold curls in [0, 1], got {arr}")
-    if np.any(opened >= rest) or np.any(opened >= grasp):
-        raise ParameterError(
-            "open_posture (maximum aperture) must be below rest_posture and grasp_posture "
-            f"for every joint (curl 0 is open), got open {opened}, rest {rest}, grasp {grasp}"
-        )
-    pre_grasp = None
-    if approach is not None:
-        if hand_dim != 3:
-            raise ParameterError("approach needs hand_dim=3")
-        axis = _vector(approach, 3, "approach")
-        if np.linalg.norm(axis) == 0:
-            raise ParameterError("approach must be a non-zero (3,) vector")
-        pre_grasp = -_nonneg(approach_distance, "approach_distance") * axis / np.linalg.norm(axis)
-    dur_lo, dur_hi = _pair(duration, "duration", positive=True, increasing=True)
-    if dur_lo <= 0:
-        raise ParameterError(f"duration must be a range of positive times, got {duration!r}")
-    lag_lo, lag_hi = _pair(peak_lag, "peak_lag", positive=True, increasing=True)
-    win_lo, win_hi = _pair(switch_window, "switch_window", positive=True, increasing=True)
-    if not (0 < win_lo and win_hi < 1):
-        raise ParameterError(f"switch_window must lie inside (0, 1), got {switch_window!r}")
-    amplitude_model = _AmplitudeModel(_pair(reopen_amplitude, "reopen_amplitude"),
-                                      _pair(reopen_speed, "reopen_speed"),
-                                      _pair(reopen_noise, "reopen_noise", positive=True))
-    rate_lo, rate_hi = _pair(reset_rate_range, "reset_rate_range", positive=True, increasing=True)
-    if rate_lo <= 0:
-        raise ParameterError(f"reset_rate_range must be a range of rates > 0 (1/s), got "
-                             f"{reset_rate_range!r}")
-    if resume_rate is not None and not (
-            isinstance(resume_rate, (int, float, np.integer, np.floating)) and resume_rate > 0):
-        raise ParameterError(f"resume_rate must be None or a rate > 0 (1/s), got {resume_rate!r}")
-    reset_model = _ResetModel(_pair(reset_rate, "reset_rate"),
-                              _nonneg(reset_rate_noise, "reset_rate_noise"), (rate_lo, rate_hi),
-                              None if resume_rate is None else float(resume_rate))
-    models = {"reset": reset_model, "amplitude": amplitude_model}
-    if not isinstance(switch_fingers, str) or switch_fingers not in models:
-        raise ParameterError(
-            f"switch_fingers must be 'reset' or 'amplitude', got {switch_fingers!r}")
-    finger_model = models[switch_fingers]
-    if not (isinstance(sample_rate, (int, float, np.integer, np.floating)) and sample_rate > 0):
-        raise ParameterError(f"sample_rate must be > 0, got {sample_rate!r}")
-    if not (isinstance(switch_duration, (int, float, np.integer, np.floating))
-            and switch_duration > 0):
-        raise ParameterError(f"switch_duration must be > 0, got {switch_duration!r}")
-    if not 0 <= switch_probability <= 1:
-        raise ParameterError(f"switch_probability must be in [0, 1], got {switch_probability!r}")
-    if switch_times is not None and len(switch_times) != n_demos:
-        raise ParameterError(
-            f"switch_times has {len(switch_times)} entries for {n_demos} demos; give one per "
-            "demo (None for an unperturbed one)"
-        )
-    sds = {name: _nonneg(value, name) for name, value in (
-        ("start_spread", start_spread), ("duration_jitter", duration_jitter),
-        ("aperture_spread", aperture_spread), ("orientation_spread", orientation_spread),
-        ("hand_noise", hand_noise), ("finger_noise", finger_noise),
-        ("orientation_noise", orientation_noise),
-    )}  # fmt: skip
+    postures = _postures(grasp_posture, rest_posture, open_posture, n_fingers)
+    pre_grasp = _pre_grasp(approach, approach_distance, hand_dim)
+    durations, lags, window = _time_ranges(duration, peak_lag, switch_window)
+    finger_model = _finger_model(switch_fingers, reset_rate, reset_rate_noise, reset_rate_range,
+                                 resume_rate, reopen_amplitude, reopen_speed, reopen_noise)
+    schedule = _schedule(switch_probability, switch_times, window, switch_duration, sample_rate,
+                         n_demos)
+    spread = _Spread(_nonneg(start_spread, "start_spread"),
+                     _nonneg(duration_jitter, "duration_jitter"),
+                     _nonneg(aperture_spread, "aperture_spread"),
+                     _nonneg(orientation_spread, "orientation_spread"))
+    noise = _SensorNoise(_nonneg(hand_noise, "hand_noise"), _nonneg(finger_noise, "finger_noise"),
+                         _nonneg(orientation_noise, "orientation_noise"))
     o_start = _vector(start_orientation, 3, "start_orientation")
-    reaction = _nonneg(reaction_time, "reaction_time")
-    if reaction == 0:
-        raise ParameterError("reaction_time must be > 0 (the closing fingers need time to stop)")
+    settings = _GeneratorSettings(
+        n_demos=n_demos, hand_dim=hand_dim, n_subjects=n_subjects, start=start, offset=offset,
+        pre_grasp=pre_grasp, postures=postures, duration=durations, peak_lag=lags,
+        sample_rate=sample_rate, schedule=schedule, finger_model=finger_model,
+        reaction=_reaction(reaction_time), orientation_channel=orientation,
+        start_orientation=o_start, grasp_quat=grasp_quat, spread=spread, noise=noise)
+    return _generate(settings, np.random.default_rng(random_state))
 
-    rng = np.random.default_rng(random_state)
-    subjects = [
-        _Subject(
-            duration=float(rng.uniform(dur_lo, dur_hi)),
-            lag=float(rng.uniform(lag_lo, lag_hi)),
-            opened=np.clip(opened + rng.normal(0.0, sds["aperture_spread"]), 0.0,
-                           np.minimum(rest, grasp) - 1e-3),
-        )
-        for _ in range(n_subjects)
-    ]
+
+def _generate(settings: _GeneratorSettings, rng: np.random.Generator) -> ReachGraspDemoSet:
+    """The demonstrations of validated ``settings``, every draw from ``rng`` (the stages of
+    :func:`synthetic_reach_to_grasp`: subjects, then per demo its timing, start and switch,
+    the noise-free movement and the sensor noise)."""
+    subjects = _draw_subjects(rng, settings)
     demos, times = [], []
-    for i in range(n_demos):
-        subject = subjects[i % n_subjects]
-        total = subject.duration * max(0.2, 1.0 + rng.normal(0.0, sds["duration_jitter"]))
-        y0 = start + rng.normal(0.0, sds["start_spread"], hand_dim)
-        o0 = o_start + rng.normal(0.0, sds["orientation_spread"], 3)
-        if switch_times is None:
-            t_p = total * rng.uniform(win_lo, win_hi) if rng.random() < switch_probability else None
-        else:
-            t_p = switch_times[i]
-            if t_p is not None and not 0 < t_p < total:
-                raise ParameterError(
-                    f"switch_times[{i}] = {t_p!r} s is outside (0, {total:.3g}) s, the duration "
-                    f"drawn for demo {i}; use earlier switch times or a longer duration range"
-                )
-        # two N(0, 1) draws per switch in either finger model, so a seed gives the same
-        # hands (and switch times) in both
-        switch = None if t_p is None else _Switch(float(t_p), reaction, finger_model,
-                                                  rng.standard_normal(2))
-        t, x, f, o = _demo(y0, total, subject, rest, grasp, pre_grasp, offset, float(sample_rate),
-                           switch_duration, switch, o0 if orientation else None)
-        # sensor noise from child streams, one per channel: no draw depends on the length
-        # of another channel or demo
-        noise = [np.random.default_rng(seed) for seed in rng.integers(2**63, size=3)]
-        x = x + noise[0].normal(0.0, sds["hand_noise"], x.shape)
-        channels = {FINGERS: f + noise[1].normal(0.0, sds["finger_noise"], f.shape)}
-        if o is not None:
-            channels[ORIENTATION] = o + noise[2].normal(0.0, sds["orientation_noise"], o.shape)
-        demos.append(Demo.from_positions(t, x, channels))
-        times.append(None if t_p is None else float(t_p))
-    demo_set = DemoSet(tuple(demos), np.zeros(hand_dim), "object", "synthetic_reach_to_grasp")
-    return ReachGraspDemoSet(demo_set, grasp, grasp_quat, tuple(times))
+    for i in range(settings.n_demos):
+        demo, t_p = _draw_demo(rng, settings, subjects[i % settings.n_subjects], i)
+        demos.append(demo)
+        times.append(t_p)
+    demo_set = DemoSet(tuple(demos), np.zeros(settings.hand_dim), "object",
+                       "synthetic_reach_to_grasp")
+    return ReachGraspDemoSet(demo_set, settings.postures.grasp, settings.grasp_quat, tuple(times))
 
 
 def _reach(start: float, total: float, displacement: np.ndarray,

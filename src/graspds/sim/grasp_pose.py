@@ -10,16 +10,16 @@ held against the palm: its centre sits at the grasp-frame point
 ``h(r) = palm_point + r e_z`` (:attr:`HandSpec.palm_point`), so the grasp frame goes to
 ``p = c - R h(r)``, where the palm just touches the sphere.
 
-Why palm down and why the yaw offset (measured on the Panda with the Inspire hand, balls
-on the table 0.35-0.7 m from the base, within +-40 degrees of its x axis): a ball resting
-on the table leaves no room for a thumb or fingers under it, so only a grasp from above
-can wrap it; with the fingers pointing radially away from the base the wrist has to be
-held flat and low, and IK from the home pose reaches 10 % of those poses, while turning
-the fingers 45-90 degrees clockwise (seen from above) lets the forearm come in from the
-side: 100 % reached and collision free. The Inspire hand's ``top_grasp_yaw`` = -60
-degrees sits in the middle of that range; offsets from -105 to -20 degrees (the default
-plus ``YAW_STEPS``) still reach 97.5-100 %. A hand that is symmetric about its approach
-axis (``HandSpec.grasp_symmetry``, the parallel-jaw gripper) takes the equivalent
+Why palm down and why the yaw offset (the Panda with the Inspire hand, balls on the
+table 0.35-0.7 m from the base, within +-40 degrees of its x axis): a ball resting on
+the table leaves no room for a thumb or fingers under it, so only a grasp from above can
+wrap it; with the fingers pointing radially away from the base the wrist has to be held
+flat and low, which IK from the home pose rarely reaches, while turning the fingers
+45-90 degrees clockwise (seen from above) lets the forearm come in from the side. The
+Inspire hand's ``top_grasp_yaw`` = -60 degrees sits in the middle of that range;
+:func:`yaw_candidates` tries it first, then turned by up to -45/+40 degrees
+(``YAW_STEPS``). A hand that is symmetric about its approach axis
+(``HandSpec.grasp_symmetry``, the parallel-jaw gripper) takes the equivalent
 heading nearest a reference, the hand's heading when the reach starts, so that the
 wrist does not run into its joint limit.
 

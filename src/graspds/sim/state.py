@@ -1,7 +1,8 @@
 """What a policy sees (:class:`RobotState`) and what it answers (:class:`Command`).
 
 The closed-loop contract (DESIGN.md): anything with ``step(state, dt) -> command`` drives
-the robot. Units are SI; vectors are in the world frame; quaternions are (w, x, y, z);
+the robot. Units are SI; vectors are in the world frame; quaternions are (w, x, y, z)
+(the :mod:`graspds.geometry` convention);
 the finger state is the thesis' 6-D one in normalised curls (see
 :mod:`graspds.sim.robots`: 0 open, 1 closed).
 """

@@ -71,3 +71,14 @@ def test_quaternion_helpers_agree_with_mujoco(a, b):
         mujoco.mju_mulQuat(out, delta, qa)
         np.testing.assert_allclose(rotate_quat_world(qa, xi), out / np.linalg.norm(out),
                                    atol=1e-15)
+
+
+def test_orientation_error_is_a_world_frame_rotation_vector():
+    q_from = np.array([np.cos(0.3), np.sin(0.3), 0.0, 0.0])  # 0.6 rad about x
+    q_to = np.array([1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(world_rotation_error(q_to, q_from), [-0.6, 0, 0], atol=1e-12)
+    # a rotation about world z seen from a frame rotated about x is still about world z
+    rz = np.array([np.cos(0.1), 0, 0, np.sin(0.1)])
+    composed = np.empty(4)
+    mujoco.mju_mulQuat(composed, rz, q_from)
+    np.testing.assert_allclose(world_rotation_error(composed, q_from), [0, 0, 0.2], atol=1e-9)

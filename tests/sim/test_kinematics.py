@@ -1,9 +1,8 @@
-import mujoco
 import numpy as np
 import pytest
 
-from graspds.sim import build_scene
 from graspds.geometry import world_rotation_error
+from graspds.sim import build_scene
 from graspds.sim.kinematics import Kinematics, solve_ik
 
 
@@ -42,15 +41,3 @@ def test_ik_reaches_95_of_100_random_reachable_poses(arm, hand):
         hits += pos_err <= 1e-3 and rot_err <= np.deg2rad(1.0)
         assert np.all(result.q >= kin.lower) and np.all(result.q <= kin.upper)
     assert hits >= 95
-
-
-@pytest.mark.sim
-def test_orientation_error_is_a_world_frame_rotation_vector():
-    q_from = np.array([np.cos(0.3), np.sin(0.3), 0.0, 0.0])  # 0.6 rad about x
-    q_to = np.array([1.0, 0.0, 0.0, 0.0])
-    np.testing.assert_allclose(world_rotation_error(q_to, q_from), [-0.6, 0, 0], atol=1e-12)
-    # a rotation about world z seen from a frame rotated about x is still about world z
-    rz = np.array([np.cos(0.1), 0, 0, np.sin(0.1)])
-    composed = np.empty(4)
-    mujoco.mju_mulQuat(composed, rz, q_from)
-    np.testing.assert_allclose(world_rotation_error(composed, q_from), [0, 0, 0.2], atol=1e-9)

@@ -82,7 +82,10 @@ class Kinematics:
         """World position (3,) m and quaternion (4,) w, x, y, z of ``site`` at ``q`` (7,)."""
         self._set(q)
         sid = self.site_id(site)
-        return self.data.site_xpos[sid].copy(), matrix_to_quat(self.data.site_xmat[sid].reshape(3, 3))
+        return self.data.site_xpos[sid].copy(), self._site_quat(sid)
+
+    def _site_quat(self, sid: int) -> np.ndarray:
+        return matrix_to_quat(self.data.site_xmat[sid].reshape(3, 3))
 
     def jacobian(self, q: np.ndarray, site: str | int | None = None) -> np.ndarray:
         """Geometric Jacobian (6, 7) of ``site`` at ``q``: rows 0-2 linear (m/rad), rows 3-5
@@ -99,8 +102,7 @@ class Kinematics:
         """(position (3,), quaternion (4,), Jacobian (6, 7)) with one kinematics pass."""
         self._set(q)
         sid = self.site_id(site)
-        return (self.data.site_xpos[sid].copy(), matrix_to_quat(self.data.site_xmat[sid].reshape(3, 3)),
-                self._site_jacobian(sid))
+        return self.data.site_xpos[sid].copy(), self._site_quat(sid), self._site_jacobian(sid)
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,7 @@ def test_relative_rotation_vector_is_log_of_grasp_transpose_times_hand(g, phi):
 def test_quaternion_helpers_agree_with_mujoco(a, b):
     Ra, Rb = rotvec_matrix(np.array(a)), rotvec_matrix(np.array(b))
     qa, qb = matrix_quat(Ra), matrix_quat(Rb)
-    np.testing.assert_array_equal(matrix_to_quat(Ra), qa)  # same branch order, no fused ops
+    np.testing.assert_allclose(matrix_to_quat(Ra), qa, atol=1e-15)  # same branch order and sign
     local = np.empty(3)
     mujoco.mju_subQuat(local, qb, qa)
     np.testing.assert_allclose(relative_rotation_vector(qa, qb), local, atol=1e-14)

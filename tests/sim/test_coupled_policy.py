@@ -4,14 +4,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspds.errors import ParameterError
+from graspds.geometry import (exp_so3, left_jacobian, matrix_to_quat, quat_to_matrix,
+                              relative_rotation_vector, rotation_about_z)
 from graspds.sim import Sphere, build_scene
-from graspds.sim.coupled_policy import (CoupledPolicy, HeadingFrame, heading_rotation,
-                                        left_jacobian, relative_rotation_vector,
-                                        sphere_hold_points)
+from graspds.sim.coupled_policy import CoupledPolicy, HeadingFrame, sphere_hold_points
 from graspds.sim.episode import run_episode
 from graspds.sim.grasp_pose import sphere_top_grasp, top_grasp_quat
 from graspds.sim.robots import HANDS
-from graspds.sim.rotations import quat_to_matrix
 from graspds.sim.state import ObjectState, RobotState
 
 
@@ -37,23 +36,6 @@ class LayoutDS:
         return out
 
 
-def rotvec_matrix(phi):
-    t = np.linalg.norm(phi)
-    if t < 1e-12:
-        return np.eye(3)
-    k = phi / t
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
-
-
-def matrix_quat(R):
-    import mujoco
-
-    q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).ravel())
-    return q
-
-
 def make_state(ee=(0.4, 0.0, 0.3), quat=(1.0, 0.0, 0.0, 0.0), fingers=None, t=0.0,
                target="ball", grasp_type="power", ball=(0.5, 0.1, 0.04)):
     objects = {"ball": ObjectState(np.array(ball, float), np.array([1.0, 0, 0, 0]),
@@ -64,28 +46,6 @@ def make_state(ee=(0.4, 0.0, 0.3), quat=(1.0, 0.0, 0.0, 0.0), fingers=None, t=0.
     return RobotState(t, z, z, np.array(ee, float), np.array(quat, float), np.zeros(3),
                       np.zeros(3), np.zeros(6) if fingers is None else np.array(fingers, float),
                       np.zeros(6), objects, target, grasp_type, frozenset())
-
-
-@settings(max_examples=50, deadline=None)
-@given(st.lists(st.floats(-2.5, 2.5), min_size=3, max_size=3),
-       st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
-def test_left_jacobian_maps_rotation_vector_rates_to_angular_velocity(phi, rate):
-    phi, rate = np.array(phi), np.array(rate)
-    h = 1e-6
-    Rdot = (rotvec_matrix(phi + h * rate) - rotvec_matrix(phi - h * rate)) / (2 * h)
-    W = Rdot @ rotvec_matrix(phi).T
-    omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
-    np.testing.assert_allclose(left_jacobian(phi) @ rate, omega, atol=1e-6)
-
-
-@settings(max_examples=50, deadline=None)
-@given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
-       st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3))
-def test_relative_rotation_vector_is_log_of_grasp_transpose_times_hand(g, phi):
-    Rg = rotvec_matrix(np.array(g))
-    R = Rg @ rotvec_matrix(np.array(phi))
-    o = relative_rotation_vector(matrix_quat(Rg), matrix_quat(R))
-    np.testing.assert_allclose(o, phi, atol=1e-7)
 
 
 def test_heading_frame_reproduces_the_top_grasp_of_grasp_pose():
@@ -112,16 +72,16 @@ def test_model_state_and_command_follow_the_module_equations():
     hold = {"ball": np.array([0.01, 0.0, 0.005])}
     policy = CoupledPolicy(model, hold, HeadingFrame(yaw_offset=0.3), max_speed=10.0,
                            max_angular_speed=10.0)
-    R_hand = rotvec_matrix(np.array([0.3, -0.2, 0.5]))
-    state = make_state(quat=matrix_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    R_hand = exp_so3(np.array([0.3, -0.2, 0.5]))
+    state = make_state(quat=matrix_to_quat(R_hand), fingers=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
     command = policy.step(state, 0.01)
     s = model.calls[-1]
-    R_f = heading_rotation(np.arctan2(0.1, 0.5) + 0.3)
+    R_f = rotation_about_z(np.arctan2(0.1, 0.5) + 0.3)
     R_g = R_f @ quat_to_matrix(model.grasp_quat_)
     p_g = state.objects["ball"].position - R_g @ hold["ball"]
     np.testing.assert_allclose(s[:3], R_f.T @ (state.ee_position - p_g), atol=1e-12)
     o = s[3:6]
-    np.testing.assert_allclose(R_g @ rotvec_matrix(o), R_hand, atol=1e-9)
+    np.testing.assert_allclose(R_g @ exp_so3(o), R_hand, atol=1e-9)
     np.testing.assert_allclose(s[6:], state.fingers - 0.8, atol=1e-12)
     np.testing.assert_allclose(command.linear_velocity, R_f @ (-model.gains * s[:3]))
     np.testing.assert_allclose(command.angular_velocity, R_g @ left_jacobian(o) @ (-1.5 * o))

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .coupled_policy import DEFAULT_MAX_SPEED, HeadingFrame, floor_speed
-from .rotations import quat_to_matrix
+from ..geometry import quat_to_matrix
 
 
 @dataclass(frozen=True)

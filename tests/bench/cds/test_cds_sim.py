@@ -15,7 +15,7 @@ from graspds.bench.cds.falling import MAX_ALPHA_FACTOR  # noqa: E402
 from graspds.bench.cds.demos import POWER_TOP, grasp_pose, home_grasp_pose  # noqa: E402
 from graspds.bench.cds.models import (PAIR_DISTANCE, ball_targets,  # noqa: E402
                                           side_by_side_pair)
-from graspds.sim.coupled_policy import relative_rotation_vector  # noqa: E402
+from graspds.geometry import relative_rotation_vector  # noqa: E402
 
 
 def test_intercept_alpha_is_capped_at_the_fastest_alpha_experiment_2_ran():

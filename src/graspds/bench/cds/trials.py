@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...geometry import quat_to_matrix
 from ...metrics import (finger_rejoin_time, reach_time, reaction_time, recovery_time,
                         reopening)
 from ...sim.coupled_policy import CoupledPolicy, CoupledTrace, sphere_hold_points
@@ -53,7 +54,6 @@ from ...sim.episode import Episode, run_episode
 from ...sim.grasp import GraspOutcome
 from ...sim.objects import SceneObject, Sphere
 from ...sim.perturbations import Perturbation
-from ...sim.rotations import quat_to_matrix
 from ...sim.scene import Scene, build_scene
 from .demos import FRAME, HAND
 from .models import PRESS

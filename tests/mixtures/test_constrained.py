@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 import graspds
 from graspds.errors import ConvergenceWarning, NotFittedError, ParameterError
 from graspds.mixtures import GMR, AnchoredGaussianMixture, GaussianMixture
-from graspds.mixtures.constrained import anchor_weights, constrained_regressions, residual_covariances
+from graspds.mixtures.constrained import anchor_weights, constrained_regressions
+from graspds.mixtures.moments import residual_covariances
 
 
 def _curve(rng, n=300, p=1, q=2, offset=0.0):

@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 
 from graspds.errors import ParameterError
 from graspds.mixtures import GMR, GaussianMixture, gmr
+from graspds.mixtures.gmr import joint_from_conditional
 
 
 def _random_mixture(rng, K, D):
@@ -96,3 +97,19 @@ def test_bad_parameters_and_queries():
         model.predict(np.zeros((3, 1)))
     with pytest.raises(ParameterError, match="NaN"):
         model.predict(np.array([[0.0, np.inf]]))
+
+
+def test_joint_from_conditional_is_inverted_by_conditioning():
+    rng = np.random.default_rng(7)
+    K, p, q = 3, 2, 3
+    M = rng.normal(size=(K, p, p))
+    S = M @ M.transpose(0, 2, 1) + 0.1 * np.eye(p)
+    N = rng.normal(size=(K, q, q))
+    L = N @ N.transpose(0, 2, 1) + 0.1 * np.eye(q)
+    m, B, c = rng.normal(size=(K, p)), rng.normal(size=(K, q, p)), rng.normal(size=(K, q))
+    means, covs = joint_from_conditional(m, S, B, c, L)
+    g = GMR(np.full(K, 1.0 / K), means, covs, np.arange(p), np.arange(p, p + q))
+    np.testing.assert_allclose(g.in_means, m, atol=1e-12)
+    np.testing.assert_allclose(g.slopes, B, atol=1e-10)
+    np.testing.assert_allclose(g.offsets, c, atol=1e-10)
+    np.testing.assert_allclose(g.cond_covariances, L, atol=1e-10)

@@ -13,18 +13,13 @@ from ..errors import ParameterError
 from ..io import register_model
 from ..mixtures import GaussianMixture
 from ..mixtures.gaussian import inverse_cholesky
+from ..mixtures.gmr import joint_from_conditional
+from ..mixtures.moments import residual_covariances
 from .gmrds import DataScaling, MixtureDS, check_n_components, training_data
 from .seds_kernels import COMPILED_OBJECTIVES
 from .seds_objectives import input_responsibilities
 from .seds_parameters import SEDSLayout
 from .seds_selection import reproduction_error
-
-
-def _weighted_noise(R: np.ndarray, weights: np.ndarray, reg: float) -> np.ndarray:
-    """Per-component residual covariances ``(K, d, d)`` from residuals ``R (N, K, d)``."""
-    nk = weights.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
-    cov = np.einsum("nk,nki,nkj->kij", weights, R, R) / nk[:, None, None]
-    return cov + reg * np.eye(R.shape[2])[None, :, :]
 
 
 @register_model
@@ -183,8 +178,7 @@ class SEDS(MixtureDS):
         W = inverse_cholesky(gmm.covariances_[:, :d, :d])
         noise = None
         if layout.with_noise:
-            R = Vn[:, None, :] - np.einsum("kij,nj->nki", A, Xn)
-            noise = inverse_cholesky(_weighted_noise(R, resp, self.reg_covar))
+            noise = inverse_cholesky(residual_covariances(Xn, Vn, resp, A, np.zeros((layout.K, d)), self.reg_covar))
         return layout.pack(np.maximum(gmm.weights_, 1e-12), gmm.means_[:, :d], W, A, noise)
 
     def _store(self, layout: SEDSLayout, result: Any, Xn: np.ndarray, Vn: np.ndarray,
@@ -200,11 +194,7 @@ class SEDS(MixtureDS):
         if p.V is not None:
             noise = np.linalg.inv(p.V.transpose(0, 2, 1) @ p.V)
         else:
-            h = input_responsibilities(p, Xn)
-            noise = _weighted_noise(Vn[:, None, :] - np.einsum("kij,nj->nki", p.A, Xn), h, self.reg_covar)
-        Svx = p.A @ Sx
-        Sv = Svx @ p.A.transpose(0, 2, 1) + 0.5 * (noise + noise.transpose(0, 2, 1))
-        cov = np.block([[Sx, Svx.transpose(0, 2, 1)], [Svx, Sv]])
-        means = np.hstack([p.mu, np.einsum("kij,kj->ki", p.A, p.mu)])
-        means, cov = scaling.unscale_mixture(means, cov)
+            noise = residual_covariances(Xn, Vn, input_responsibilities(p, Xn), p.A, np.zeros_like(p.mu),
+                                         self.reg_covar)
+        means, cov = scaling.unscale_mixture(*joint_from_conditional(p.mu, Sx, p.A, np.zeros_like(p.mu), noise))
         self._set_mixture(p.pi, means, cov, scaling.attractor)

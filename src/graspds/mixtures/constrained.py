@@ -49,21 +49,22 @@ Given responsibilities ``r_nk`` from the E-step and ``N_k = sum_n r_nk``:
    weighted covariance of ``u`` (Schur complement of ``G_k``): components whose
    inputs sit far from 0 relative to their spread move their offset more cheaply.
 3. ``L_k`` is the weighted covariance of the constrained residuals
-   ``y_n - A_k u_n - b_k`` (+ ``reg_covar I``); the constraint does not involve it.
+   ``y_n - A_k u_n - b_k`` (+ ``reg_covar I``,
+   :func:`graspds.mixtures.moments.residual_covariances`); the constraint does not
+   involve it. The joint ``mu_k``, ``Sigma_k`` follow from ``m_k, S_k, A_k, b_k, L_k``
+   (:func:`graspds.mixtures.gmr.joint_from_conditional`).
 
-The constraint therefore holds, up to rounding (~1e-13 on normalised data), after
-*every* iteration, and on the fitted ``weights_``, ``means_``, ``covariances_``
+The constraint therefore holds, up to rounding, after *every* iteration, and on the fitted ``weights_``, ``means_``, ``covariances_``
 through :class:`graspds.mixtures.GMR`.
 
 Degeneracy and the noise prior
 ------------------------------
 Without regularisation the constrained maximum likelihood is degenerate: a
 component with vanishing weight can sit at ``u = 0`` and satisfy the constraint
-alone. ECM finds this path when the data violate the constraint: step 2 loads the
-correction onto the component with the largest ``w_k g_k L_k``, its residuals
+alone. ECM can follow this path when the data violate the constraint: step 2 loads
+the correction onto the component with the largest ``w_k g_k L_k``, its residuals
 inflate ``L_k`` in step 3, which makes it cheaper still, and ``L_k`` diverges
-(observed with ``noise_prior=0`` on data with ``E[y | u = 0] = 0.5``). The
-default ``noise_prior = 1`` replaces step 3 by the MAP update under a weak
+(with ``noise_prior=0``). The default ``noise_prior = 1`` replaces step 3 by the MAP update under a weak
 inverse-Wishart-type prior, one pseudo-sample of the pooled conditional covariance
 of the first M-step, which bounds ``L_k`` for components without data and costs
 nothing measurable for the others. The objective is then this penalised
@@ -73,15 +74,10 @@ Monotonicity
 ------------
 Step 1 moves the ``w_k`` that step 2 must satisfy, so the pair is not a
 coordinate ascent on the constrained set and the log-likelihood is not guaranteed
-to increase at every iteration. Measured on 200 random problems whose data satisfy
-the constraint (1-D ``u`` in [0, 2], 2-D ``y``, 300 samples, ``K`` = 1..6,
-``tol = 1e-8``, ``max_iter = 300``): 44 % of the runs increased at every
-iteration; in the others the decreases had a median of 3e-6 and a maximum of 8e-3
-nats per sample, 96 % converged, and the constraint held to 5e-16. On data that
-satisfy the constraint and a model that can represent them (linear ``y(u)``,
-``K`` = 1..5) the final likelihood is 0.002-0.004 nats per sample (median) below
-the unconstrained :class:`GaussianMixture`, about the ``q / (2 N)`` that ``q``
-fewer free parameters cost.
+to increase at every iteration; EM stops on the change of the log-likelihood as
+for the plain mixture. On data that satisfy the constraint, the constrained
+maximum lies below the unconstrained one by about the ``q / (2 N)`` nats per sample
+that ``q`` fewer free parameters cost.
 """
 
 from __future__ import annotations
@@ -93,9 +89,9 @@ import numpy as np
 from ..errors import ParameterError
 from ..io import register_model
 from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
-from .gmm import GaussianMixture, _log_joint, as_samples
-from .gmr import GMR
-from .kmeans import kmeans_labels
+from .gmm import GaussianMixture, as_samples
+from .gmr import GMR, joint_from_conditional
+from .moments import component_counts, residual_covariances, weighted_covariances
 
 
 def anchor_weights(weights: np.ndarray, input_means: np.ndarray, input_covariances: np.ndarray) -> np.ndarray:
@@ -152,7 +148,7 @@ def constrained_regressions(U: np.ndarray, Y: np.ndarray, resp: np.ndarray, inpu
     A : (K, q, p) ndarray
     b : (K, q) ndarray
     """
-    nk = resp.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
+    nk = component_counts(resp)
     mu_y = (resp.T @ Y) / nk[:, None]
     C_yu = np.einsum("nk,nki,nkj->kij", resp, Y[:, None, :] - mu_y[None], U[:, None, :] - input_means[None])
     C_yu /= nk[:, None, None]
@@ -169,36 +165,6 @@ def constrained_regressions(U: np.ndarray, Y: np.ndarray, resp: np.ndarray, inpu
     A = A0 + np.einsum("kq,kp->kqp", shift, S_inv_m / nk[:, None])
     b = b0 - shift * g[:, None]
     return A, b
-
-
-def residual_covariances(U: np.ndarray, Y: np.ndarray, resp: np.ndarray, A: np.ndarray, b: np.ndarray,
-                         reg_covar: float, prior: tuple[float, np.ndarray] | None = None) -> np.ndarray:
-    """Step 3: ``L_k`` from the residuals ``y_n - A_k u_n - b_k``, shape ``(K, q, q)``.
-
-    With ``prior = (nu, Psi)``: ``L_k = (sum_n r_nk R R^T + nu Psi) / (N_k + nu)``
-    (+ ``reg_covar I``), the MAP update under an inverse-Wishart-type prior worth
-    ``nu`` pseudo-samples of covariance ``Psi`` (q, q).
-    """
-    nk = resp.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
-    R = Y[:, None, :] - np.einsum("kqp,np->nkq", A, U) - b[None, :, :]
-    scatter = np.einsum("nk,nki,nkj->kij", resp, R, R)
-    if prior is not None:
-        nu, Psi = prior
-        scatter = scatter + nu * Psi[None, :, :]
-        nk = nk + nu
-    return scatter / nk[:, None, None] + reg_covar * np.eye(Y.shape[1])
-
-
-def joint_parameters(input_means: np.ndarray, input_covariances: np.ndarray, A: np.ndarray, b: np.ndarray,
-                     noise: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Joint means ``(K, p + q)`` and covariances ``(K, p + q, p + q)`` of the
-    factorised components ``N(u; m_k, S_k) N(y; A_k u + b_k, L_k)``."""
-    means = np.hstack([input_means, np.einsum("kqp,kp->kq", A, input_means) + b])
-    S_yu = A @ input_covariances
-    S_yy = S_yu @ A.transpose(0, 2, 1) + noise
-    S_yy = 0.5 * (S_yy + S_yy.transpose(0, 2, 1))
-    cov = np.block([[input_covariances, S_yu.transpose(0, 2, 1)], [S_yu, S_yy]])
-    return means, cov
 
 
 @register_model
@@ -262,45 +228,31 @@ class AnchoredGaussianMixture(GaussianMixture):
     def _n_parameters(self, K: int, D: int) -> int:
         return GaussianMixture._n_parameters(K, D) - (D - self.n_inputs)
 
-    def _constrained_m_step(self, X: np.ndarray, resp: np.ndarray, noise: np.ndarray | None,
-                            prior: tuple[float, np.ndarray] | None
-                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Weights, joint means, joint covariances and the noise ``L_k`` (module docstring)."""
+    def _m_step(self, X: np.ndarray, resp: np.ndarray, state: Any
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
+        """The constrained M-step (module docstring), the hook of the EM driver
+        :meth:`GaussianMixture._em_run`.
+
+        ``state`` is ``(L_k, prior)``: the conditional covariances ``L_k`` of the
+        previous M-step, held fixed in step 2, and the noise prior ``(nu, Psi)``:
+        ``nu = noise_prior`` pseudo-samples of ``Psi = sum_k pi_k L_k`` of the first
+        M-step (``state`` None: ``L_k`` from the unconstrained fits, no prior).
+        Returns weights, joint means, joint covariances and the new state.
+        """
+        noise, prior = (None, None) if state is None else state
         p = self.n_inputs
         U, Y = X[:, :p], X[:, p:]
-        nk = resp.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
+        nk = component_counts(resp)
         weights = nk / X.shape[0]
         m = (resp.T @ U) / nk[:, None]
-        S = np.empty((resp.shape[1], p, p))
-        for k in range(resp.shape[1]):
-            d = U - m[k]
-            S[k] = (resp[:, k, None] * d).T @ d / nk[k] + self.reg_covar * np.eye(p)
+        S = weighted_covariances(U, resp, m, nk, self.reg_covar)
         w = anchor_weights(weights, m, S)
         A, b = constrained_regressions(U, Y, resp, m, S, w, noise, self.reg_covar)
         noise = residual_covariances(U, Y, resp, A, b, self.reg_covar, prior)
-        means, covs = joint_parameters(m, S, A, b, noise)
-        return weights, means, covs, noise
-
-    def _em_run(self, X: np.ndarray, K: int, rng: np.random.Generator) -> dict[str, Any]:
-        labels = kmeans_labels(X, K, rng)
-        resp = np.zeros((X.shape[0], K))
-        resp[np.arange(X.shape[0]), labels] = 1.0
-        weights, means, covs, noise = self._constrained_m_step(X, resp, None, None)
-        prior = (float(self.noise_prior), np.einsum("k,kij->ij", weights, noise)) if self.noise_prior > 0 else None
-        bound, converged, it = -np.inf, False, 0
-        for it in range(1, self.max_iter + 1):
-            log_joint = _log_joint(X, weights, means, covs)
-            log_norm = log_sum_exp(log_joint)
-            new_bound = float(log_norm.mean())
-            resp = np.exp(log_joint - log_norm[:, None])
-            weights, means, covs, noise = self._constrained_m_step(X, resp, noise, prior)
-            converged = abs(new_bound - bound) < self.tol
-            bound = new_bound
-            if converged:
-                break
-        bound = float(log_sum_exp(_log_joint(X, weights, means, covs)).mean())
-        return dict(weights=weights, means=means, covariances=covs, lower_bound=bound,
-                    converged=converged, n_iter=it, K=K)
+        means, covs = joint_from_conditional(m, S, A, b, noise)
+        if state is None and self.noise_prior > 0:
+            prior = (float(self.noise_prior), np.einsum("k,kij->ij", weights, noise))
+        return weights, means, covs, (noise, prior)
 
     def anchor_mean(self) -> np.ndarray:
         """``E[y | u = 0]`` of the fitted mixture by GMR, shape ``(q,)`` (zero up to rounding)."""

@@ -13,6 +13,7 @@ from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from .kmeans import kmeans_labels
+from .moments import component_counts, weighted_covariances
 
 
 def as_samples(X: Any, owner: str, n_features: int | None = None) -> np.ndarray:
@@ -26,17 +27,6 @@ def as_samples(X: Any, owner: str, n_features: int | None = None) -> np.ndarray:
     if bad.any():
         raise ParameterError(f"{owner}: sample {int(np.argmax(bad))} contains NaN or inf")
     return A
-
-
-def _m_step(X: np.ndarray, resp: np.ndarray, reg_covar: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Weights ``(K,)``, means ``(K, D)``, covariances ``(K, D, D)`` from responsibilities."""
-    nk = resp.sum(axis=0) + 10.0 * np.finfo(np.float64).eps
-    means = (resp.T @ X) / nk[:, None]
-    covs = np.empty((resp.shape[1], X.shape[1], X.shape[1]))
-    for k in range(resp.shape[1]):
-        diff = X - means[k]
-        covs[k] = (resp[:, k, None] * diff).T @ diff / nk[k] + reg_covar * np.eye(X.shape[1])
-    return nk / X.shape[0], means, covs
 
 
 def _log_joint(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covs: np.ndarray) -> np.ndarray:
@@ -129,19 +119,40 @@ class GaussianMixture(Model):
         if not (np.isfinite(self.tol) and self.tol > 0):
             raise ParameterError(f"GaussianMixture: tol must be > 0, got {self.tol!r}")
 
+    def _m_step(self, X: np.ndarray, resp: np.ndarray, state: Any
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
+        """M-step hook of the EM driver :meth:`_em_run`.
+
+        Maximises the expected complete-data log-likelihood of Eq. (2.4) given the
+        responsibilities ``resp`` ``(n, K)``: weights ``N_k / n`` ``(K,)``, weighted means
+        ``(K, D)`` and weighted covariances ``(K, D, D)`` (+ ``reg_covar I``).
+        ``state`` is None on the first M-step (from the k-means labels) and then
+        whatever the previous call returned; a subclass whose M-step carries
+        quantities between iterations (:class:`graspds.mixtures.AnchoredGaussianMixture`)
+        keeps them there. Returns ``(weights, means, covariances, state)``.
+        """
+        nk = component_counts(resp)
+        means = (resp.T @ X) / nk[:, None]
+        return nk / X.shape[0], means, weighted_covariances(X, resp, means, nk, self.reg_covar), None
+
     def _em_run(self, X: np.ndarray, K: int, rng: np.random.Generator) -> dict[str, Any]:
-        """One EM run with ``K`` components from a fresh k-means++ seeding."""
+        """One EM run with ``K`` components from a fresh k-means++ seeding.
+
+        E-step (responsibilities and mean log-likelihood, log-sum-exp), M-step
+        (:meth:`_m_step`), stop when the mean log-likelihood changed by less than
+        ``tol`` or after ``max_iter`` iterations.
+        """
         labels = kmeans_labels(X, K, rng)
         resp = np.zeros((X.shape[0], K))
         resp[np.arange(X.shape[0]), labels] = 1.0
-        weights, means, covs = _m_step(X, resp, self.reg_covar)
+        weights, means, covs, state = self._m_step(X, resp, None)
         bound, converged, it = -np.inf, False, 0
         for it in range(1, self.max_iter + 1):
             log_joint = _log_joint(X, weights, means, covs)
             log_norm = log_sum_exp(log_joint)
             new_bound = float(log_norm.mean())
             resp = np.exp(log_joint - log_norm[:, None])
-            weights, means, covs = _m_step(X, resp, self.reg_covar)
+            weights, means, covs, state = self._m_step(X, resp, state)
             converged = abs(new_bound - bound) < self.tol
             bound = new_bound
             if converged:

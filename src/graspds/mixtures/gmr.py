@@ -131,6 +131,36 @@ class GMR:
         return mean, second - mean[:, :, None] * mean[:, None, :]
 
 
+def joint_from_conditional(input_means: np.ndarray, input_covariances: np.ndarray, slopes: np.ndarray,
+                           offsets: np.ndarray, cond_covariances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Joint components over ``[x, y]`` of ``N(x; mu_x^k, Sigma_x^k) N(y; B_k x + c_k, Sigma_{y|x}^k)``.
+
+    The inverse of the conditioning of :class:`GMR` (Eqs. (2.5)-(2.6)):
+    ``mu_k = [mu_x^k; B_k mu_x^k + c_k]`` and
+    ``Sigma_k = [[Sigma_x^k, Sigma_x^k B_k^T], [B_k Sigma_x^k, B_k Sigma_x^k B_k^T + Sigma_{y|x}^k]]``
+    (the output block symmetrised), so ``GMR(weights, *joint_from_conditional(...),
+    range(p), range(p, p + q))`` gives back ``B_k``, ``c_k`` and ``Sigma_{y|x}^k``.
+
+    Parameters
+    ----------
+    input_means : (K, p) ndarray
+    input_covariances : (K, p, p) ndarray
+    slopes : (K, q, p) ndarray
+    offsets : (K, q) ndarray
+    cond_covariances : (K, q, q) ndarray
+
+    Returns
+    -------
+    means : (K, p + q) ndarray
+    covariances : (K, p + q, p + q) ndarray
+    """
+    means = np.hstack([input_means, np.einsum("kqp,kp->kq", slopes, input_means) + offsets])
+    S_yx = slopes @ input_covariances
+    S_yy = S_yx @ slopes.transpose(0, 2, 1) + cond_covariances
+    S_yy = 0.5 * (S_yy + S_yy.transpose(0, 2, 1))
+    return means, np.block([[input_covariances, S_yx.transpose(0, 2, 1)], [S_yx, S_yy]])
+
+
 def gmr(mixture: GaussianMixture, X: Any, in_idx: Any, out_idx: Any,
         return_cov: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Gaussian mixture regression of ``out_idx`` on ``in_idx`` with a fitted mixture.

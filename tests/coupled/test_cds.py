@@ -6,8 +6,8 @@ from graspds.coupled import CDS
 from graspds.coupled import cds as cds_module
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
 from graspds.ds import SEDS
-from graspds.ds.seds_choice import fit_seds_choosing_k
-from graspds.ds.seds_selection import reproduction_error
+from graspds.ds.seds_choose_k import fit_seds_choosing_k
+from graspds.ds.reproduction import reproduction_error
 from graspds.errors import DemoError, NotFittedError, ParameterError
 from graspds.mixtures import GMR
 

@@ -4,7 +4,7 @@ import pytest
 import graspds
 from graspds.coupled import ImplicitCouplingDS
 from graspds.ds import GMRDS, SEDS
-from graspds.ds.seds_selection import reproduction_error
+from graspds.ds.reproduction import reproduction_error
 from graspds.errors import DemoError, NotFittedError, ParameterError
 
 

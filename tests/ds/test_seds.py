@@ -8,7 +8,7 @@ from scipy.stats import multivariate_normal
 import graspds
 from graspds.data import load_lasa
 from graspds.ds import SEDS
-from graspds.ds.seds_selection import reproduction_error
+from graspds.ds.reproduction import reproduction_error
 from graspds.errors import DemoError, NotFittedError, ParameterError
 
 

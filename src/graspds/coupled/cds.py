@@ -32,7 +32,7 @@ from threadpoolctl import threadpool_limits
 
 from ..ds import SEDS, DynamicalSystem, Trajectory
 from ..ds.base import StatePerturbation
-from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
+from ..ds.seds_choose_k import check_candidates, fit_seds_choosing_k
 from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, AnchoredGaussianMixture
@@ -100,7 +100,7 @@ class CDS(JointLayout, DynamicalSystem):
         Gaussians of the hand, finger and orientation SEDS. None chooses by BIC over
         ``1..max_components``; a sequence fits one SEDS per candidate and keeps the
         one that best reproduces its demos
-        (:func:`graspds.ds.seds_choice.fit_seds_choosing_k`). For the hand this
+        (:func:`graspds.ds.seds_choose_k.fit_seds_choosing_k`). For the hand this
         matters most: the fingers follow its distance to the grasp, so a hand model
         that arrives beside the object leaves them half closed.
     n_components_inference : int or None

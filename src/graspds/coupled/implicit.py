@@ -17,7 +17,7 @@ import numpy as np
 
 from ..data import Demo, DemoSet
 from ..ds import GMRDS, SEDS, DynamicalSystem, MixtureDS
-from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
+from ..ds.seds_choose_k import check_candidates, fit_seds_choosing_k
 from ..errors import ParameterError
 from ..io import register_model
 from .cds import SEDS_OPTIONS
@@ -40,7 +40,7 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
     n_components : int, None or sequence of int
         Gaussians ``K``; None chooses ``K`` by BIC over ``1..max_components``; a
         sequence (SEDS only) fits one model per candidate and keeps the best
-        reproduction (:func:`graspds.ds.seds_choice.fit_seds_choosing_k`).
+        reproduction (:func:`graspds.ds.seds_choose_k.fit_seds_choosing_k`).
     estimator : {"seds", "gmr"}
         :class:`graspds.ds.SEDS` (stable; default) or the unconstrained
         :class:`graspds.ds.GMRDS`.

@@ -19,7 +19,7 @@ from .gmrds import DataScaling, MixtureDS, check_n_components, training_data
 from .seds_kernels import COMPILED_OBJECTIVES
 from .seds_objectives import input_responsibilities
 from .seds_parameters import SEDSLayout
-from .seds_selection import reproduction_error
+from .reproduction import reproduction_error
 
 
 @register_model
@@ -54,7 +54,7 @@ class SEDS(MixtureDS):
     4. Steps 2-3 are repeated ``n_init`` times from different EM seeds (``K`` is chosen
        once, by the first). Fitted on a :class:`graspds.data.DemoSet`, the restart
        whose rollouts from the demonstrations' starts best reproduce them
-       (:func:`graspds.ds.seds_selection.reproduction_error`) is kept; fitted on bare
+       (:func:`graspds.ds.reproduction.reproduction_error`) is kept; fitted on bare
        arrays (no demonstration boundaries), the one of lowest objective.
 
     Parameters

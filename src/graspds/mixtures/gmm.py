@@ -45,6 +45,9 @@ class GaussianMixture(Model):
     first M-step; EM stops when the mean log-likelihood per sample changes by less
     than ``tol`` or after ``max_iter`` iterations (then a :class:`ConvergenceWarning`
     is issued). All densities are evaluated in the log domain with log-sum-exp.
+    The EM loop (:meth:`_em_run`, restarts in :meth:`_em`, BIC in :meth:`fit`) is
+    the one of every mixture in the package; a variant changes only the M-step
+    hook :meth:`_m_step` (as :class:`graspds.mixtures.AnchoredGaussianMixture` does).
 
     Parameters
     ----------

@@ -45,7 +45,7 @@ PINCH_DEPTH = 0.02
 TARGETS, PER_TARGET = 6, 2
 QUICK_TARGETS, QUICK_PER_TARGET = 4, 2
 #: Gaussians of the robot CDS (see make_cds); the hand's K is chosen among candidates
-#: by reproduction error (graspds.ds.seds_choice).
+#: by reproduction error (graspds.ds.seds_choose_k).
 CDS_COMPONENTS = dict(n_components_hand=(3, 4, 5), n_components_fingers=3,
                       n_components_inference=4, n_components_orientation=2)
 #: SEDS options of every sub-model (CDS and baseline): a stability margin of 0.3

@@ -1,11 +1,11 @@
-"""Choosing among SEDS restarts by how well they reproduce the demonstrations.
+"""Reproduction error: how well a fitted DS reproduces its demonstrations.
 
-The SEDS objectives are non-convex: restarts from different EM initialisations
-reach local optima of similar training loss whose *reproductions* (trajectories
-integrated from the demonstrations' starts) differ widely, and the reproduction
-error on the training demonstrations predicts the one on new demonstrations far
-better than the loss does (measured on LASA). :func:`reproduction_error` is that
-criterion.
+The DS is integrated from each demonstration's start and the rollout is compared
+with the demonstration by DTW (:func:`graspds.metrics.dtw_distance`). SEDS uses it
+to choose among restarts (:class:`graspds.ds.SEDS`, step 4: its objectives are
+non-convex and restarts of similar training loss can reproduce the demonstrations
+very differently), and :mod:`graspds.ds.seds_choose_k` to choose the number of
+Gaussians among candidates.
 """
 
 from __future__ import annotations

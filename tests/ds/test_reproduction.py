@@ -2,7 +2,7 @@ import numpy as np
 
 from graspds.data import DemoSet
 from graspds.ds import LinearDS
-from graspds.ds.seds_selection import reproduction_error
+from graspds.ds.reproduction import reproduction_error
 
 
 def _linear_demos(A, starts, dt=0.01, n=300):

@@ -1,15 +1,9 @@
-"""Choosing the number of SEDS Gaussians by how well the fitted models reproduce the
-demonstrations.
+"""Choosing the number of SEDS Gaussians among candidates by reproduction error.
 
-BIC scores the initial mixture's density, not the dynamics SEDS ends with, and a
-fixed ``K`` suits one draw of demonstrations and not the next. On the robot
-reach-to-grasp demos of the CDS bench (three demo draws, hand models with K = 3, 4, 5
-and two seeds each), the reproduction error of
-:func:`graspds.ds.seds_selection.reproduction_error` on the training demos picked in
-every draw a model whose hand arrives over the ball: lateral error when the hand
-reaches the ball's height, median over 30 workspace starts, 1.5-2.1 mm, against 19-20
-mm for K = 4 on one draw. :func:`fit_seds_choosing_k` fits one SEDS per candidate
-``K`` and keeps the lowest reproduction error.
+BIC scores the initial mixture's density, not the dynamics SEDS ends with.
+:func:`fit_seds_choosing_k` fits one SEDS per candidate ``K`` and keeps the one of
+lowest :func:`graspds.ds.reproduction.reproduction_error` on the training
+demonstrations.
 """
 
 from __future__ import annotations
@@ -22,7 +16,7 @@ import numpy as np
 from ..data import DemoSet
 from ..errors import ParameterError
 from .seds import SEDS
-from .seds_selection import reproduction_error
+from .reproduction import reproduction_error
 
 
 def check_candidates(owner: str, name: str, value: Any) -> None:

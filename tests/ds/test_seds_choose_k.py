@@ -3,8 +3,8 @@ import pytest
 
 from graspds.data import DemoSet
 from graspds.ds import SEDS
-from graspds.ds.seds_choice import check_candidates, fit_seds_choosing_k
-from graspds.ds.seds_selection import reproduction_error
+from graspds.ds.seds_choose_k import check_candidates, fit_seds_choosing_k
+from graspds.ds.reproduction import reproduction_error
 from graspds.errors import ParameterError
 
 OPTIONS = dict(max_iter=30, n_init=1, random_state=0)

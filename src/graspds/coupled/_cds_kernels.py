@@ -2,10 +2,10 @@
 
 One flat float64 vector (:func:`pack_cds`) holds every mixture of a CDS, each as a
 conditional Gaussian mixture ``E[y | x] = sum_k h_k(x) (B_k x + c_k)``
-(thesis Eqs. (2.5)-(2.6)) of input size ``p`` and output size ``q``, packed as
-``[K, p, q, log_norm (K), means (K p), inv_chol (K p p), slopes (K q p), offsets (K q)]``
-with ``log_norm_k = log pi_k + sum_i log W_k[i, i]`` (see
-:mod:`graspds.mixtures.gaussian` for the inverse Cholesky factors ``W_k``).
+(thesis Eqs. (2.5)-(2.6)) of input size ``p`` and output size ``q``, packed and
+evaluated by the GMR conditioning kernel of :mod:`graspds.mixtures._gmr_kernels`
+(:func:`~graspds.mixtures._gmr_kernels.pack_conditional`,
+:func:`~graspds.mixtures._gmr_kernels.conditional_into`).
 
 The CDS field starts with the header
 ``[d_x, d_o, d_f, K_max, start_hand, start_finger_inference, start_fingers,
@@ -24,17 +24,10 @@ import numpy as np
 from numba import njit
 
 from ..mixtures import GMR
+from ..mixtures._gmr_kernels import conditional_into as _conditional_into
+from ..mixtures._gmr_kernels import pack_conditional
 
 HEADER = 9
-
-
-def pack_conditional(gmr: GMR) -> np.ndarray:
-    """One conditional mixture as a flat float64 vector (layout in the module docstring)."""
-    K, p = gmr.in_means.shape
-    q = gmr.offsets.shape[1]
-    log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
-    return np.concatenate([[K, p, q]] + [np.ascontiguousarray(a, dtype=np.float64).ravel() for a in
-                                         (log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)])
 
 
 def pack_cds(d_x: int, d_o: int, d_f: int, hand: GMR, finger_inference: GMR, fingers: GMR,
@@ -47,43 +40,6 @@ def pack_cds(d_x: int, d_o: int, d_f: int, hand: GMR, finger_inference: GMR, fin
     starts += [0] * (5 - len(starts))
     k_max = max(int(p[0]) for p in parts)
     return np.concatenate([[d_x, d_o, d_f, k_max] + starts] + parts)
-
-
-@njit(cache=True, nogil=True)
-def _conditional_into(x, field, start, logw, out):
-    """``out (q,) = E[y | x]`` of the mixture packed at ``field[start:]``; ``logw`` scratch (>= K)."""
-    K = int(field[start])
-    p = int(field[start + 1])
-    q = int(field[start + 2])
-    o_ln = start + 3
-    o_mu = o_ln + K
-    o_w = o_mu + K * p
-    o_b = o_w + K * p * p
-    o_c = o_b + K * q * p
-    top = -np.inf
-    for k in range(K):
-        m = 0.0
-        for i in range(p):
-            s = 0.0
-            for j in range(i + 1):
-                s += field[o_w + (k * p + i) * p + j] * (x[j] - field[o_mu + k * p + j])
-            m += s * s
-        logw[k] = field[o_ln + k] - 0.5 * m
-        if logw[k] > top:
-            top = logw[k]
-    for i in range(q):
-        out[i] = 0.0
-    total = 0.0
-    for k in range(K):
-        w = np.exp(logw[k] - top)
-        total += w
-        for i in range(q):
-            s = field[o_c + k * q + i]
-            for j in range(p):
-                s += field[o_b + (k * q + i) * p + j] * x[j]
-            out[i] += w * s
-    for i in range(q):
-        out[i] /= total
 
 
 @njit(cache=True, nogil=True)

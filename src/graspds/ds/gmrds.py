@@ -17,7 +17,7 @@ from ..data import DemoSet
 from ..errors import DemoError, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, GaussianMixture
-from ._gmr_kernels import gmr_velocity_many, gmr_velocity_one, pack_field
+from ..mixtures._gmr_kernels import conditional_mean_many, conditional_mean_one, pack_conditional
 from .base import DynamicalSystem
 
 
@@ -83,8 +83,8 @@ class MixtureDS(DynamicalSystem):
     Fitted state (all in data units): ``priors_ (K,)``, ``means_ (K, 2d)`` and
     ``covariances_ (K, 2d, 2d)`` over ``[x, xdot]``, ``attractor_ (d,)`` and
     ``n_components_``. After ``fit`` or ``load`` the per-component arrays of the
-    compiled kernels (:mod:`graspds.ds._gmr_kernels`) are built and the kernels are
-    warmed up, so the first :meth:`step` costs microseconds.
+    compiled GMR conditioning (:mod:`graspds.mixtures._gmr_kernels`) are packed and
+    the kernels are warmed up, so the first :meth:`step` costs microseconds.
     """
 
     _fitted_attributes = ("priors_", "means_", "covariances_", "attractor_", "n_components_")
@@ -103,11 +103,10 @@ class MixtureDS(DynamicalSystem):
         if self.means_.shape[1] != 2 * d:
             raise ValueError(f"mixture has {self.means_.shape[1]} dimensions, expected 2 x {d}")
         gmr = GMR(self.priors_, self.means_, self.covariances_, np.arange(d), np.arange(d, 2 * d))
-        log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
         self._gmr = gmr
-        self._field = pack_field(log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)
-        gmr_velocity_one(self.attractor_, self._field)
-        gmr_velocity_many(self.attractor_[None, :], self._field)
+        self._field = pack_conditional(gmr)
+        conditional_mean_one(self.attractor_, self._field)
+        conditional_mean_many(self.attractor_[None, :], self._field)
 
     def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
         """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
@@ -124,13 +123,13 @@ class MixtureDS(DynamicalSystem):
 
     def _velocity_one(self, x: np.ndarray) -> np.ndarray:
         try:
-            return gmr_velocity_one(x, self._field)
+            return conditional_mean_one(x, self._field)
         except AttributeError:  # only when unfitted: step() skips validation
             self.check_fitted()
             raise
 
     def _velocity_many(self, X: np.ndarray) -> np.ndarray:
-        return gmr_velocity_many(X, self._field)
+        return conditional_mean_many(X, self._field)
 
     def step(self, state: np.ndarray, dt: float) -> np.ndarray:
         """Closed-loop policy step (see :meth:`DynamicalSystem.step`): the compiled
@@ -145,7 +144,7 @@ class MixtureDS(DynamicalSystem):
         if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
             raise ParameterError(f"{type(self).__name__}.step takes one state of shape ({self.attractor_.shape[0]},), "
                                  f"got {state.shape}")
-        return gmr_velocity_one(state, field)
+        return conditional_mean_one(state, field)
 
 
 def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:

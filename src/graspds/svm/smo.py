@@ -66,6 +66,7 @@ on a cache miss. A Newton step costs O(n_free^3) and is skipped above
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -97,6 +98,10 @@ POLISH_MAX = 10
 CONVERGED = 0
 MAX_ITER = 1
 DIVERGED = 2
+GO = -1
+"""Stopping-test outcome: iterate on (:func:`_stopping_test`)."""
+UNSHRINK = -2
+"""Stopping-test outcome: bring the shrunk rows back and test again."""
 
 
 @dataclass(frozen=True)
@@ -111,31 +116,84 @@ class SMOResult:
     gap: float
 
 
+class Kernel(NamedTuple):
+    """The kernel and the bases of a dual problem (ids of :mod:`graspds.svm.jit_kernels`)."""
+
+    points: np.ndarray
+    dirs: np.ndarray
+    isv: np.ndarray
+    kid: int
+    gamma: float
+    coef0: float
+    degree: int
+
+
+class GramCache(NamedTuple):
+    """LRU cache of Gram columns: ``cols`` (cap, n_b), the slot of each basis
+    (``slot_of``, -1: not cached), the basis of each slot, the last use of each slot
+    and ``meta = [clock, slots in use]``."""
+
+    cols: np.ndarray
+    slot_of: np.ndarray
+    base_of: np.ndarray
+    stamp: np.ndarray
+    meta: np.ndarray
+
+
+class Rows(NamedTuple):
+    """The dual's rows (:class:`graspds.svm.dual.DualProblem` fields): basis, sign,
+    linear term c_r, upper bound, equality group (-1: none) with its coefficient,
+    and the gradient-equality blocks (block id per row, first row and basis per block)."""
+
+    base: np.ndarray
+    sign: np.ndarray
+    lin: np.ndarray
+    upper: np.ndarray
+    group: np.ndarray
+    gcoef: np.ndarray
+    n_groups: int
+    block: np.ndarray
+    block_row0: np.ndarray
+    block_base0: np.ndarray
+
+
+class Settings(NamedTuple):
+    """Stopping and safeguard settings of one :func:`_solve` call."""
+
+    tol: float
+    max_iter: int
+    diverge_limit: float
+    newton_every: int
+    newton_max_free: int
+
+
 @njit(cache=True)
-def _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+def _column(b, gram, kernel):
     """Slot of the cache holding Gram column b (computed on a miss; LRU eviction)."""
+    meta = gram.meta
     meta[0] += 1
-    s = slot_of[b]
+    s = gram.slot_of[b]
     if s >= 0:
-        stamp[s] = meta[0]
+        gram.stamp[s] = meta[0]
         return s
-    if meta[1] < cache.shape[0]:
+    if meta[1] < gram.cols.shape[0]:
         s = meta[1]
         meta[1] += 1
     else:
-        s = np.argmin(stamp)
-        slot_of[base_of[s]] = -1
-    base_of[s] = b
-    slot_of[b] = s
-    stamp[s] = meta[0]
-    fill_column(cache[s], b, points, dirs, isv, kid, gamma, coef0, degree)
+        s = np.argmin(gram.stamp)
+        gram.slot_of[gram.base_of[s]] = -1
+    gram.base_of[s] = b
+    gram.slot_of[b] = s
+    gram.stamp[s] = meta[0]
+    fill_column(gram.cols[s], b, kernel.points, kernel.dirs, kernel.isv, kernel.kid, kernel.gamma,
+                kernel.coef0, kernel.degree)
     return s
 
 
 @njit(cache=True)
-def _axpy(F, alpha, cache, slot):
-    """F += alpha * (Gram column held in cache slot ``slot``)."""
-    col = cache[slot]
+def _add_column(F, alpha, b, gram, kernel):
+    """The gradient update F += alpha * K[:, b] after basis b's net multiplier moved by alpha."""
+    col = gram.cols[_column(b, gram, kernel)]
     for c in range(F.shape[0]):
         F[c] += alpha * col[c]
 
@@ -222,18 +280,17 @@ def _cholesky_solve(L, B):
 
 
 @njit(cache=True)
-def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q, g,
-                      cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+def _newton_direction(S, n_s, rows, F, Q, g, gram, kernel):
     """Newton direction d on rows S[:n_s]: min 1/2 d^T Q d + g^T d s.t. the group sums of d are 0.
 
     Fills Q (n_s, n_s) and g; Cholesky of Q + tau I with the equalities eliminated by
     their Schur complement.
     """
+    base, sign, lin, group, gcoef = rows.base, rows.sign, rows.lin, rows.group, rows.gcoef
     dmax = 0.0
     for a in range(n_s):
         ra = S[a]
-        col = cache[_column(base[ra], cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma,
-                            coef0, degree)]
+        col = gram.cols[_column(base[ra], gram, kernel)]
         for b in range(n_s):
             Q[a, b] = sign[ra] * sign[S[b]] * col[base[S[b]]]
         g[a] = sign[ra] * F[base[ra]] - lin[ra]
@@ -243,7 +300,7 @@ def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q
     for a in range(n_s):
         A[a, a] += tau
     L = np.linalg.cholesky(A)
-    used = np.zeros(n_groups, dtype=np.bool_)
+    used = np.zeros(rows.n_groups, dtype=np.bool_)
     for a in range(n_s):
         if group[S[a]] >= 0:
             used[group[S[a]]] = True
@@ -269,8 +326,7 @@ def _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q
 
 
 @njit(cache=True)
-def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag, max_free,
-                   cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+def _subspace_step(lam, rows, eligible, F, max_free, gram, kernel):
     """Projected Newton step on the free rows (0 < lambda < U), the others held fixed.
 
     Rows in an equality group keep inside their box by a ratio test (which keeps the
@@ -280,6 +336,7 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
     step goes along d up to the first bound (the active-set step). Either way the dual
     never increases. Returns the number of free rows (0: no step taken).
     """
+    upper, group, sign = rows.upper, rows.group, rows.sign
     n_r = lam.shape[0]
     n_s = 0
     for r in range(n_r):
@@ -295,8 +352,7 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
             k += 1
     Q = np.empty((n_s, n_s))
     g = np.empty(n_s)
-    d = _newton_direction(S, n_s, lam, base, sign, lin, group, gcoef, n_groups, F, Q, g,
-                          cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
+    d = _newton_direction(S, n_s, rows, F, Q, g, gram, kernel)
     slope = 0.0
     for a in range(n_s):
         slope += g[a] * d[a]
@@ -351,17 +407,12 @@ def _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible
         if group[r] >= 0 and new <= 1e-13 * (1.0 + old):
             new = 0.0
         lam[r] = new
-        col = cache[_column(base[r], cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma,
-                            coef0, degree)]
-        delta = sign[r] * (new - old)
-        for c in range(F.shape[0]):
-            F[c] += delta * col[c]
+        _add_column(F, sign[r] * (new - old), rows.base[r], gram, kernel)
     return n_s
 
 
 @njit(cache=True)
-def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F, kdiag,
-                   cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+def _unbounded_ray(lam, snap, rows, F, kdiag, gram, kernel):
     """True when the growth of the hard (U = inf) rows since ``snap`` certifies an unbounded dual.
 
     The direction D = (lam - snap) restricted to hard rows is a feasible ray when it is
@@ -369,9 +420,10 @@ def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F,
     t^2/2 D^T Q D, which decreases without bound when the curvature D^T Q D is zero
     (relative 1e-10) and the slope G^T D is negative.
     """
-    n_b = points.shape[0]
+    base, sign, lin, upper, group, gcoef = rows.base, rows.sign, rows.lin, rows.upper, rows.group, rows.gcoef
+    n_b = kernel.points.shape[0]
     total = 0.0
-    gsum = np.zeros(n_groups)
+    gsum = np.zeros(rows.n_groups)
     a = np.zeros(n_b)
     slope = 0.0
     for r in range(lam.shape[0]):
@@ -389,7 +441,7 @@ def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F,
         slope += (sign[r] * F[base[r]] - lin[r]) * d
     if total <= 0.0 or slope >= -1e-8 * total:
         return False
-    for g in range(n_groups):
+    for g in range(rows.n_groups):
         if abs(gsum[g]) > 1e-10 * total:
             return False
     kmax = 0.0
@@ -398,8 +450,7 @@ def _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F,
     curv = 0.0
     for b in range(n_b):
         if a[b] != 0.0:
-            s = _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-            col = cache[s]
+            col = gram.cols[_column(b, gram, kernel)]
             acc = 0.0
             for c in range(n_b):
                 acc += col[c] * a[c]
@@ -419,7 +470,7 @@ def _activate_all(act, eligible):
 
 
 @njit(cache=True)
-def _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin):
+def _shrink(act, n_act, lam, rows, F, gmax, gmin):
     """Drop from the active rows those on a bound that cannot be part of a violating step now.
 
     libsvm's shrinking heuristic: a group row that can only move up (down) is dropped
@@ -428,6 +479,7 @@ def _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin
     with its gradient pushing it there. F stays exact for every row, so bringing the
     rows back (before stopping) costs nothing.
     """
+    base, sign, lin, upper, group, gcoef = rows.base, rows.sign, rows.lin, rows.upper, rows.group, rows.gcoef
     keep = 0
     for q in range(n_act):
         r = act[q]
@@ -450,15 +502,226 @@ def _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin
 
 
 @njit(cache=True)
-def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper, group, gcoef,
-           n_groups, block, block_row0, block_base0, eligible, lam, F, tol, max_iter, n_iter0,
-           diverge_limit, cache, slot_of, base_of, stamp, meta, kdiag, newton_every, newton_max_free,
-           act, state):
-    n_r = base.shape[0]
+def _select_working_set(rows, lam, F, act, n_act, gmax, gmin, gmax_r):
+    """Scan the active rows once for the maximal KKT violation (working-set selection).
+
+    For each equality group, the largest I_up score ``gmax`` (its row ``gmax_r``) and
+    the smallest I_low score ``gmin`` of ``-y_r G_r``; for the rows without a group,
+    the largest single-row violation. Returns ``(best_free, best_free_r, best_gap,
+    best_g)``: the single-row violation and row, the largest group gap
+    ``gmax - gmin`` and its group (-1: none).
+    """
+    base, sign, lin, upper, group, gcoef = rows.base, rows.sign, rows.lin, rows.upper, rows.group, rows.gcoef
+    best_free = 0.0
+    best_free_r = -1
+    for g in range(rows.n_groups):
+        gmax[g] = -np.inf
+        gmin[g] = np.inf
+        gmax_r[g] = -1
+    for q in range(n_act):
+        r = act[q]
+        G = sign[r] * F[base[r]] - lin[r]
+        g = group[r]
+        if g < 0:
+            if lam[r] > 0.0 and G > best_free:
+                best_free = G
+                best_free_r = r
+            if lam[r] < upper[r] and -G > best_free:
+                best_free = -G
+                best_free_r = r
+        else:
+            y = gcoef[r]
+            sc = -y * G
+            can_up = lam[r] < upper[r] if y > 0 else lam[r] > 0.0
+            can_down = lam[r] > 0.0 if y > 0 else lam[r] < upper[r]
+            if can_up and sc > gmax[g]:
+                gmax[g] = sc
+                gmax_r[g] = r
+            if can_down and sc < gmin[g]:
+                gmin[g] = sc
+    best_gap = 0.0
+    best_g = -1
+    for g in range(rows.n_groups):
+        if gmax_r[g] >= 0 and gmin[g] < np.inf and gmax[g] - gmin[g] > best_gap:
+            best_gap = gmax[g] - gmin[g]
+            best_g = g
+    return best_free, best_free_r, best_gap, best_g
+
+
+@njit(cache=True)
+def _second_row(rows, lam, F, kdiag, act, n_act, i, g, gram, kernel):
+    """WSS2 choice of the pair's second row j in group g for first row i: the largest
+    guaranteed decrease b_ij^2 / a_ij among the rows that can move down. Returns
+    ``(j, slot of Gram column i)``; j = -1 when no row qualifies."""
+    base, sign, lin, upper, group, gcoef = rows.base, rows.sign, rows.lin, rows.upper, rows.group, rows.gcoef
+    bi = base[i]
+    si = sign[i]
+    yi = gcoef[i]
+    sci = -yi * (si * F[bi] - lin[i])
+    ci = _column(bi, gram, kernel)
+    Qii = kdiag[bi]
+    j = -1
+    best = -np.inf
+    for q in range(n_act):
+        t = act[q]
+        if group[t] != g:
+            continue
+        yt = gcoef[t]
+        can_down = lam[t] > 0.0 if yt > 0 else lam[t] < upper[t]
+        if not can_down:
+            continue
+        Gt = sign[t] * F[base[t]] - lin[t]
+        sct = -yt * Gt
+        if sct < sci:
+            bq = sci - sct
+            Qit = si * sign[t] * gram.cols[ci, base[t]]
+            aq = Qii + kdiag[base[t]] - 2.0 * yi * yt * Qit
+            if aq <= 0.0:
+                aq = TAU
+            val = bq * bq / aq
+            if val > best:
+                best = val
+                j = t
+    return j, ci
+
+
+@njit(cache=True)
+def _pair_update(rows, lam, F, kdiag, i, j, ci, gram, kernel):
+    """Platt's analytic update of the pair (i, j) in one equality group, clipped to
+    both boxes, then the gradient update of F."""
+    base, sign, lin, upper, gcoef = rows.base, rows.sign, rows.lin, rows.upper, rows.gcoef
+    bi = base[i]
+    si = sign[i]
+    yi = gcoef[i]
+    sci = -yi * (si * F[bi] - lin[i])
+    bj = base[j]
+    sj = sign[j]
+    yj = gcoef[j]
+    Gj = sj * F[bj] - lin[j]
+    Qij = si * sj * gram.cols[ci, bj]
+    a = kdiag[bi] + kdiag[bj] - 2.0 * yi * yj * Qij
+    if a <= 0.0:
+        a = TAU
+    delta = (sci - (-yj * Gj)) / a
+    lim_i = upper[i] - lam[i] if yi > 0 else lam[i]
+    lim_j = lam[j] if yj > 0 else upper[j] - lam[j]
+    clip = 0
+    if delta >= lim_i:
+        delta = lim_i
+        clip = 1
+    if delta >= lim_j:
+        delta = lim_j
+        clip = 2
+    old_i = lam[i]
+    old_j = lam[j]
+    lam[i] = old_i + yi * delta
+    lam[j] = old_j - yj * delta
+    if clip == 1:
+        lam[i] = upper[i] if yi > 0 else 0.0
+    elif clip == 2:
+        lam[j] = 0.0 if yj > 0 else upper[j]
+    di = si * (lam[i] - old_i)
+    dj = sj * (lam[j] - old_j)
+    if bi == bj:
+        _add_column(F, di + dj, bi, gram, kernel)
+    else:
+        _add_column(F, di, bi, gram, kernel)
+        _add_column(F, dj, bj, gram, kernel)
+
+
+@njit(cache=True)
+def _single_update(rows, lam, F, kdiag, r, gram, kernel):
+    """Clipped Newton step of Eq. (4.13) on row r, beta_r <- clip(beta_r - G_r / H_rr, 0, C),
+    then the gradient update of F; returns the new multiplier."""
+    br = rows.base[r]
+    G = rows.sign[r] * F[br] - rows.lin[r]
+    q = kdiag[br] if kdiag[br] > TAU else TAU
+    new = lam[r] - G / q
+    if new < 0.0:
+        new = 0.0
+    elif new > rows.upper[r]:
+        new = rows.upper[r]
+    dl = rows.sign[r] * (new - lam[r])
+    lam[r] = new
+    _add_column(F, dl, br, gram, kernel)
+    return new
+
+
+@njit(cache=True)
+def _block_update(rows, lam, F, k, diverge_limit, H, g_blk, beta, gram, kernel):
+    """Vector step of Eq. (4.18) on gradient-equality block k (rows beta+ and beta-
+    of one point, N axes; :func:`_block_step`), then the gradient update of F.
+    ``H``, ``g_blk``, ``beta`` are scratch. Returns the last row whose multiplier
+    exceeds ``diverge_limit`` (-1: none)."""
+    points, dirs, isv = kernel.points, kernel.dirs, kernel.isv
+    lin = rows.lin
     N = points.shape[1]
-    gmax = np.empty(n_groups)
-    gmin = np.empty(n_groups)
-    gmax_r = np.empty(n_groups, dtype=np.int64)
+    r0 = rows.block_row0[k]
+    b0 = rows.block_base0[k]
+    for m in range(N):
+        beta[m] = lam[r0 + m] - lam[r0 + N + m]
+        target = 0.5 * (lin[r0 + m] - lin[r0 + N + m])
+        g_blk[m] = F[b0 + m] - target
+        for n in range(N):
+            H[m, n] = basis_pair(kernel.kid, kernel.gamma, kernel.coef0, kernel.degree, points[b0 + m],
+                                 dirs[b0 + m], isv[b0 + m], points[b0 + n], dirs[b0 + n], isv[b0 + n])
+    eps = -0.5 * (lin[r0] + lin[r0 + N])
+    new_beta = _block_step(beta, g_blk, H, eps, rows.upper[r0])
+    worst = -1
+    for m in range(N):
+        db = new_beta[m] - beta[m]
+        lam[r0 + m] = max(new_beta[m], 0.0)
+        lam[r0 + N + m] = max(-new_beta[m], 0.0)
+        if db != 0.0:
+            _add_column(F, db, b0 + m, gram, kernel)
+        if abs(new_beta[m]) > diverge_limit:
+            worst = r0 + m
+    return worst
+
+
+@njit(cache=True)
+def _stopping_test(gap, tol, it, max_iter, n_act, n_elig, unshrunk):
+    """What the iterates do next given the largest KKT violation ``gap`` on the active
+    rows: ``UNSHRINK`` (bring the shrunk rows back and verify on every row: when
+    ``gap <= tol``, and once when ``gap <= 10 tol``; libsvm's rule), ``CONVERGED``,
+    ``MAX_ITER`` or ``GO`` on."""
+    if n_act < n_elig and (gap <= tol or (not unshrunk and gap <= 10.0 * tol)):
+        return UNSHRINK
+    if gap <= tol:
+        return CONVERGED
+    if it >= max_iter:
+        return MAX_ITER
+    return GO
+
+
+@njit(cache=True)
+def _touch(touched, r, it, window_start):
+    """Zig-zag bookkeeping: mark row r updated at iteration it; 1 if it is new in the window."""
+    new = 1 if touched[r] < window_start else 0
+    touched[r] = it
+    return new
+
+
+@njit(cache=True)
+def _solve(kernel, gram, rows, settings, lam, F, kdiag, eligible, act, state, n_iter0):
+    """SMO iterates on the ``eligible`` rows from iteration ``n_iter0`` until the KKT
+    gap reaches ``settings.tol``, ``settings.max_iter`` or divergence.
+
+    Each iteration: zig-zag test (subspace Newton step), unboundedness test, working-set
+    selection (:func:`_select_working_set`), stopping test (:func:`_stopping_test`),
+    shrinking, then one analytic sub-problem update with its gradient update: a pair
+    (:func:`_second_row`, :func:`_pair_update`), a single row (Eq. (4.13),
+    :func:`_single_update`) or a gradient-equality block (Eq. (4.18),
+    :func:`_block_update`). ``act`` (active rows) and ``state`` (``[n_act, unshrunk,
+    since_shrink]``) carry the shrinking state between calls. Returns
+    ``(iterations, status, worst_row, gap)``.
+    """
+    n_r = rows.base.shape[0]
+    N = kernel.points.shape[1]
+    tol, diverge_limit, newton_every = settings.tol, settings.diverge_limit, settings.newton_every
+    gmax = np.empty(rows.n_groups)
+    gmin = np.empty(rows.n_groups)
+    gmax_r = np.empty(rows.n_groups, dtype=np.int64)
     it = n_iter0
     status = CONVERGED
     worst_row = -1
@@ -470,7 +733,7 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
     snap = lam.copy()
     has_hard = False
     for r in range(n_r):
-        if not np.isfinite(upper[r]):
+        if not np.isfinite(rows.upper[r]):
             has_hard = True
     n_elig = 0
     for r in range(n_r):
@@ -488,198 +751,63 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
             # zig-zag test: few distinct rows updated over the window -> Newton on the free rows
             if distinct * 8 <= it - window_start:
                 for _ in range(NEWTON_REPEATS):
-                    if _subspace_step(lam, base, sign, lin, upper, group, gcoef, n_groups, eligible, F, kdiag,
-                                      newton_max_free, cache, slot_of, base_of, stamp, meta, points, dirs, isv,
-                                      kid, gamma, coef0, degree) == 0:
+                    if _subspace_step(lam, rows, eligible, F, settings.newton_max_free, gram, kernel) == 0:
                         break
             window_start = it
             distinct = 0
         if has_hard and it > n_iter0 and (it - n_iter0) % window == 0:
-            if _unbounded_ray(lam, snap, base, sign, lin, upper, group, gcoef, n_groups, F, kdiag, cache,
-                              slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree):
+            if _unbounded_ray(lam, snap, rows, F, kdiag, gram, kernel):
                 worst_row = np.argmax(lam - snap)
                 status = DIVERGED
                 break
             snap[:] = lam
-        best_free = 0.0
-        best_free_r = -1
-        for g in range(n_groups):
-            gmax[g] = -np.inf
-            gmin[g] = np.inf
-            gmax_r[g] = -1
-        for q in range(n_act):
-            r = act[q]
-            G = sign[r] * F[base[r]] - lin[r]
-            g = group[r]
-            if g < 0:
-                if lam[r] > 0.0 and G > best_free:
-                    best_free = G
-                    best_free_r = r
-                if lam[r] < upper[r] and -G > best_free:
-                    best_free = -G
-                    best_free_r = r
-            else:
-                y = gcoef[r]
-                sc = -y * G
-                can_up = lam[r] < upper[r] if y > 0 else lam[r] > 0.0
-                can_down = lam[r] > 0.0 if y > 0 else lam[r] < upper[r]
-                if can_up and sc > gmax[g]:
-                    gmax[g] = sc
-                    gmax_r[g] = r
-                if can_down and sc < gmin[g]:
-                    gmin[g] = sc
-        best_gap = 0.0
-        best_g = -1
-        for g in range(n_groups):
-            if gmax_r[g] >= 0 and gmin[g] < np.inf and gmax[g] - gmin[g] > best_gap:
-                best_gap = gmax[g] - gmin[g]
-                best_g = g
+        best_free, best_free_r, best_gap, best_g = _select_working_set(rows, lam, F, act, n_act, gmax, gmin,
+                                                                       gmax_r)
         if best_gap >= best_free:
             gap = best_gap
             worst_row = gmax_r[best_g] if best_g >= 0 else -1
         else:
             gap = best_free
             worst_row = best_free_r
-        if n_act < n_elig and (gap <= tol or (not unshrunk and gap <= 10.0 * tol)):
-            # verify on every row before stopping, and once when close (libsvm's rule)
+        action = _stopping_test(gap, tol, it, settings.max_iter, n_act, n_elig, unshrunk)
+        if action == UNSHRINK:
             n_act = _activate_all(act, eligible)
             unshrunk = True
             continue
-        if gap <= tol:
-            status = CONVERGED
-            break
-        if it >= max_iter:
-            status = MAX_ITER
+        if action != GO:
+            status = action
             break
         it += 1
         since_shrink += 1
         if since_shrink >= shrink_every:
             since_shrink = 0
-            n_act = _shrink(act, n_act, lam, base, sign, lin, upper, group, gcoef, F, gmax, gmin)
+            n_act = _shrink(act, n_act, lam, rows, F, gmax, gmin)
         if best_gap >= best_free:
-            g = best_g
-            i = gmax_r[g]
-            bi = base[i]
-            si = sign[i]
-            yi = gcoef[i]
-            Gi = si * F[bi] - lin[i]
-            sci = -yi * Gi
-            ci = _column(bi, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-            Qii = kdiag[bi]
-            j = -1
-            best = -np.inf
-            for q in range(n_act):
-                t = act[q]
-                if group[t] != g:
-                    continue
-                yt = gcoef[t]
-                can_down = lam[t] > 0.0 if yt > 0 else lam[t] < upper[t]
-                if not can_down:
-                    continue
-                Gt = sign[t] * F[base[t]] - lin[t]
-                sct = -yt * Gt
-                if sct < sci:
-                    bq = sci - sct
-                    Qit = si * sign[t] * cache[ci, base[t]]
-                    aq = Qii + kdiag[base[t]] - 2.0 * yi * yt * Qit
-                    if aq <= 0.0:
-                        aq = TAU
-                    val = bq * bq / aq
-                    if val > best:
-                        best = val
-                        j = t
+            i = gmax_r[best_g]
+            j, ci = _second_row(rows, lam, F, kdiag, act, n_act, i, best_g, gram, kernel)
             if j < 0:
                 break
-            bj = base[j]
-            sj = sign[j]
-            yj = gcoef[j]
-            Gj = sj * F[bj] - lin[j]
-            Qij = si * sj * cache[ci, bj]
-            a = Qii + kdiag[bj] - 2.0 * yi * yj * Qij
-            if a <= 0.0:
-                a = TAU
-            delta = (sci - (-yj * Gj)) / a
-            lim_i = upper[i] - lam[i] if yi > 0 else lam[i]
-            lim_j = lam[j] if yj > 0 else upper[j] - lam[j]
-            clip = 0
-            if delta >= lim_i:
-                delta = lim_i
-                clip = 1
-            if delta >= lim_j:
-                delta = lim_j
-                clip = 2
-            old_i = lam[i]
-            old_j = lam[j]
-            lam[i] = old_i + yi * delta
-            lam[j] = old_j - yj * delta
-            if clip == 1:
-                lam[i] = upper[i] if yi > 0 else 0.0
-            elif clip == 2:
-                lam[j] = 0.0 if yj > 0 else upper[j]
-            for t in (i, j):
-                if touched[t] < window_start:
-                    distinct += 1
-                touched[t] = it
-            di = si * (lam[i] - old_i)
-            dj = sj * (lam[j] - old_j)
-            ci = _column(bi, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-            if bi == bj:
-                _axpy(F, di + dj, cache, ci)
-            else:
-                _axpy(F, di, cache, ci)
-                cj = _column(bj, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-                _axpy(F, dj, cache, cj)
+            _pair_update(rows, lam, F, kdiag, i, j, ci, gram, kernel)
+            distinct += _touch(touched, i, it, window_start)
+            distinct += _touch(touched, j, it, window_start)
             if lam[i] > diverge_limit or lam[j] > diverge_limit:
                 worst_row = i if lam[i] > diverge_limit else j
                 status = DIVERGED
                 break
         else:
             r = best_free_r
-            k = block[r]
-            if touched[r] < window_start:
-                distinct += 1
-            touched[r] = it
+            k = rows.block[r]
+            distinct += _touch(touched, r, it, window_start)
             if k < 0:
-                br = base[r]
-                G = sign[r] * F[br] - lin[r]
-                q = kdiag[br] if kdiag[br] > TAU else TAU
-                new = lam[r] - G / q
-                if new < 0.0:
-                    new = 0.0
-                elif new > upper[r]:
-                    new = upper[r]
-                dl = sign[r] * (new - lam[r])
-                lam[r] = new
-                cr = _column(br, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-                _axpy(F, dl, cache, cr)
-                if new > diverge_limit:
+                if _single_update(rows, lam, F, kdiag, r, gram, kernel) > diverge_limit:
                     worst_row = r
                     status = DIVERGED
                     break
             else:
-                r0 = block_row0[k]
-                b0 = block_base0[k]
-                for m in range(N):
-                    beta[m] = lam[r0 + m] - lam[r0 + N + m]
-                    target = 0.5 * (lin[r0 + m] - lin[r0 + N + m])
-                    g_blk[m] = F[b0 + m] - target
-                    for n in range(N):
-                        H[m, n] = basis_pair(kid, gamma, coef0, degree, points[b0 + m], dirs[b0 + m],
-                                             isv[b0 + m], points[b0 + n], dirs[b0 + n], isv[b0 + n])
-                eps = -0.5 * (lin[r0] + lin[r0 + N])
-                new_beta = _block_step(beta, g_blk, H, eps, upper[r0])
-                for m in range(N):
-                    db = new_beta[m] - beta[m]
-                    lam[r0 + m] = max(new_beta[m], 0.0)
-                    lam[r0 + N + m] = max(-new_beta[m], 0.0)
-                    if db != 0.0:
-                        cm = _column(b0 + m, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid,
-                                     gamma, coef0, degree)
-                        _axpy(F, db, cache, cm)
-                    if abs(new_beta[m]) > diverge_limit:
-                        worst_row = r0 + m
-                        status = DIVERGED
-                if status == DIVERGED:
+                worst = _block_update(rows, lam, F, k, diverge_limit, H, g_blk, beta, gram, kernel)
+                if worst >= 0:
+                    worst_row = worst
+                    status = DIVERGED
                     break
     state[0] = n_act
     state[1] = 1 if unshrunk else 0
@@ -688,20 +816,21 @@ def _solve(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lin, upper,
 
 
 @njit(cache=True)
-def _start(points, dirs, isv, kid, gamma, coef0, degree, base, sign, lam, cache, slot_of, base_of, stamp, meta):
+def _start(kernel, rows, lam, gram):
     """Gram diagonal and F = K a for the starting multipliers."""
+    points, dirs, isv = kernel.points, kernel.dirs, kernel.isv
     n_b = points.shape[0]
     kdiag = np.empty(n_b)
     for b in range(n_b):
-        kdiag[b] = basis_pair(kid, gamma, coef0, degree, points[b], dirs[b], isv[b], points[b], dirs[b], isv[b])
+        kdiag[b] = basis_pair(kernel.kid, kernel.gamma, kernel.coef0, kernel.degree, points[b], dirs[b], isv[b],
+                              points[b], dirs[b], isv[b])
     a = np.zeros(n_b)
-    for r in range(base.shape[0]):
-        a[base[r]] += sign[r] * lam[r]
+    for r in range(rows.base.shape[0]):
+        a[rows.base[r]] += rows.sign[r] * lam[r]
     F = np.zeros(n_b)
     for b in range(n_b):
         if a[b] != 0.0:
-            s = _column(b, cache, slot_of, base_of, stamp, meta, points, dirs, isv, kid, gamma, coef0, degree)
-            _axpy(F, a[b], cache, s)
+            _add_column(F, a[b], b, gram, kernel)
     return kdiag, F
 
 
@@ -741,14 +870,15 @@ def solve_smo(
     """
     n_b = problem.n_bases
     cap = int(max(2, min(n_b, cache_size * 2**20 // (8 * max(n_b, 1)))))
-    cache = np.empty((cap, n_b))
-    slot_of = np.full(n_b, -1, dtype=np.int64)
-    base_of = np.full(cap, -1, dtype=np.int64)
-    stamp = np.zeros(cap, dtype=np.int64)
-    meta = np.zeros(2, dtype=np.int64)
+    gram = GramCache(cols=np.empty((cap, n_b)), slot_of=np.full(n_b, -1, dtype=np.int64),
+                     base_of=np.full(cap, -1, dtype=np.int64), stamp=np.zeros(cap, dtype=np.int64),
+                     meta=np.zeros(2, dtype=np.int64))
+    kernel = Kernel(problem.points, problem.dirs, problem.is_value, int(kernel_id), float(gamma), float(coef0),
+                    int(degree))
+    rows = Rows(problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
+                int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0)
     lam = initial_multipliers(problem)
-    args = (problem.points, problem.dirs, problem.is_value, kernel_id, float(gamma), float(coef0), int(degree))
-    kdiag, F = _start(*args, problem.base, problem.sign, lam, cache, slot_of, base_of, stamp, meta)
+    kdiag, F = _start(kernel, rows, lam, gram)
     value_rows = problem.value_row
     phases = [np.ones(problem.n_rows, dtype=bool)]
     if warm_start and value_rows.any() and not value_rows.all():
@@ -765,12 +895,9 @@ def solve_smo(
         gap_before = np.inf
         while True:
             stop = min(int(max_iter), n_iter + chunk)
-            n_iter, status, worst, gap = _solve(
-                *args, problem.base, problem.sign, problem.lin, problem.upper, problem.group, problem.gcoef,
-                int(problem.group_rhs.size), problem.block, problem.block_row0, problem.block_base0, eligible,
-                lam, F, float(tol), stop, n_iter, float(diverge_limit),
-                cache, slot_of, base_of, stamp, meta, kdiag, NEWTON_EVERY, NEWTON_MAX_FREE, act, state,
-            )
+            settings = Settings(float(tol), stop, float(diverge_limit), NEWTON_EVERY, NEWTON_MAX_FREE)
+            n_iter, status, worst, gap = _solve(kernel, gram, rows, settings, lam, F, kdiag, eligible, act, state,
+                                                n_iter)
             if status != MAX_ITER or n_iter >= max_iter:
                 break
             n_act = int(state[0])

@@ -20,10 +20,18 @@ with the **maximal KKT violation** among
   H_ll = 2 gamma I).
 
 Every step exactly minimises the dual over its working set, so the objective never
-increases (the thesis' argument for Eqs. 4.13/4.18). Stopping: the largest KKT
+increases (the thesis' argument for Eqs. (4.13)/(4.18)). Stopping: the largest KKT
 violation (see :func:`graspds.svm.dual.kkt_violations`) falls to ``tol``.
 
-Two additions the thesis does not describe, both keeping the objective
+Code map: one iteration of :func:`_solve` is working-set selection
+(:func:`_select_working_set`, :func:`_second_row`), the stopping test
+(:func:`_stopping_test`), one analytic sub-problem update (:func:`_pair_update`,
+:func:`_single_update` for Eq. (4.13), :func:`_block_update` for Eq. (4.18)) and
+the gradient update of F through the Gram-column cache (:func:`_add_column`); the
+kernel, the cache, the rows and the settings travel as small NamedTuples
+(:class:`Kernel`, :class:`GramCache`, :class:`Rows`, :class:`Settings`).
+
+Three additions the thesis does not describe, all keeping the objective
 non-increasing:
 
 * *shrinking* (libsvm's heuristic): rows on a bound that cannot take part in a
@@ -34,9 +42,7 @@ non-increasing:
   distinct row per 8 iterations was updated. Gradient constraints at nearby points
   with similar (or opposite) directions make the dual very ill-conditioned (the
   Gram of their J(x) d features is nearly singular), and coordinate steps then
-  crawl; measured on 2,000 trajectory points (noise 0.15) the pure iterates needed
-  >300k updates, with the Newton step ~40k.
-
+  crawl;
 * an *exact polish* (:func:`_polish`): the iterates run in chunks of
   max(POLISH_CHUNK, 20 n_r) updates; when a chunk did not shrink the KKT gap
   tenfold and at most ``POLISH_MAX_ROWS`` rows are active (not shrunk), the dual
@@ -46,10 +52,9 @@ non-increasing:
 
 Known limit: when labels and directions are close to random at the kernel's scale
 (e.g. position noise as large as the trajectories themselves), the active set is
-large and changes slowly; measured on such data (two-basin trajectories with
-position noise 1.0), 1,000 constraints reach tol=1e-6 in 0.7 s (QP 1.4 s) but
-2,000 and more do not within 10^6 updates (a
-:class:`~graspds.errors.ConvergenceWarning`); the QP backend is the better tool there.
+large and changes slowly, and the iterates may reach ``max_iter`` first (a
+:class:`~graspds.errors.ConvergenceWarning`); the QP backend is the better tool
+there (the noisy family of ``graspds bench gsvm`` measures both).
 
 Warm start: with ``warm_start`` the value rows are solved first with the gradient
 multipliers held at zero, i.e. the plain SVM solution (the thesis initialises its

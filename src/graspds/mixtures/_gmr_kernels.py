@@ -45,26 +45,39 @@ def pack_conditional(gmr: GMR) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def conditional_into(x, field, start, logw, out):
-    """``out (q,) = E[y | x]`` for ``x`` (p,) of the mixture packed at ``field[start:]``;
-    ``logw`` is scratch of length >= K. No allocation, no bounds checks."""
+def _unpack(field, start):
+    """Views ``log_norm (K,), means (K, p), inv_chol (K, p, p), slopes (K, q, p),
+    offsets (K, q)`` of the mixture packed at ``field[start:]`` (no copy)."""
     K = int(field[start])
     p = int(field[start + 1])
     q = int(field[start + 2])
-    o_ln = start + 3
-    o_mu = o_ln + K
-    o_w = o_mu + K * p
-    o_b = o_w + K * p * p
-    o_c = o_b + K * q * p
+    o = start + 3
+    log_norm = field[o:o + K]
+    o += K
+    means = field[o:o + K * p].reshape(K, p)
+    o += K * p
+    inv_chol = field[o:o + K * p * p].reshape(K, p, p)
+    o += K * p * p
+    slopes = field[o:o + K * q * p].reshape(K, q, p)
+    o += K * q * p
+    offsets = field[o:o + K * q].reshape(K, q)
+    return log_norm, means, inv_chol, slopes, offsets
+
+
+@njit(cache=True, nogil=True)
+def _conditional_mean(x, log_norm, means, inv_chol, slopes, offsets, logw, out):
+    """``out (q,) = E[y | x]`` from the unpacked arrays; ``logw`` scratch (>= K)."""
+    K, p = means.shape
+    q = offsets.shape[1]
     top = -np.inf
     for k in range(K):
         m = 0.0
         for i in range(p):
             s = 0.0
             for j in range(i + 1):
-                s += field[o_w + (k * p + i) * p + j] * (x[j] - field[o_mu + k * p + j])
+                s += inv_chol[k, i, j] * (x[j] - means[k, j])
             m += s * s
-        logw[k] = field[o_ln + k] - 0.5 * m
+        logw[k] = log_norm[k] - 0.5 * m
         if logw[k] > top:
             top = logw[k]
     for i in range(q):
@@ -74,12 +87,20 @@ def conditional_into(x, field, start, logw, out):
         w = np.exp(logw[k] - top)
         total += w
         for i in range(q):
-            s = field[o_c + k * q + i]
+            s = offsets[k, i]
             for j in range(p):
-                s += field[o_b + (k * q + i) * p + j] * x[j]
+                s += slopes[k, i, j] * x[j]
             out[i] += w * s
     for i in range(q):
         out[i] /= total
+
+
+@njit(cache=True, nogil=True)
+def conditional_into(x, field, start, logw, out):
+    """``out (q,) = E[y | x]`` for ``x`` (p,) of the mixture packed at ``field[start:]``;
+    ``logw`` is scratch of length >= K. No allocation, no bounds checks."""
+    log_norm, means, inv_chol, slopes, offsets = _unpack(field, start)
+    _conditional_mean(x, log_norm, means, inv_chol, slopes, offsets, logw, out)
 
 
 @njit(cache=True, nogil=True)
@@ -94,8 +115,9 @@ def conditional_mean_one(x, field):
 @njit(cache=True, nogil=True)
 def conditional_mean_many(X, field):
     """``E[y | x]`` (n, q) at inputs ``X`` (n, p), one row after the other."""
-    out = np.empty((X.shape[0], int(field[2])))
-    logw = np.empty(int(field[0]))
+    log_norm, means, inv_chol, slopes, offsets = _unpack(field, 0)
+    out = np.empty((X.shape[0], offsets.shape[1]))
+    logw = np.empty(log_norm.shape[0])
     for r in range(X.shape[0]):
-        conditional_into(X[r], field, 0, logw, out[r])
+        _conditional_mean(X[r], log_norm, means, inv_chol, slopes, offsets, logw, out[r])
     return out

@@ -13,9 +13,11 @@ start_orientation_inference, start_orientation]`` (``d_o = 0``: no orientation;
 starts are indices into the vector), followed by the packed mixtures.
 
 :func:`cds_rates` evaluates one iteration of thesis Algorithm 2.1 for the
-Euclidean coupling ``Psi(x) = |x|`` (:func:`slave_rates` is the part after the
-coupling, for any other coupling evaluated in Python). The NumPy reference is
-:meth:`graspds.coupled.CDS._rates_reference`; tests hold the two to 1e-10.
+Euclidean coupling ``Psi(x) = |x|`` (:func:`slave_rates_many` is the part after the
+coupling, for any other coupling evaluated in Python; :func:`replay_fingers` the
+finger slave along a given hand path). The slave update exists once, in
+:func:`_slave_rate_into`. The NumPy reference is
+:func:`graspds.coupled.algorithm.step_reference`; tests hold the two to 1e-10.
 """
 
 from __future__ import annotations
@@ -87,9 +89,22 @@ def _conditional_into(x, field, start, logw, out):
 
 
 @njit(cache=True, nogil=True)
+def _slave_rate_into(xi, target, field, dynamics, alpha, beta, logw, error, rate):
+    """"Update Finger Joints" of Algorithm 2.1 for one slave of width ``w``:
+    ``rate (w,) = alpha E[dxi | beta (xi - target)]`` with the slave's SEDS packed at
+    ``field[dynamics:]``; ``error`` scratch (>= w)."""
+    for i in range(xi.shape[0]):
+        error[i] = beta * (xi[i] - target[i])
+    _conditional_into(error, field, dynamics, logw, rate)
+    for i in range(xi.shape[0]):
+        rate[i] *= alpha
+
+
+@njit(cache=True, nogil=True)
 def _slave_into(s, u, field, alpha, beta, logw, scratch, out):
     """Slave rates of Algorithm 2.1 given the coupling value ``u`` (1,) of the updated
-    hand position: ``alpha E[dxi | beta (xi - E[xi | u])]`` for fingers (and orientation)."""
+    hand position: the inferred state ``E[xi | u]`` ("Infer Finger Joints"), then
+    :func:`_slave_rate_into`, for the fingers (and the orientation)."""
     d_x = int(field[0])
     d_o = int(field[1])
     d_f = int(field[2])
@@ -98,13 +113,8 @@ def _slave_into(s, u, field, alpha, beta, logw, scratch, out):
         inference, dynamics, first, width = slaves[n]
         target = scratch[:width]
         _conditional_into(u, field, inference, logw, target)
-        error = scratch[width:2 * width]
-        for i in range(width):
-            error[i] = beta * (s[first + i] - target[i])
-        rate = out[first:first + width]
-        _conditional_into(error, field, dynamics, logw, rate)
-        for i in range(width):
-            rate[i] *= alpha
+        _slave_rate_into(s[first:first + width], target, field, dynamics, alpha, beta, logw,
+                         scratch[width:2 * width], out[first:first + width])
 
 
 @njit(cache=True, nogil=True)
@@ -163,3 +173,51 @@ def slave_rates_many(S, U, field, alpha, beta, out):
     scratch = np.empty(2 * S.shape[1])
     for r in range(S.shape[0]):
         _slave_into(S[r], U[r], field, alpha, beta, logw, scratch, out[r])
+
+
+@njit(cache=True, nogil=True)
+def replay_fingers(U, H, f0, field, alpha, beta):
+    """The finger slave of Algorithm 2.1 driven by a given hand path, for many gains.
+
+    Parameters
+    ----------
+    U : (T, n) ndarray
+        Coupling values ``Psi(x')`` of the updated hand positions of ``n`` sub-steps
+        in each of ``T`` intervals.
+    H : (T,) ndarray
+        Sub-step length (s) of each interval.
+    f0 : (d_f,) ndarray
+        Fingers at the start.
+    alpha, beta : (R,) ndarray
+        Gains, one pair per replay.
+
+    Returns
+    -------
+    (R, T + 1, d_f) ndarray
+        Fingers at the start and after each interval: ``f <- f + h rate`` with the rate
+        of :func:`_slave_rate_into` at the inferred state ``E[f | u]`` of each sub-step.
+    """
+    d_f = int(field[2])
+    R = alpha.shape[0]
+    out = np.empty((R, U.shape[0] + 1, d_f))
+    logw = np.empty(int(field[3]))
+    u = np.empty(1)
+    target = np.empty(d_f)
+    error = np.empty(d_f)
+    rate = np.empty(d_f)
+    f = np.empty((R, d_f))
+    for r in range(R):
+        f[r] = f0
+        out[r, 0] = f0
+    for k in range(U.shape[0]):
+        h = H[k]
+        for j in range(U.shape[1]):
+            u[0] = U[k, j]
+            _conditional_into(u, field, int(field[5]), logw, target)
+            for r in range(R):
+                _slave_rate_into(f[r], target, field, int(field[6]), alpha[r], beta[r], logw, error, rate)
+                for i in range(d_f):
+                    f[r, i] += h * rate[i]
+        for r in range(R):
+            out[r, k + 1] = f[r]
+    return out

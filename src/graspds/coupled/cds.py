@@ -36,7 +36,8 @@ from ..ds.seds_choice import check_candidates, fit_seds_choosing_k
 from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, AnchoredGaussianMixture
-from ._cds_kernels import cds_rates, cds_rates_many, hand_rates_many, pack_cds, slave_rates_many
+from ._cds_kernels import cds_rates, cds_rates_many, hand_rates_many, pack_cds, replay_fingers, slave_rates_many
+from .algorithm import step_rates, step_reference
 from .coupling import Coupling, check_coupling, euclidean_norm
 from .inference import conditional, fit_inference
 from .layout import JointLayout, training_set
@@ -267,32 +268,19 @@ class CDS(JointLayout, DynamicalSystem):
         cds_rates_many(s[None, :], 0.0, self._field, 1.0, 1.0)
         slave_rates_many(s[None, :], np.zeros((1, 1)), self._field, 1.0, 1.0, np.empty((1, self.dim)))
         hand_rates_many(s[None, :self.hand_dim_], self._field)
+        replay_fingers(np.zeros((1, 1)), np.zeros(1), s[self.finger_slice], self._field, np.ones(1), np.ones(1))
 
     # ----------------------------------------------------------------- rates
     def _gains(self) -> tuple[float, float]:
         return check_gains("CDS", self.alpha, self.beta)
 
     def _rates_reference(self, S: np.ndarray, dt: float) -> np.ndarray:
-        """NumPy reference of one Algorithm 2.1 iteration for states ``S`` (n, dim)."""
-        alpha, beta = self._gains()
-        X = S[:, self.hand_slice]
-        out = np.empty_like(S)
-        out[:, self.hand_slice] = self._hand.predict(X)                       # update hand position
-        u = np.asarray(self._psi(X + dt * out[:, self.hand_slice]), dtype=np.float64)[:, None]
-        for inference, dynamics, part in self._slaves:
-            target = inference.predict(u)                                    # infer slave state
-            out[:, part] = alpha * dynamics.predict(beta * (S[:, part] - target))  # update slave
-        return out
+        """NumPy reference of one Algorithm 2.1 iteration for states ``S`` (n, dim)
+        (:func:`graspds.coupled.algorithm.step_reference`)."""
+        return step_reference(self, S, dt, *self._gains())
 
     def _rates_many(self, S: np.ndarray, dt: float) -> np.ndarray:
-        alpha, beta = self._gains()
-        if self.coupling is None:
-            return cds_rates_many(S, float(dt), self._field, alpha, beta)
-        out = np.empty_like(S)
-        out[:, self.hand_slice] = hand_rates_many(np.ascontiguousarray(S[:, self.hand_slice]), self._field)
-        u = np.asarray(self._psi(S[:, self.hand_slice] + dt * out[:, self.hand_slice]), dtype=np.float64)
-        slave_rates_many(S, np.ascontiguousarray(u[:, None]), self._field, alpha, beta, out)
-        return out
+        return step_rates(self, S, dt, *self._gains())
 
     def _velocity_batch(self, X: np.ndarray) -> np.ndarray:
         return self._rates_reference(X, 0.0)

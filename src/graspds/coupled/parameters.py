@@ -25,6 +25,7 @@ from ..data import Demo, ReachGraspDemoSet
 from ..data.reach_grasp_demos import pre_perturbation_speed
 from ..errors import ConvergenceWarning, DemoError, ParameterError
 from ..io import register_model
+from .algorithm import replay_fingers, substep_count
 from .cds import CDS, check_gains
 
 
@@ -71,14 +72,15 @@ def finger_replay(cds: CDS, demo: Demo, t_p: float, alphas: np.ndarray, betas: n
 
     For every ``(alpha, beta)`` pair: ``f(k0)`` is the recorded finger state at the
     first sample ``k0`` with ``t >= T_p``, and Algorithm 2.1's finger update
-    ``f <- f + alpha h E[df | beta (f - E[f | Psi(x')])]`` runs on the recorded hand
-    positions ``x'`` (the updated ones, ``x(k+1)``). Each recorded interval ``dt_k``
+    ``f <- f + h alpha E[df | beta (f - E[f | Psi(x')])]`` runs on the recorded hand
+    positions ``x'`` (the updated ones, ``x(k+1)``;
+    :func:`graspds.coupled.algorithm.replay_fingers`). Each recorded interval ``dt_k``
     is split into ``n`` Euler sub-steps ``h = dt_k / n`` on the linearly interpolated
-    hand path, with the smallest ``n`` for which ``h`` is below half the model's
-    explicit-Euler limit at that ``(alpha, beta)`` (:meth:`CDS.euler_dt_limit`);
-    ``n = 1`` (the literal algorithm on the recorded samples) whenever the
-    recording is fine enough, otherwise a large ``alpha beta`` would make the replay
-    diverge numerically rather than fit badly.
+    hand path, ``n`` from the sub-step rule
+    (:func:`graspds.coupled.algorithm.substep_count`) for the longest interval at that
+    ``(alpha, beta)``: ``n = 1`` (the literal algorithm on the recorded samples)
+    whenever the recording is fine enough, otherwise a large ``alpha beta`` would make
+    the replay diverge numerically rather than fit badly.
 
     Returns
     -------
@@ -90,23 +92,15 @@ def finger_replay(cds: CDS, demo: Demo, t_p: float, alphas: np.ndarray, betas: n
     hand_limit, slave_limit = cds._euler_limits
     A, B = np.meshgrid(alphas, betas, indexing="ij")
     a_all, b_all = A.ravel(), B.ravel()
-    limit = np.minimum(hand_limit, slave_limit / (a_all * b_all))
     steps = np.diff(t[k0:])
-    n_sub = np.maximum(1, np.ceil(steps.max(initial=0.0) / (0.5 * limit))).astype(np.int64)
+    n_sub = substep_count(steps.max(initial=0.0), np.minimum(hand_limit, slave_limit / (a_all * b_all)))
     f0 = demo.channels["fingers"][k0] - cds.grasp_posture_
     out = np.empty((a_all.size, len(t) - k0, f0.size))
     for n in np.unique(n_sub):
         rows = np.flatnonzero(n_sub == n)
-        a, b = a_all[rows, None], b_all[rows, None]
         frac = np.arange(1, n + 1) / n
         path = demo.x[k0:-1, None, :] + frac[None, :, None] * (demo.x[k0 + 1:, None, :] - demo.x[k0:-1, None, :])
-        target = cds.inferred_fingers(path.reshape(-1, path.shape[-1])).reshape(len(steps), n, -1)
-        f = np.repeat(f0[None, :], rows.size, axis=0)
-        out[rows, 0] = f
-        for k, h in enumerate(steps / n):
-            for j in range(n):
-                f = f + a * h * cds.finger_ds_.velocity(b * (f - target[k, j]))
-            out[rows, k + 1] = f
+        out[rows] = replay_fingers(cds, path, steps / n, f0, a_all[rows], b_all[rows])
     return out.reshape(len(alphas), len(betas), len(t) - k0, -1)
 
 

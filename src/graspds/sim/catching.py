@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..coupled.algorithm import update_hand
 from ..errors import ParameterError
 from .coupled_policy import DEFAULT_MAX_SPEED, HeadingFrame, floor_speed
 from .rotations import quat_to_matrix
@@ -87,12 +88,18 @@ def time_to_curl(model, x0: np.ndarray, curl: float, *, dt: float, horizon: floa
     """Predicted time (s) until the fingers of CDS ``model`` reach mean curl ``curl``,
     from hand positions ``x0`` (k, 3) m in the object frame.
 
-    The hand follows the model's hand DS as the policy runs it (speed floor
-    ``min_speed`` fading out within ``min_speed_radius``, clip ``max_speed``; explicit
-    Euler, step ``dt``) and the fingers are taken at the inferred posture
-    ``grasp_posture_ + E[f | x]`` (thesis Eq. 2.7: with the robot's alpha they follow it
-    closely). Returns (k,) times, ``inf`` where ``horizon`` s do not suffice.
+    The hand follows the model's hand DS as the policy runs it (Algorithm 2.1's hand
+    update, :func:`graspds.coupled.algorithm.update_hand`, with the speed floor
+    ``min_speed`` fading out within ``min_speed_radius`` and the clip ``max_speed``;
+    step ``dt``) and the fingers are taken at the inferred posture
+    ``grasp_posture_ + E[f | Psi(x)]`` (Eqs. (2.7)-(2.8): with the robot's alpha they
+    follow it closely). Returns (k,) times, ``inf`` where ``horizon`` s do not suffice.
     """
+    def commanded(v: np.ndarray, x: np.ndarray) -> np.ndarray:
+        v = floor_speed(v, np.linalg.norm(x, axis=1), min_speed, min_speed_radius)
+        speed = np.linalg.norm(v, axis=1, keepdims=True)
+        return v * np.minimum(1.0, max_speed / np.where(speed > 0.0, speed, 1.0))
+
     x = np.array(x0, float).reshape(-1, 3)
     out = np.full(len(x), np.inf)
     posture = np.asarray(model.grasp_posture_, float)
@@ -102,10 +109,7 @@ def time_to_curl(model, x0: np.ndarray, curl: float, *, dt: float, horizon: floa
         out[reached] = step * dt
         if not np.any(open_ & ~reached):
             break
-        v = floor_speed(np.asarray(model.hand_ds_.velocity(x), float).reshape(-1, 3),
-                        np.linalg.norm(x, axis=1), min_speed, min_speed_radius)
-        speed = np.linalg.norm(v, axis=1, keepdims=True)
-        x = x + dt * v * np.minimum(1.0, max_speed / np.where(speed > 0.0, speed, 1.0))
+        x = update_hand(model, x, dt, commanded)
     return out
 
 

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ..coupled.algorithm import substep_count
 from ..errors import ParameterError
 from .control import clip_norm
 from .robots import FINGER_DIM, HANDS, HandSpec
@@ -379,12 +380,13 @@ class CoupledPolicy:
     def finger_substeps(self, model, dt: float) -> int:
         """Euler steps of the finger reference in one control period: ``substeps``, or
         more when the model reports an explicit-Euler limit (``euler_dt_limit()``, e.g.
-        a CDS with a large ``alpha beta``) that ``dt / substeps`` would exceed by more
-        than half (the reference would chatter)."""
+        a CDS with a large ``alpha beta``), by the sub-step rule of Algorithm 2.1
+        (:func:`graspds.coupled.algorithm.substep_count`; otherwise the reference would
+        chatter)."""
         limit = getattr(model, "euler_dt_limit", None)
         if limit is None:
             return self.substeps
-        return max(self.substeps, int(np.ceil(dt / (0.5 * float(limit())))))
+        return substep_count(dt, float(limit()), self.substeps)
 
     def floored(self, xdot: np.ndarray, distance: float) -> np.ndarray:
         """The hand velocity ``xdot`` (3,) rescaled up to the speed floor at ``distance``

@@ -85,7 +85,8 @@ class CDS(JointLayout, DynamicalSystem):
     - :meth:`step` — one iteration of Algorithm 2.1 as a rate: hand velocity at
       ``x``, inference at the *updated* hand position ``x + dt xdot``, slave
       velocities; ``s + dt * step(s, dt)`` is the algorithm's next state and
-      ``step(s, 0) = velocity(s)``. Compiled (numba), a few microseconds;
+      ``step(s, 0) = velocity(s)``. Compiled (numba), allocation-light; the
+      iteration is defined once in :mod:`graspds.coupled.algorithm`;
     - :meth:`reproduce` — Algorithm 2.1 as a loop of those steps;
     - :meth:`inferred_fingers` / :meth:`inferred_orientation` — ``E[f | Psi(x)]``.
 
@@ -296,7 +297,9 @@ class CDS(JointLayout, DynamicalSystem):
 
         The hand velocity is evaluated at ``x``, the inference at the updated hand
         position ``x + dt xdot``, the slave velocities (times ``alpha``) at the
-        current slave states; ``state + dt * sdot`` is the algorithm's next state.
+        current slave states; ``state + dt * sdot`` is the algorithm's next state
+        (:mod:`graspds.coupled.algorithm`; compiled ``cds_rates`` for the Euclidean
+        coupling, :func:`~graspds.coupled.algorithm.step_rates` for another).
         The 1 kHz path: pass a contiguous float64 array of shape ``(dim,)``; only
         its length, ``alpha`` and ``beta`` are checked (the compiled kernel does no
         bounds checks).

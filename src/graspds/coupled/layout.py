@@ -1,8 +1,8 @@
 """The joint state layout ``s = [x, o?, f]`` shared by the CDS, its baseline and the
 robot adapters, and the selection of the demonstrations they are fitted on.
 
-Units (CDS_SPEC): hand position ``x`` in the target object's frame with the grasp
-point at 0 (m); orientation ``o`` the rotation vector of ``R_grasp^T R_hand`` (rad);
+Units (thesis Sec. 2.4.3): hand position ``x`` in the target object's frame with the
+grasp point at 0 (m); orientation ``o`` the rotation vector of ``R_grasp^T R_hand`` (rad);
 fingers ``f = fingers - grasp_posture`` (curl units, 0 at the grasp).
 """
 

@@ -46,7 +46,7 @@ def recorded(cds1d, demos1d):
 
 def test_grid_search_recovers_the_gains_that_generated_the_data(cds1d, recorded):
     data, truth = recorded
-    grid = fit_coupling_grid(cds1d, data, GRID, GRID)
+    grid = fit_coupling_grid(cds1d, data, GRID, GRID, refine=False)
     assert grid.errors.shape == (4, 5, 5)
     np.testing.assert_array_equal(grid.demo_index, [0, 1, 2, 3])
     np.testing.assert_array_equal(grid.best_alpha, [a for a, _ in truth])
@@ -56,6 +56,18 @@ def test_grid_search_recovers_the_gains_that_generated_the_data(cds1d, recorded)
         assert at_truth < 1e-9
         others = np.delete(grid.errors[i].ravel(), GRID.index(a) * 5 + GRID.index(b))
         assert others.min() > 1e3 * max(at_truth, 1e-12)
+
+
+def test_continuous_search_finds_gains_between_and_beyond_the_grid(cds1d, recorded):
+    data, truth = recorded
+    coarse = [0.35, 1.4]  # no truth on it; (4, 0.25) lies beyond its edges
+    grid = fit_coupling_grid(cds1d, data, coarse, coarse)
+    assert np.all(grid.best_error <= grid.errors.reshape(len(truth), -1).min(axis=1))
+    np.testing.assert_allclose(grid.best_alpha, [a for a, _ in truth], rtol=0.05)
+    np.testing.assert_allclose(grid.best_beta, [b for _, b in truth], rtol=0.05)
+    plain = fit_coupling_grid(cds1d, data, coarse, coarse, refine=False)
+    assert set(plain.best_alpha) <= set(coarse)
+    np.testing.assert_allclose(plain.best_error, plain.errors.reshape(len(truth), -1).min(axis=1))
 
 
 def test_replay_runs_on_the_recorded_hand_path(cds1d, recorded):

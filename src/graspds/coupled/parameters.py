@@ -2,11 +2,14 @@
 
 Two estimates, as in the thesis:
 
-1. :func:`fit_coupling_grid` — per perturbed demonstration, the grid point
-   ``(alpha, beta)`` whose finger response best fits the recorded one: the
-   recorded hand path is replayed, the finger slave of the CDS runs from the
-   recorded fingers at the perturbation time ``T_p``, and the fit is the absolute
-   finger error summed over joints and samples from ``T_p`` to the end (Fig. 2.12).
+1. :func:`fit_coupling_grid` — per perturbed demonstration, the ``(alpha, beta)``
+   whose finger response best fits the recorded one: the recorded hand path is
+   replayed, the finger slave of the CDS runs from the recorded fingers at the
+   perturbation time ``T_p``, and the fit is the absolute finger error summed over
+   joints and samples from ``T_p`` to the end (Fig. 2.12). The thesis reads the
+   optimum off the grid; here the best grid cells also seed a continuous search
+   (Nelder-Mead on log alpha, log beta, up to ``REFINE_REACH`` times beyond the
+   grid's edges), so the optimum is not tied to the grid's resolution or range.
 2. :class:`CouplingFromHandSpeed` — the linear relations of Fig. 2.11: the grid
    optima regressed on the mean hand speed before the perturbation, which then
    predict ``alpha`` and ``beta`` of a new trial from its pre-perturbation speed.
@@ -29,6 +32,14 @@ from .algorithm import replay_fingers, substep_count
 from .cds import CDS, check_gains
 
 
+REFINE_STARTS = 3
+"""Best grid cells that seed the continuous search of each demo's optimum."""
+REFINE_REACH = 10.0
+"""The continuous search may leave the grid by this factor in alpha and in beta."""
+REFINE_MAX_EVALUATIONS = 60
+"""Replays per Nelder-Mead start."""
+
+
 @dataclass(frozen=True)
 class CouplingGrid:
     """Result of :func:`fit_coupling_grid`; one entry per perturbed demo, in set order.
@@ -43,7 +54,10 @@ class CouplingGrid:
         Absolute finger error summed over joints and samples from ``T_p`` to the end
         of each demo (curl units x samples).
     best_alpha, best_beta : (n,) ndarray
-        Grid optimum of each demo.
+        Optimum of each demo: the continuous search's when ``refine`` was on (never
+        worse than the grid's), else the grid's.
+    best_error : (n,) ndarray
+        Finger error at ``(best_alpha, best_beta)``.
     demo_index : (n,) int ndarray
         0-based index of each perturbed demo in the given set.
     hand_speed : (n,) ndarray
@@ -55,6 +69,7 @@ class CouplingGrid:
     errors: np.ndarray
     best_alpha: np.ndarray
     best_beta: np.ndarray
+    best_error: np.ndarray
     demo_index: np.ndarray
     hand_speed: np.ndarray
 
@@ -104,7 +119,46 @@ def finger_replay(cds: CDS, demo: Demo, t_p: float, alphas: np.ndarray, betas: n
     return out.reshape(len(alphas), len(betas), len(t) - k0, -1)
 
 
-def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: Any) -> CouplingGrid:
+def replay_error(cds: CDS, demo: Demo, t_p: float, alphas: Any, betas: Any) -> np.ndarray:
+    """Finger error of Fig. 2.12 for every ``(alpha, beta)`` pair of the grid, (A, B):
+    absolute difference of :func:`finger_replay` and the recorded fingers, summed over
+    joints and samples from ``T_p`` on."""
+    k0 = int(np.searchsorted(demo.t, t_p, side="left"))
+    model = finger_replay(cds, demo, t_p, np.atleast_1d(alphas), np.atleast_1d(betas))
+    recorded = demo.channels["fingers"][k0:] - cds.grasp_posture_
+    return np.abs(model - recorded[None, None]).sum(axis=(2, 3))
+
+
+def _refine(cds: CDS, demo: Demo, t_p: float, errors: np.ndarray, alphas: np.ndarray,
+            betas: np.ndarray) -> tuple[float, float, float]:
+    """Continuous search of one demo's optimum from its best grid cells (log space)."""
+    from scipy.optimize import minimize
+
+    lo = np.log([alphas.min() / REFINE_REACH, betas.min() / REFINE_REACH])
+    hi = np.log([alphas.max() * REFINE_REACH, betas.max() * REFINE_REACH])
+
+    def error(z: np.ndarray) -> float:
+        a, b = np.exp(np.clip(z, lo, hi))
+        return float(replay_error(cds, demo, t_p, a, b)[0, 0])
+
+    flat = np.argsort(errors, axis=None)[:REFINE_STARTS]
+    best_err = float(errors.min())
+    ia, ib = np.unravel_index(int(flat[0]), errors.shape)
+    best = (float(alphas[ia]), float(betas[ib]))
+    for cell in flat:
+        ia, ib = np.unravel_index(int(cell), errors.shape)
+        z0 = np.log([alphas[ia], betas[ib]])
+        res = minimize(error, z0, method="Nelder-Mead",
+                       options={"maxfev": REFINE_MAX_EVALUATIONS, "xatol": 1e-3, "fatol": 1e-6,
+                                "initial_simplex": [z0, z0 + [0.3, 0.0], z0 + [0.0, 0.3]]})
+        if res.fun < best_err:
+            best_err = float(res.fun)
+            best = tuple(float(v) for v in np.exp(np.clip(res.x, lo, hi)))
+    return best[0], best[1], best_err
+
+
+def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: Any,
+                      refine: bool = True) -> CouplingGrid:
     """Grid search of ``alpha``, ``beta`` per perturbed demo (thesis Sec. 2.5.2, Fig. 2.12).
 
     Parameters
@@ -118,6 +172,9 @@ def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: An
         scored (the orientation slave is not replayed). See :func:`finger_replay`.
     alphas, betas : sequence of float
         Grid values, each ``> 0``.
+    refine : bool, default True
+        Search each demo's optimum continuously from its best grid cells (see the
+        module docstring); False keeps the thesis' grid optimum.
 
     Returns
     -------
@@ -141,19 +198,20 @@ def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: An
     index = [i for i, tp in enumerate(demos.perturbation_times) if tp is not None]
     if not index:
         raise DemoError("fit_coupling_grid: no demo has a perturbation time; pass perturbed demos")
-    errors, speeds = [], []
+    errors, speeds, optima = [], [], []
     for i in index:
         demo, t_p = demos[i], demos.perturbation_times[i]
-        k0 = int(np.searchsorted(demo.t, t_p, side="left"))
-        model = finger_replay(cds, demo, t_p, alphas, betas)
-        recorded = demo.channels["fingers"][k0:] - cds.grasp_posture_
-        errors.append(np.abs(model - recorded[None, None]).sum(axis=(2, 3)))
+        E_i = replay_error(cds, demo, t_p, alphas, betas)
+        errors.append(E_i)
         speeds.append(pre_perturbation_speed(demo, t_p))
-    E = np.asarray(errors)
-    best = E.reshape(len(index), -1).argmin(axis=1)
-    ia, ib = np.unravel_index(best, (len(alphas), len(betas)))
-    return CouplingGrid(alphas, betas, E, alphas[ia], betas[ib], np.asarray(index, dtype=np.int64),
-                        np.asarray(speeds))
+        if refine:
+            optima.append(_refine(cds, demo, t_p, E_i, alphas, betas))
+        else:
+            ia, ib = np.unravel_index(int(E_i.argmin()), E_i.shape)
+            optima.append((float(alphas[ia]), float(betas[ib]), float(E_i.min())))
+    best_alpha, best_beta, best_error = (np.asarray(v) for v in zip(*optima))
+    return CouplingGrid(alphas, betas, np.asarray(errors), best_alpha, best_beta, best_error,
+                        np.asarray(index, dtype=np.int64), np.asarray(speeds))
 
 
 @register_model

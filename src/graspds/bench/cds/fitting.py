@@ -6,14 +6,15 @@ Synthetic human-like demonstrations (:func:`graspds.data.synthetic_reach_to_gras
 thesis' recordings of five subjects. As in the thesis, the CDS is fitted on the
 unperturbed demos only, then:
 
-1. grid search: per perturbed demo, the ``(alpha, beta)`` of the grid whose finger
-   response, replayed along the recorded hand path from the switch on, fits the
-   recorded fingers best (:func:`graspds.coupled.fit_coupling_grid`; Fig. 2.12);
-2. linear relations (Fig. 2.11): the grid optima of one half of the perturbed demos
+1. search: per perturbed demo, the ``(alpha, beta)`` whose finger response, replayed
+   along the recorded hand path from the switch on, fits the recorded fingers best:
+   the grid of Fig. 2.12 then a continuous search from its best cells
+   (:func:`graspds.coupled.fit_coupling_grid`);
+2. linear relations (Fig. 2.11): the optima of one half of the perturbed demos
    regressed on their mean hand speed before the switch
    (:class:`graspds.coupled.CouplingFromHandSpeed`), which then predicts ``alpha``
    and ``beta`` for the other half from the hand speed alone. Their fit error is
-   compared with the grid optimum and with the default ``alpha = beta = 1``.
+   compared with the optimum and with the default ``alpha = beta = 1``.
 
 ``step_us_p50`` times :meth:`graspds.coupled.CDS.step` on one state of the full
 3 + 3 + 6 model (median of rounds of 2,000 calls, compiled path warmed up).
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ...coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS, fit_coupling_grid
-from ...coupled.parameters import finger_replay
+from ...coupled.parameters import replay_error
 from ...data import ReachGraspDemoSet, reopening_stats, synthetic_reach_to_grasp
 from ..timing import per_call_us
 
@@ -44,15 +45,10 @@ def fitting_demos(random_state: np.random.Generator, quick: bool) -> ReachGraspD
                                     orientation=True, random_state=random_state)
 
 
-def replay_error(cds: CDS, demos: ReachGraspDemoSet, index: int, alpha: float, beta: float) -> float:
-    """Fit error of one ``(alpha, beta)`` on perturbed demo ``index``: the absolute
-    finger error summed over joints and samples from the switch on (the measure of
+def _error(cds: CDS, demos: ReachGraspDemoSet, index: int, alpha: float, beta: float) -> float:
+    """Fit error of one ``(alpha, beta)`` on perturbed demo ``index`` (the measure of
     :func:`graspds.coupled.fit_coupling_grid`)."""
-    demo, t_p = demos[index], demos.perturbation_times[index]
-    k0 = int(np.searchsorted(demo.t, t_p, side="left"))
-    model = finger_replay(cds, demo, t_p, np.array([alpha]), np.array([beta]))[0, 0]
-    recorded = demo.channels["fingers"][k0:] - cds.grasp_posture_
-    return float(np.abs(model - recorded).sum())
+    return float(replay_error(cds, demos[index], demos.perturbation_times[index], alpha, beta)[0, 0])
 
 
 def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None,
@@ -86,13 +82,13 @@ def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None
     for j, i in enumerate(grid.demo_index):
         row = {"experiment": "fitting", "demo": int(i), "hand_speed": float(grid.hand_speed[j]),
                "best_alpha": float(grid.best_alpha[j]), "best_beta": float(grid.best_beta[j]),
-               "error_optimal": float(grid.errors[j].min()),
-               "error_default": replay_error(cds, demos, int(i), 1.0, 1.0),
+               "error_optimal": float(grid.best_error[j]),
+               "error_default": _error(cds, demos, int(i), 1.0, 1.0),
                "reopening_amplitude": float(stats.amplitude[j])}
         if j in test:
             k = int(np.flatnonzero(test == j)[0])
             row.update(alpha_inferred=float(alpha_hat[k]), beta_inferred=float(beta_hat[k]),
-                       error_inferred=replay_error(cds, demos, int(i), float(alpha_hat[k]),
+                       error_inferred=_error(cds, demos, int(i), float(alpha_hat[k]),
                                                    float(beta_hat[k])))
         rows.append(row)
 

@@ -120,7 +120,7 @@ def plot_fitting(out: Path, cds: Any, demos: ReachGraspDemoSet, grid: Any, relat
       reopening speed against amplitude (Fig. 2.11 a, b) and the grid optima against
       the hand speed with the fitted lines;
     * ``cds_fit_traces.png``: recorded index-proximal finger of three perturbed demos
-      with the model at the grid optimum and at the alpha, beta inferred from the hand
+      with the model at the optimum and at the alpha, beta inferred from the hand
       speed (Fig. 2.11 c).
     """
     from ...coupled.parameters import finger_replay
@@ -149,8 +149,8 @@ def plot_fitting(out: Path, cds: Any, demos: ReachGraspDemoSet, grid: Any, relat
     axes[1].set_title("(b) faster reopening, larger amplitude")
     v = np.linspace(grid.hand_speed.min(), grid.hand_speed.max(), 20)
     a_line, b_line = relation.predict(v)
-    axes[2].plot(grid.hand_speed, grid.best_alpha, "o", color="tab:blue", label="grid optimum alpha")
-    axes[2].plot(grid.hand_speed, grid.best_beta, "s", color="tab:orange", label="grid optimum beta")
+    axes[2].plot(grid.hand_speed, grid.best_alpha, "o", color="tab:blue", label="optimum alpha")
+    axes[2].plot(grid.hand_speed, grid.best_beta, "s", color="tab:orange", label="optimum beta")
     axes[2].plot(v, a_line, color="tab:blue", label=f"alpha line (r = {relation.alpha_r_:.2f})")
     axes[2].plot(v, b_line, color="tab:orange", label=f"beta line (r = {relation.beta_r_:.2f})")
     axes[2].set_yscale("log")
@@ -169,7 +169,7 @@ def plot_fitting(out: Path, cds: Any, demos: ReachGraspDemoSet, grid: Any, relat
         k0 = int(np.searchsorted(demo.t, t_p, side="left"))
         recorded = demo.channels["fingers"][:, 1]
         ax.plot(demo.t, recorded, color="k", lw=2, label="recorded (synthetic subject)")
-        for (a, b), style, name in (((row["best_alpha"], row["best_beta"]), "--", "grid optimum"),
+        for (a, b), style, name in (((row["best_alpha"], row["best_beta"]), "--", "optimum"),
                                     ((row["alpha_inferred"], row["beta_inferred"]), "-", "from hand speed")):
             f = finger_replay(cds, demo, t_p, np.array([a]), np.array([b]))[0, 0][:, 1] + cds.grasp_posture_[1]
             ax.plot(demo.t[k0:], f, ls=style, lw=1.6, label=f"CDS {name} (alpha {a:.2g}, beta {b:.2g})")

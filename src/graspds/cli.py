@@ -255,6 +255,24 @@ def bench_cds(
     _print_summary(report, json_path)
 
 
+@bench_app.command("errt")
+def bench_errt(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    seeds: Annotated[int, typer.Option(help="Start states (and planner seeds) per problem.")] = 10,
+    seed: Annotated[int, typer.Option(help="Seed of every random draw (default: the report seed).")] = 2026,
+    quick: Annotated[bool, typer.Option(help="Two starts, 2 s limit, no sweep.")] = False,
+) -> None:
+    """Energy maps and Energy-RRT against RRT, hRRT, T-RRT, GRRT and OMPL (thesis Ch. 5)."""
+    from .bench import errt
+
+    if seeds < 1:
+        raise typer.BadParameter(f"--seeds {seeds}: give at least 1")
+    with console.status("errt bench: 2-D problems, start-variance sweep..."):
+        report = errt.run(json_path, plots, quick=quick, n_seeds=seeds, seed=seed)
+    _print_summary(report, json_path)
+
+
 def _print_summary(report: dict, json_path: Path) -> None:
     from rich.table import Table
 

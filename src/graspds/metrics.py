@@ -17,6 +17,7 @@ Fig. 2.8: fingers that close before the hand has arrived).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -467,3 +468,45 @@ def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,
     inside = (d >= rd[0]) & (d <= rd[-1])
     shortfall = np.interp(d[inside], rd, ro) - opening[inside]
     return bool(np.any(shortfall > margin))
+
+
+def path_length(path: ArrayLike) -> float:
+    """Length of a piecewise-linear path (k, d) in state units (0 for k < 2)."""
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2:
+        raise ParameterError(f"path must have shape (k, d), got {p.shape}")
+    return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))) if len(p) > 1 else 0.0
+
+
+def path_cost(path: ArrayLike, cost: Callable[[np.ndarray], np.ndarray], resolution: float) -> float:
+    """Integral of a cost map along a path, sum over segments of |segment| * mean cost.
+
+    Parameters
+    ----------
+    path : array_like (k, d)
+        Waypoints.
+    cost : callable
+        Vectorised cost map, (n, d) -> (n,) (e.g. ``DemonstrationCostMap.cost``).
+    resolution : float
+        Spacing of the cost samples along each segment (state units); each segment is
+        split into ceil(|segment| / resolution) pieces evaluated at their midpoints.
+
+    Returns
+    -------
+    float
+        The integral, in cost x state units (the same measure for every planner).
+    """
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2:
+        raise ParameterError(f"path must have shape (k, d), got {p.shape}")
+    if not resolution > 0:
+        raise ParameterError(f"resolution must be > 0, got {resolution}")
+    total = 0.0
+    for a, b in zip(p[:-1], p[1:]):
+        length = float(np.linalg.norm(b - a))
+        if length == 0.0:
+            continue
+        n = int(np.ceil(length / resolution))
+        mids = a + ((np.arange(n) + 0.5) / n)[:, None] * (b - a)
+        total += length * float(np.mean(cost(mids)))
+    return total

@@ -151,7 +151,7 @@ class ValueEquality:
 
 @dataclass(frozen=True, eq=False)
 class GradientInequality:
-    """Direction constraints d_i^T grad h(x_i) >= 0 (Lyapunov constraint, Eq. 3.4).
+    """Direction constraints d_i^T grad h(x_i) >= margin (Lyapunov constraint, Eq. 3.4).
 
     Parameters
     ----------
@@ -163,6 +163,10 @@ class GradientInequality:
         ``dropped`` / ``n_dropped``.
     C : float or None
         Slack penalty (thesis: C bounds these multipliers, Eq. 3.11).
+    margin : float, default 0.0
+        Required slope of h along the unit directions (h units per state unit); the
+        thesis' form is 0. A positive margin gives the rows the linear dual term
+        ``margin`` (like the 1 of a value-inequality row).
 
     Attributes
     ----------
@@ -177,6 +181,7 @@ class GradientInequality:
     X: np.ndarray
     D: np.ndarray
     C: float | None = 1.0
+    margin: float = 0.0
     directions: np.ndarray = field(init=False, repr=False)
     kept: np.ndarray = field(init=False, repr=False)
     dropped: np.ndarray = field(init=False, repr=False)
@@ -187,6 +192,8 @@ class GradientInequality:
         D = _points(self.D, "D", kind)
         if D.shape != X.shape:
             raise ParameterError(f"{kind}: D must have the shape of X {X.shape}, got {D.shape}")
+        if not (np.isfinite(self.margin) and self.margin >= 0):
+            raise ParameterError(f"{kind}: margin must be a finite number >= 0, got {self.margin!r}")
         norms = np.linalg.norm(D, axis=1)
         keep = norms >= MIN_DIRECTION_NORM
         if not keep.any():

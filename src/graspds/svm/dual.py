@@ -278,13 +278,13 @@ def build_dual(
             idx = B.bases(s.X[kept], s.directions[kept])
             if nu is None:
                 upper = np.inf if s.C is None else s.C
-                B.add(idx, 1.0, 0.0, upper, -1, 1.0, k, kept)
+                B.add(idx, 1.0, float(s.margin), upper, -1, 1.0, k, kept)
             else:
                 ub = s.C / kept.size
                 total = s.C * float(nu[0])
                 _check_nu_feasible(total, ub * kept.size, k, kind, "all rows")
                 g = B.new_group(total, NU_GROUP)
-                B.add(idx, 1.0, 0.0, ub, g, 1.0, k, kept)
+                B.add(idx, 1.0, float(s.margin), ub, g, 1.0, k, kept)
         elif isinstance(s, GradientEquality):
             eye = np.eye(dim)
             for i in range(m):

@@ -1,0 +1,155 @@
+"""The errt bench: energy maps and Energy-RRT against cost-map planners (thesis Ch. 5).
+
+``graspds bench errt --json PATH [--plots DIR] [--seeds N] [--seed S]`` runs :func:`run`:
+
+1. the 2-D ``simple``, ``wavy`` and ``localmin`` problems (Figs. 5.1, 5.5, 5.6): energy
+   and cost maps from the same demonstrations, N start states around the
+   demonstrations, every planner of :data:`.planners.PLANNERS` from each (same
+   validity checker, goal test, step and time limit);
+2. the start-variance sweep on ``localmin`` (Fig. 5.7): start spread up to 50 % of the
+   space.
+
+Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, the
+starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
+never on the report seed. Not yet here: the hybrid planners (problems 2-3 of the
+issue) and goal regions (problem 4).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..report import write_report
+from .planners import PLANNERS, available, make_planner
+from .problems import KINDS, START_SD, draw_start, fit_maps, problem
+from .runs import run_row, stats
+
+REPORT_SEED = 2026
+"""Default seed of the report runs (never used while choosing constants)."""
+VARIANCE_FRACTIONS = (0.05, 0.1, 0.2, 0.35, 0.5)
+"""Start spreads of the Fig. 5.7 sweep, as standard deviation / side of the space."""
+SWEEP_PLANNERS = ("eRRT", "RRT", "hRRT", "GRRT1")
+
+
+def _query_timing(maps) -> dict[str, float]:
+    """Median single-state energy query (compiled) against the NumPy reference expansion."""
+    from ...svm import expansion, make_kernel
+
+    svm = maps.energy.svm_
+    kern = make_kernel(svm.kernel, svm.gamma, svm.degree, svm.coef0)
+    args = (svm.sv_points_, svm.sv_directions_, svm.sv_is_value_, svm.sv_coef_)
+    x = np.array([0.5, 0.5])
+    X = x[None, :]
+
+    def numpy_value_and_gradient():
+        return expansion.value(kern, X, *args, svm.bias_), expansion.gradient(kern, X, *args)
+
+
+    def median_us(f, n=2000):
+        f()
+        t = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                f()
+            t.append((time.perf_counter() - t0) / n * 1e6)
+        return float(np.median(t))
+    fast = median_us(lambda: maps.energy.value_and_gradient(x))
+    ref = median_us(numpy_value_and_gradient, n=200)
+    return {"energy_query_us_p50": fast, "energy_query_numpy_us_p50": ref,
+            "energy_query_vs_numpy": fast / ref}
+
+
+def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
+        quick: bool = False, n_seeds: int = 10, seed: int = REPORT_SEED) -> dict[str, Any]:
+    """Run the errt bench and write the report (see the module docstring).
+
+    Parameters
+    ----------
+    n_seeds : int
+        Start states (and planner seeds) per problem.
+    quick : bool
+        Two starts, 2 s limit, no sweep (a smoke run).
+    """
+    time_limit = 2.0 if quick else 10.0
+    n_seeds = 2 if quick else n_seeds
+    names = available(PLANNERS)
+    rng_maps, rng_starts, rng_sweep = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3))
+    rows: list[dict] = []
+    summary: dict[str, Any] = {"quick": quick, "seed": seed, "n_seeds": n_seeds, "time_limit_s": time_limit}
+    examples: dict[str, dict] = {}
+    maps_by_kind = {}
+    t_start = time.perf_counter()
+    for kind in KINDS:
+        maps = fit_maps(kind, rng_maps)
+        maps_by_kind[kind] = maps
+        summary[f"fit_s_{kind}"] = maps.fit_s
+        starts = [draw_start(maps, START_SD, rng_starts) for _ in range(n_seeds)]
+        examples[kind] = {}
+        for k, x0 in enumerate(starts):
+            prob = problem(maps, x0, time_limit)
+            for name in names:
+                row, res = run_row(maps, name, make_planner(name, maps), prob, seed + k, experiment="problems")
+                rows.append(row)
+                if k == 0:
+                    examples[kind][name] = res
+        for name in names:
+            st = stats([r for r in rows if r["problem"] == kind and r["planner"] == name
+                        and r["experiment"] == "problems"])
+            for key, v in st.items():
+                summary[f"{key}_{kind}_{name}"] = v
+    if not quick:
+        maps = maps_by_kind["localmin"]
+        for frac in VARIANCE_FRACTIONS:
+            for k in range(n_seeds):
+                x0 = draw_start(maps, frac, rng_sweep)
+                prob = problem(maps, x0, time_limit)
+                for name in SWEEP_PLANNERS:
+                    row, _ = run_row(maps, name, make_planner(name, maps), prob, seed + k,
+                                     experiment="variance", start_sd_fraction=frac)
+                    rows.append(row)
+    summary.update(_headline(summary, names))
+    summary.update(_query_timing(maps_by_kind["simple"]))
+    summary["wall_s"] = time.perf_counter() - t_start
+    if plots_dir is not None:
+        from .plots import plot_trees, plot_summary, plot_variance
+
+        out = Path(plots_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        for kind in KINDS:
+            plot_trees(maps_by_kind[kind], examples[kind], out / f"errt_trees_{kind}.png")
+        plot_summary(rows, names, out / "errt_time_cost.png")
+        if not quick:
+            plot_variance(rows, out / "errt_variance.png")
+    return write_report("errt", rows, summary, json_path)
+
+
+def _headline(summary: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]:
+    """The issue's summary keys: median-time speed-ups and the cost ratio to hRRT."""
+    def t(kind, name):
+        return summary.get(f"time_s_median_{kind}_{name}")
+
+    def ratio(a, b):
+        return None if a is None or b is None or b == 0 else a / b
+
+    out = {
+        "errt_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT")),
+        "errt_speedup_vs_trrt_localmin": ratio(t("localmin", "T-RRT"), t("localmin", "eRRT")),
+        "errt_speedup_vs_grrt_wavy": ratio(min(t("wavy", "GRRT1"), t("wavy", "GRRT30")), t("wavy", "eRRT")),
+        "errt_speedup_vs_grrt_localmin": ratio(min(t("localmin", "GRRT1"), t("localmin", "GRRT30")),
+                                               t("localmin", "eRRT")),
+        "errt_thesis_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT-thesis")),
+    }
+    costs = [ratio(summary.get(f"path_cost_median_{k}_eRRT"), summary.get(f"path_cost_median_{k}_hRRT"))
+             for k in KINDS]
+    costs = [c for c in costs if c is not None]
+    out["errt_cost_ratio_vs_hrrt"] = float(np.median(costs)) if costs else None
+    if "OMPL-RRT" in names:
+        out["errt_vs_ompl_rrt_time_wavy"] = ratio(t("wavy", "eRRT"), t("wavy", "OMPL-RRT"))
+        out["rrt_vs_ompl_rrt_time_wavy"] = ratio(t("wavy", "RRT"), t("wavy", "OMPL-RRT"))
+    return out

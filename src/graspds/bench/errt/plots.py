@@ -1,0 +1,113 @@
+"""Pictures of the errt bench: search trees on the maps (Figs. 5.1, 5.4), time and cost
+per planner (Fig. 5.5), and the start-variance sweep (Fig. 5.7)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .problems import KINDS, LOWER, UPPER  # noqa: E402
+
+
+def _tree(ax, res, colour) -> None:
+    nodes, parents = res.nodes, res.parents
+    if len(parents) != len(nodes) or not np.any(parents >= 0):
+        ax.plot(nodes[:, 0], nodes[:, 1], ".", ms=1, color=colour)
+    else:
+        segs = [(nodes[p], nodes[i]) for i, p in enumerate(parents) if p >= 0]
+        from matplotlib.collections import LineCollection
+
+        ax.add_collection(LineCollection(segs, colors=colour, linewidths=0.5))
+    if res.success:
+        ax.plot(res.path[:, 0], res.path[:, 1], "-", color="white", lw=1.6)
+
+
+def plot_trees(maps, results: dict, path: Path) -> None:
+    """One panel per planner: its tree and path over the map it plans on."""
+    names = list(results)
+    cols = min(5, len(names))
+    rows = int(np.ceil(len(names) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.2 * rows), squeeze=False)
+    g = np.linspace(0.0, 1.0, 120)
+    XX, YY = np.meshgrid(g, g)
+    grid = np.column_stack([XX.ravel(), YY.ravel()])
+    H = maps.energy.energy(grid).reshape(XX.shape)
+    H0 = maps.energy_thesis.energy(grid).reshape(XX.shape)
+    Cm = maps.cost.cost(grid).reshape(XX.shape)
+    for ax, name in zip(axes.ravel(), names):
+        res = results[name]
+        field = H if name == "eRRT" else H0 if name == "eRRT-thesis" else Cm
+        ax.contourf(XX, YY, field, 24, cmap="viridis")
+        for d in maps.demos:
+            ax.plot(d.x[:, 0], d.x[:, 1], "-", color="tab:cyan", lw=0.7)
+        _tree(ax, res, "tab:red")
+        ax.plot(*res.path[:1].T, "o", color="white", ms=4) if res.success else None
+        ax.set_title(f"{name}: {res.n_nodes} nodes, {res.time_s:.2f} s" + ("" if res.success else " (failed)"),
+                     fontsize=8)
+        ax.set_xlim(LOWER[0], UPPER[0])
+        ax.set_ylim(LOWER[1], UPPER[1])
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for ax in axes.ravel()[len(names):]:
+        ax.axis("off")
+    fig.suptitle(f"{maps.kind}: eRRT on the energy map, cost-map planners on the cost map (darker = lower)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_summary(rows: list[dict], names: tuple[str, ...], path: Path) -> None:
+    """Median planning time (log scale, IQR bars) and median path cost per planner and problem."""
+    fig, (ax_t, ax_c) = plt.subplots(1, 2, figsize=(12, 4))
+    width = 0.8 / len(names)
+    for j, name in enumerate(names):
+        t_med, t_lo, t_hi, c_med = [], [], [], []
+        for kind in KINDS:
+            sel = [r for r in rows if r["experiment"] == "problems" and r["problem"] == kind and r["planner"] == name]
+            t = np.array([r["time_s"] for r in sel])
+            q = np.percentile(t, [25, 50, 75])
+            t_med.append(q[1]); t_lo.append(q[1] - q[0]); t_hi.append(q[2] - q[1])
+            c = [r["path_cost"] for r in sel if r["success"]]
+            c_med.append(np.median(c) if c else np.nan)
+        x = np.arange(len(KINDS)) + (j - len(names) / 2 + 0.5) * width
+        ax_t.bar(x, t_med, width, yerr=[t_lo, t_hi], label=name, capsize=2)
+        ax_c.bar(x, c_med, width, label=name)
+    for ax, title in ((ax_t, "planning time (s), median and IQR"), (ax_c, "path cost (integral of the cost map)")):
+        ax.set_xticks(range(len(KINDS)))
+        ax.set_xticklabels(KINDS)
+        ax.set_title(title, fontsize=9)
+    ax_t.set_yscale("log")
+    ax_c.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_variance(rows: list[dict], path: Path) -> None:
+    """Median time and cost against the start spread on ``localmin`` (Fig. 5.7)."""
+    sel = [r for r in rows if r["experiment"] == "variance"]
+    fracs = sorted({r["start_sd_fraction"] for r in sel})
+    fig, (ax_t, ax_c) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name in sorted({r["planner"] for r in sel}):
+        t = [np.median([r["time_s"] for r in sel if r["planner"] == name and r["start_sd_fraction"] == f])
+             for f in fracs]
+        c = [np.median([r["path_cost"] for r in sel if r["planner"] == name and r["start_sd_fraction"] == f
+                        and r["success"]] or [np.nan]) for f in fracs]
+        ax_t.plot(np.array(fracs) * 100, t, "o-", label=name)
+        ax_c.plot(np.array(fracs) * 100, c, "o-", label=name)
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel("median planning time (s)")
+    ax_c.set_ylabel("median path cost")
+    for ax in (ax_t, ax_c):
+        ax.set_xlabel("start spread (% of the space)")
+    ax_c.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -1,0 +1,32 @@
+"""Sampling-based planners on energy and cost maps (thesis Ch. 5).
+
+Public API::
+
+    from graspds.planning import (PlanningProblem, PointGoal, RegionGoal, BoxWorld,
+                                  ERRT, RRT, HRRT, TRRT, GRRT, PlanResult)
+
+    problem = PlanningProblem(start, PointGoal(x_star, tol=0.03), lower, upper,
+                              BoxWorld(lower, upper), step=0.02, time_limit=10.0)
+    result = ERRT(energy_map).plan(problem, random_state=0)
+    result.success, result.reason, result.path, result.n_nodes, result.time_s
+
+Every planner shares the validity checker, the goal test (on every new node) and the
+time and node limits of the problem; an infeasible query returns ``success=False`` with
+its reason. Planners take the robot/validity protocol objects of DESIGN.md and never
+import :mod:`graspds.sim`.
+"""
+
+from .base import TreePlanner
+from .cost_planners import GRRT, HRRT, TRRT
+from .errt import ERRT, EnergyPriorityQueue
+from .nearest import IncrementalNearest
+from .problem import BoxWorld, PlanningProblem, PointGoal, RegionGoal, ValidityChecker
+from .result import PlanResult
+from .rrt import RRT
+from .tree import Tree, steer
+
+__all__ = [
+    "BoxWorld", "ERRT", "EnergyPriorityQueue", "GRRT", "HRRT", "IncrementalNearest", "PlanResult",
+    "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "TRRT", "Tree", "TreePlanner",
+    "ValidityChecker", "steer",
+]

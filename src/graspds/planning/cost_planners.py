@@ -5,7 +5,8 @@
 * T-RRT (Jaillet et al. 2010): an RRT extension x_near -> x_new passes the transition
   test when the cost falls, or else with probability exp(-(dc / d) / (K T)) (dc the
   cost rise, d the step length, K the mean of the start and goal costs); an accepted
-  climb cools the search (T /= 2^(dc / (0.1 c_range))), and after ``n_fail_max``
+  climb cools the search (T /= 2^(dc / (0.1 c_range)), c_range at least K while the
+  tree spans a narrower range), and after ``n_fail_max``
   consecutive refusals it heats up (T *= 2).
 * GRRT (Berenson et al. 2011): T-RRT, and when an extension fails the transition
   test, one step from x_near down the cost gradient is tried instead (kept when it
@@ -93,7 +94,7 @@ class TRRT(TreePlanner):
             return True
         rise = c_new - c_near
         if self.rng.random() < np.exp(-(rise / dist) / (self.K * self.T)):
-            self.T /= 2.0 ** (rise / (0.1 * max(self.c_max - self.c_min, 1e-9)))
+            self.T /= 2.0 ** min(rise / (0.1 * max(self.c_max - self.c_min, self.K)), 60.0)
             self.n_fail = 0
             return True
         if self.n_fail > self.n_fail_max:

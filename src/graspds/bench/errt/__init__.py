@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..report import write_report
-from .planners import PLANNERS, available, make_planner
+from .planners import PLANNERS, available, make_planner  # noqa: F401 (re-exported)
 from .problems import KINDS, START_SD, draw_start, fit_maps, problem
 from .runs import run_row, stats
 
@@ -66,7 +66,8 @@ def _query_timing(maps) -> dict[str, float]:
 
 
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
-        quick: bool = False, n_seeds: int = 10, seed: int = REPORT_SEED) -> dict[str, Any]:
+        quick: bool = False, n_seeds: int = 10, seed: int = REPORT_SEED,
+        kinds: tuple[str, ...] = KINDS) -> dict[str, Any]:
     """Run the errt bench and write the report (see the module docstring).
 
     Parameters
@@ -75,6 +76,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         Start states (and planner seeds) per problem.
     quick : bool
         Two starts, 2 s limit, no sweep (a smoke run).
+    kinds : tuple of str
+        The 2-D problems to run (the sweep needs ``"localmin"``).
     """
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
@@ -85,7 +88,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     examples: dict[str, dict] = {}
     maps_by_kind = {}
     t_start = time.perf_counter()
-    for kind in KINDS:
+    for kind in kinds:
         maps = fit_maps(kind, rng_maps)
         maps_by_kind[kind] = maps
         summary[f"fit_s_{kind}"] = maps.fit_s
@@ -103,7 +106,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                         and r["experiment"] == "problems"])
             for key, v in st.items():
                 summary[f"{key}_{kind}_{name}"] = v
-    if not quick:
+    if not quick and "localmin" in kinds:
         maps = maps_by_kind["localmin"]
         for frac in VARIANCE_FRACTIONS:
             for k in range(n_seeds):
@@ -114,17 +117,17 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                                      experiment="variance", start_sd_fraction=frac)
                     rows.append(row)
     summary.update(_headline(summary, names))
-    summary.update(_query_timing(maps_by_kind["simple"]))
+    summary.update(_query_timing(maps_by_kind[kinds[0]]))
     summary["wall_s"] = time.perf_counter() - t_start
     if plots_dir is not None:
         from .plots import plot_trees, plot_summary, plot_variance
 
         out = Path(plots_dir)
         out.mkdir(parents=True, exist_ok=True)
-        for kind in KINDS:
+        for kind in kinds:
             plot_trees(maps_by_kind[kind], examples[kind], out / f"errt_trees_{kind}.png")
-        plot_summary(rows, names, out / "errt_time_cost.png")
-        if not quick:
+        plot_summary(rows, names, kinds, out / "errt_time_cost.png")
+        if not quick and "localmin" in kinds:
             plot_variance(rows, out / "errt_variance.png")
     return write_report("errt", rows, summary, json_path)
 
@@ -137,16 +140,20 @@ def _headline(summary: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]
     def ratio(a, b):
         return None if a is None or b is None or b == 0 else a / b
 
+    def fastest(kind, *planners):
+        times = [t(kind, p) for p in planners if t(kind, p) is not None]
+        return min(times) if times else None
+
     out = {
         "errt_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT")),
         "errt_speedup_vs_trrt_localmin": ratio(t("localmin", "T-RRT"), t("localmin", "eRRT")),
-        "errt_speedup_vs_grrt_wavy": ratio(min(t("wavy", "GRRT1"), t("wavy", "GRRT30")), t("wavy", "eRRT")),
-        "errt_speedup_vs_grrt_localmin": ratio(min(t("localmin", "GRRT1"), t("localmin", "GRRT30")),
+        "errt_speedup_vs_grrt_wavy": ratio(fastest("wavy", "GRRT1", "GRRT30"), t("wavy", "eRRT")),
+        "errt_speedup_vs_grrt_localmin": ratio(fastest("localmin", "GRRT1", "GRRT30"),
                                                t("localmin", "eRRT")),
         "errt_thesis_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT-thesis")),
     }
     costs = [ratio(summary.get(f"path_cost_median_{k}_eRRT"), summary.get(f"path_cost_median_{k}_hRRT"))
-             for k in KINDS]
+             for k in KINDS if f"path_cost_median_{k}_eRRT" in summary]
     costs = [c for c in costs if c is not None]
     out["errt_cost_ratio_vs_hrrt"] = float(np.median(costs)) if costs else None
     if "OMPL-RRT" in names:

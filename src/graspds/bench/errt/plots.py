@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .problems import KINDS, LOWER, UPPER  # noqa: E402
+from .problems import LOWER, UPPER  # noqa: E402
 
 
 def _tree(ax, res, colour) -> None:
@@ -63,25 +63,25 @@ def plot_trees(maps, results: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def plot_summary(rows: list[dict], names: tuple[str, ...], path: Path) -> None:
+def plot_summary(rows: list[dict], names: tuple[str, ...], kinds: tuple[str, ...], path: Path) -> None:
     """Median planning time (log scale, IQR bars) and median path cost per planner and problem."""
     fig, (ax_t, ax_c) = plt.subplots(1, 2, figsize=(12, 4))
     width = 0.8 / len(names)
     for j, name in enumerate(names):
         t_med, t_lo, t_hi, c_med = [], [], [], []
-        for kind in KINDS:
+        for kind in kinds:
             sel = [r for r in rows if r["experiment"] == "problems" and r["problem"] == kind and r["planner"] == name]
             t = np.array([r["time_s"] for r in sel])
             q = np.percentile(t, [25, 50, 75])
             t_med.append(q[1]); t_lo.append(q[1] - q[0]); t_hi.append(q[2] - q[1])
             c = [r["path_cost"] for r in sel if r["success"]]
             c_med.append(np.median(c) if c else np.nan)
-        x = np.arange(len(KINDS)) + (j - len(names) / 2 + 0.5) * width
+        x = np.arange(len(kinds)) + (j - len(names) / 2 + 0.5) * width
         ax_t.bar(x, t_med, width, yerr=[t_lo, t_hi], label=name, capsize=2)
         ax_c.bar(x, c_med, width, label=name)
     for ax, title in ((ax_t, "planning time (s), median and IQR"), (ax_c, "path cost (integral of the cost map)")):
-        ax.set_xticks(range(len(KINDS)))
-        ax.set_xticklabels(KINDS)
+        ax.set_xticks(range(len(kinds)))
+        ax.set_xticklabels(kinds)
         ax.set_title(title, fontsize=9)
     ax_t.set_yscale("log")
     ax_c.legend(fontsize=7, ncol=2)

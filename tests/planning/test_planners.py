@@ -1,0 +1,104 @@
+import numpy as np
+import pytest
+
+from graspds.data.synthetic_planning import TARGETS, synthetic_planning_demos
+from graspds.energy import DemonstrationCostMap, EnergyMap
+from graspds.errors import ParameterError
+from graspds.planning import (ERRT, GRRT, HRRT, RRT, TRRT, BoxWorld, EnergyPriorityQueue, PlanningProblem,
+                              PointGoal, RegionGoal)
+
+LO, HI = np.zeros(2), np.ones(2)
+WALL = BoxWorld(LO, HI, boxes=((np.array([0.45, 0.0]), np.array([0.55, 0.7])),))
+
+
+@pytest.fixture(scope="module")
+def maps():
+    ds = synthetic_planning_demos("simple", n_demos=3, n_samples=30, random_state=0)
+    energy = EnergyMap(gamma=1 / (2 * 0.07**2), C=10.0, margin=1.0).fit(ds, targets=TARGETS["simple"])
+    return ds, energy, DemonstrationCostMap().fit(ds)
+
+
+def _problem(world=WALL, start=(0.1, 0.3), goal=(0.9, 0.3), time_limit=30.0, **kw):
+    return PlanningProblem(np.array(start), PointGoal(np.array(goal), 0.03), LO, HI, world, step=0.03,
+                           time_limit=time_limit, **kw)
+
+
+def _check_path(res, prob):
+    assert res.success and res.reason == "goal reached"
+    np.testing.assert_array_equal(res.path[0], prob.start)
+    assert prob.goal.reached(res.path[-1])
+    for a, b in zip(res.path[:-1], res.path[1:]):
+        assert np.linalg.norm(b - a) <= prob.step + 1e-12
+        assert prob.checker.motion_is_free(a, b)
+
+
+@pytest.mark.parametrize("name", ["eRRT", "RRT", "hRRT", "T-RRT", "GRRT"])
+def test_every_planner_finds_a_free_path_around_a_wall(maps, name):
+    _, energy, cost = maps
+    planner = {"eRRT": ERRT(energy), "RRT": RRT(), "hRRT": HRRT(cost), "T-RRT": TRRT(cost),
+               "GRRT": GRRT(cost, n_fail_max=1)}[name]
+    prob = _problem()
+    res = planner.plan(prob, random_state=1)
+    _check_path(res, prob)
+    assert res.n_nodes == len(res.parents)
+
+
+def test_errt_on_an_open_map_is_mostly_gradient_steps(maps):
+    ds, energy, _ = maps
+    start = ds.starts()[1] + np.array([0.0, 0.02])
+    prob = _problem(world=BoxWorld(LO, HI), start=start, goal=TARGETS["simple"])
+    res = ERRT(energy).plan(prob, random_state=0)
+    _check_path(res, prob)
+    assert res.n_gradient_steps > 0.5 * res.n_nodes
+
+
+def test_infeasible_queries_return_reasons_not_exceptions(maps):
+    _, energy, _ = maps
+    res = RRT().plan(_problem(start=(0.5, 0.3)), random_state=0)
+    assert not res.success and res.reason == "start in collision" and res.path.shape == (0, 2)
+    res = ERRT(energy).plan(_problem(goal=(0.5, 0.5)), random_state=0)
+    assert not res.success and res.reason == "goal in collision"
+    closed = BoxWorld(LO, HI, boxes=((np.array([0.45, -0.1]), np.array([0.55, 1.1])),))
+    res = RRT().plan(_problem(world=closed, time_limit=0.3), random_state=0)
+    assert not res.success and res.reason == "time limit" and res.path.shape == (0, 2)
+    res = RRT().plan(_problem(world=closed, max_nodes=50), random_state=0)
+    assert not res.success and res.reason == "node limit" and res.n_nodes == 50
+
+
+def test_region_goal():
+    goal = RegionGoal(lambda x: x[0] > 0.9, lambda rng: np.array([0.95, rng.uniform()]))
+    prob = PlanningProblem(np.array([0.1, 0.5]), goal, LO, HI, WALL, step=0.03, time_limit=30)
+    res = RRT().plan(prob, random_state=2)
+    assert res.success and res.path[-1][0] > 0.9
+
+
+def test_decrease_priority_reaches_the_start_priority_after_n_failures(maps):
+    _, energy, _ = maps
+    planner = ERRT(energy)
+    prob = _problem(world=BoxWorld(LO, HI), start=(0.2, 0.5))
+    planner.plan(prob, random_state=0)  # sets up the tree and queue
+    node = int(np.argmin(planner.h))
+    p0 = planner.queue.priority[node]
+    for _ in range(prob.dim):
+        planner._decrease_priority(node)
+    assert planner.queue.priority[node] == pytest.approx(-planner.h_start * (p0 / -planner.h[node]))
+
+
+def test_priority_queue_front_follows_updates():
+    q = EnergyPriorityQueue()
+    for i, p in enumerate([0.5, 2.0, 1.0]):
+        q.push(i, p)
+    assert q.front() == 1
+    q.push(1, 0.1)
+    assert q.front() == 2
+
+
+def test_bad_parameters():
+    with pytest.raises(ParameterError):
+        PlanningProblem(np.zeros(2), PointGoal(np.ones(2), 0.1), LO, HI, WALL, step=0.0)
+    with pytest.raises(ParameterError):
+        PlanningProblem(np.zeros(3), PointGoal(np.ones(2), 0.1), LO, HI, WALL, step=0.1)
+    with pytest.raises(ParameterError):
+        RRT(goal_bias=1.5)
+    with pytest.raises(ParameterError):
+        TRRT(cost_map=None, n_fail_max=-1)

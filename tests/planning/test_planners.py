@@ -102,3 +102,24 @@ def test_bad_parameters():
         RRT(goal_bias=1.5)
     with pytest.raises(ParameterError):
         TRRT(cost_map=None, n_fail_max=-1)
+
+
+def test_hybrid_planners_turn_the_bar_through_a_corridor():
+    from graspds.data.synthetic_planning import CORRIDOR_WALLS
+    from graspds.planning import HybridERRT, JPlusRRT, PlanarBody, TaskSpaceGoal
+
+    body = PlanarBody(boxes=tuple((np.array(a), np.array(b)) for a, b in CORRIDOR_WALLS))
+    ds = synthetic_planning_demos("corridors", n_demos=2, n_samples=40, random_state=0)
+    energy = EnergyMap(gamma=1 / (2 * 0.06**2), C=10.0, margin=1.0).fit(ds, targets=TARGETS["corridors"])
+    q0 = np.array([0.15, 0.5, np.pi / 2])  # vertical: cannot pass a corridor like this
+    goal = TaskSpaceGoal(PointGoal(np.array(TARGETS["corridors"]), 0.03), body)
+    prob = PlanningProblem(q0, goal, body.lower, body.upper, body, step=0.03, time_limit=60)
+    for planner in (HybridERRT(energy, body, task_step=0.02), JPlusRRT(body, task_step=0.02, p_goal=0.4)):
+        res = planner.plan(prob, random_state=0)
+        assert res.success, planner.name
+        assert goal.reached(res.path[-1])
+        assert all(body.motion_is_free(a, b) for a, b in zip(res.path[:-1], res.path[1:]))
+        passing = res.path[np.abs(res.path[:, 0] - 0.5) < 0.05]
+        assert np.all(np.abs(np.sin(passing[:, 2])) < 0.5)  # near horizontal inside the wall
+    with pytest.raises(ParameterError, match="TaskSpaceGoal"):
+        JPlusRRT(body, 0.02).plan(_problem())

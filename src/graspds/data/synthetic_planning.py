@@ -9,7 +9,10 @@ finite differences:
 * ``"localmin"``: a U-turn (right along the top, down, back left along the bottom), so
   following the energy gradient from a start between the arms meets local minima;
 * ``"goal_line"``: parallel paths ending along a vertical segment, a continuous goal
-  region (Fig. 5.3).
+  region (Fig. 5.3);
+* ``"corridors"``: paths from the left to a target on the right through one of two
+  horizontal corridors at y = 1/3 and 2/3 (alternating demos) of a wall at x = 0.5
+  (the planar-robot problem of Fig. 5.8; :data:`CORRIDOR_WALLS` are its boxes).
 """
 
 from __future__ import annotations
@@ -22,14 +25,22 @@ from ..errors import ParameterError
 from .demo import Demo
 from .demoset import DemoSet
 
-PLANNING_KINDS = ("simple", "wavy", "localmin", "goal_line")
-TARGETS = {"simple": (0.9, 0.5), "wavy": (0.9, 0.5), "localmin": (0.15, 0.25)}
+PLANNING_KINDS = ("simple", "wavy", "localmin", "goal_line", "corridors")
+TARGETS = {"simple": (0.9, 0.5), "wavy": (0.9, 0.5), "localmin": (0.15, 0.25), "corridors": (0.9, 0.5)}
+CORRIDOR_Y = (1.0 / 3.0, 2.0 / 3.0)
+CORRIDOR_WALLS = (((0.45, 0.0), (0.55, 0.30)), ((0.45, 0.365), (0.55, 0.635)), ((0.45, 0.70), (0.55, 1.0)))
+"""Boxes (lo, hi) of the wall of ``"corridors"``: gaps 0.065 wide around y = 1/3, 2/3."""
 """The point target of each kind (``goal_line`` has a goal segment instead)."""
 GOAL_LINE = ((0.85, 0.3), (0.85, 0.7))
 """End points of the goal segment of ``"goal_line"``."""
 
 
-def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator) -> np.ndarray:
+def _smoothstep(u: np.ndarray) -> np.ndarray:
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * (3.0 - 2.0 * u)
+
+
+def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator, index: int = 0) -> np.ndarray:
     """Positions (n, 2) at path parameter s in [0, 1] for one demo with lateral offset."""
     fade = (1.0 - s) ** 2
     if kind == "simple":
@@ -48,6 +59,11 @@ def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator) -> 
         y = np.where(top, 0.75, 0.5 + 0.25 * np.cos(theta))
         y = np.where(bottom, 0.25, y)
         return np.column_stack([x, y + 0.4 * offset * fade])
+    if kind == "corridors":
+        x = 0.1 + 0.8 * s
+        yc = CORRIDOR_Y[index % 2] + rng.normal(0.0, 0.004)
+        inside = _smoothstep((x - 0.1) / 0.25) * _smoothstep((0.9 - x) / 0.25)
+        return np.column_stack([x, 0.5 + 0.3 * offset * (1 - inside) * (1 - s) + (yc - 0.5) * inside])
     y_end = GOAL_LINE[0][1] + (offset + 0.2) / 0.4 * (GOAL_LINE[1][1] - GOAL_LINE[0][1])
     return np.column_stack([0.1 + 0.75 * s, y_end + 0.1 * np.sin(np.pi * s) * (1 - s)])
 
@@ -58,7 +74,7 @@ def synthetic_planning_demos(kind: str, n_demos: int = 4, n_samples: int = 60, d
 
     Parameters
     ----------
-    kind : {"simple", "wavy", "localmin", "goal_line"}
+    kind : {"simple", "wavy", "localmin", "goal_line", "corridors"}
     n_demos : int, default 4
     n_samples : int, default 60
         Samples per demo (minimum-jerk timing along the path).
@@ -85,8 +101,8 @@ def synthetic_planning_demos(kind: str, n_demos: int = 4, n_samples: int = 60, d
     s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5  # minimum-jerk progress along the path
     offsets = np.linspace(-0.2, 0.2, n_demos) if n_demos > 1 else np.zeros(1)
     demos = []
-    for off in offsets:
-        x = _path(kind, s, float(off) + rng.normal(0.0, 0.01), rng)
+    for k, off in enumerate(offsets):
+        x = _path(kind, s, float(off) + rng.normal(0.0, 0.01), rng, k)
         if kind in TARGETS:
             x = x + (np.asarray(TARGETS[kind]) - x[-1]) * tau[:, None]  # end exactly on target
         demos.append(Demo.from_positions(t, x))

@@ -3,7 +3,8 @@
 Public API::
 
     from graspds.planning import (PlanningProblem, PointGoal, RegionGoal, BoxWorld,
-                                  ERRT, RRT, HRRT, TRRT, GRRT, PlanResult)
+                                  ERRT, RRT, HRRT, TRRT, GRRT, PlanResult,
+                                  HybridERRT, JPlusRRT, TaskSpaceGoal, PlanarBody)
 
     problem = PlanningProblem(start, PointGoal(x_star, tol=0.03), lower, upper,
                               BoxWorld(lower, upper), step=0.02, time_limit=10.0)
@@ -19,14 +20,17 @@ import :mod:`graspds.sim`.
 from .base import TreePlanner
 from .cost_planners import GRRT, HRRT, TRRT
 from .errt import ERRT, EnergyPriorityQueue
+from .hybrid import HybridERRT, JPlusRRT
 from .nearest import IncrementalNearest
+from .planar_body import PlanarBody
 from .problem import BoxWorld, PlanningProblem, PointGoal, RegionGoal, ValidityChecker
 from .result import PlanResult
 from .rrt import RRT
+from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
 from .tree import Tree, steer
 
 __all__ = [
-    "BoxWorld", "ERRT", "EnergyPriorityQueue", "GRRT", "HRRT", "IncrementalNearest", "PlanResult",
-    "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "TRRT", "Tree", "TreePlanner",
-    "ValidityChecker", "steer",
+    "BoxWorld", "ERRT", "EnergyPriorityQueue", "GRRT", "HRRT", "HybridERRT", "IncrementalNearest",
+    "JPlusRRT", "PlanResult", "PlanarBody", "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "TRRT",
+    "TaskMap", "TaskSpaceGoal", "Tree", "TreePlanner", "ValidityChecker", "pseudo_inverse_step", "steer",
 ]

@@ -7,12 +7,13 @@
    demonstrations, every planner of :data:`.planners.PLANNERS` from each (same
    validity checker, goal test, step and time limit);
 2. the start-variance sweep on ``localmin`` (Fig. 5.7): start spread up to 50 % of the
-   space.
+   space;
+3. the planar bar robot through two corridors (Figs. 5.8-5.9, :mod:`.hybrid_toy`):
+   hybrid eRRT against J+RRT (pGoal 0.4, 0.8) in (x, y, theta).
 
 Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, the
 starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
-never on the report seed. Not yet here: the hybrid planners (problems 2-3 of the
-issue) and goal regions (problem 4).
+never on the report seed. Not yet here: the simulated arm (the's 7-DoF window problem) and goal regions (problem 4).
 """
 
 from __future__ import annotations
@@ -77,18 +78,20 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     quick : bool
         Two starts, 2 s limit, no sweep (a smoke run).
     kinds : tuple of str
-        The 2-D problems to run (the sweep needs ``"localmin"``).
+        The 2-D problems to run (the sweep needs ``"localmin"``); ``"corridors"`` runs the
+        bar robot also in a quick run (it always runs in a full one).
     """
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
     names = available(PLANNERS)
-    rng_maps, rng_starts, rng_sweep = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3))
+    rng_maps, rng_starts, rng_sweep, rng_hybrid = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
     rows: list[dict] = []
     summary: dict[str, Any] = {"quick": quick, "seed": seed, "n_seeds": n_seeds, "time_limit_s": time_limit}
     examples: dict[str, dict] = {}
     maps_by_kind = {}
     t_start = time.perf_counter()
-    for kind in kinds:
+    for kind in (k for k in kinds if k in KINDS):
         maps = fit_maps(kind, rng_maps)
         maps_by_kind[kind] = maps
         summary[f"fit_s_{kind}"] = maps.fit_s
@@ -116,19 +119,34 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                     row, _ = run_row(maps, name, make_planner(name, maps), prob, seed + k,
                                      experiment="variance", start_sd_fraction=frac)
                     rows.append(row)
+    hybrid_example = None
+    if not quick or "corridors" in kinds:
+        from .hybrid_toy import HYBRID_PLANNERS, run_corridors
+
+        hybrid_rows, hybrid_example = run_corridors(n_seeds, 2 * time_limit, seed, rng_hybrid)
+        rows.extend(hybrid_rows)
+        for name in HYBRID_PLANNERS:
+            for key, v in stats([r for r in hybrid_rows if r["planner"] == name]).items():
+                summary[f"{key}_corridors_{name}"] = v
     summary.update(_headline(summary, names))
-    summary.update(_query_timing(maps_by_kind[kinds[0]]))
+    if maps_by_kind:
+        summary.update(_query_timing(next(iter(maps_by_kind.values()))))
     summary["wall_s"] = time.perf_counter() - t_start
     if plots_dir is not None:
         from .plots import plot_trees, plot_summary, plot_variance
 
         out = Path(plots_dir)
         out.mkdir(parents=True, exist_ok=True)
-        for kind in kinds:
+        for kind in maps_by_kind:
             plot_trees(maps_by_kind[kind], examples[kind], out / f"errt_trees_{kind}.png")
-        plot_summary(rows, names, kinds, out / "errt_time_cost.png")
+        if maps_by_kind:
+            plot_summary(rows, names, tuple(maps_by_kind), out / "errt_time_cost.png")
         if not quick and "localmin" in kinds:
             plot_variance(rows, out / "errt_variance.png")
+        if hybrid_example is not None:
+            from .plots import plot_corridors
+
+            plot_corridors(*hybrid_example, out / "errt_corridors.png")
     return write_report("errt", rows, summary, json_path)
 
 
@@ -151,6 +169,8 @@ def _headline(summary: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]
         "errt_speedup_vs_grrt_localmin": ratio(fastest("localmin", "GRRT1", "GRRT30"),
                                                t("localmin", "eRRT")),
         "errt_thesis_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT-thesis")),
+        "hybrid_errt_speedup_vs_jrrt04_corridors": ratio(t("corridors", "J+RRT0.4"), t("corridors", "hybrid eRRT")),
+        "hybrid_errt_speedup_vs_jrrt08_corridors": ratio(t("corridors", "J+RRT0.8"), t("corridors", "hybrid eRRT")),
     }
     costs = [ratio(summary.get(f"path_cost_median_{k}_eRRT"), summary.get(f"path_cost_median_{k}_hRRT"))
              for k in KINDS if f"path_cost_median_{k}_eRRT" in summary]

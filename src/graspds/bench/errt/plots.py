@@ -111,3 +111,28 @@ def plot_variance(rows: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def plot_corridors(body, demos, results: dict, path: Path) -> None:
+    """The bar robot's tree (centres) and path (bars every few nodes) per hybrid planner."""
+    fig, axes = plt.subplots(1, len(results), figsize=(4 * len(results), 4), squeeze=False)
+    for ax, (name, res) in zip(axes[0], results.items()):
+        for lo, hi in body.boxes:
+            ax.add_patch(plt.Rectangle(lo, hi[0] - lo[0], hi[1] - lo[1], color="0.2"))
+        for d in demos:
+            ax.plot(d.x[:, 0], d.x[:, 1], "-", color="tab:cyan", lw=0.8)
+        ax.plot(res.nodes[:, 0], res.nodes[:, 1], ".", color="tab:red", ms=1)
+        if res.success:
+            half = 0.5 * body.length
+            for q in res.path[:: max(1, len(res.path) // 25)]:
+                a = half * np.array([np.cos(q[2]), np.sin(q[2])])
+                ax.plot([q[0] - a[0], q[0] + a[0]], [q[1] - a[1], q[1] + a[1]], "-", color="tab:blue", lw=1)
+        ax.set_title(f"{name}: {res.n_nodes} nodes, {res.time_s:.1f} s" + ("" if res.success else " (failed)"),
+                     fontsize=9)
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_aspect("equal")
+    fig.suptitle("planar bar robot (x, y, heading): tree centres (red), path bars (blue), demos (cyan)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

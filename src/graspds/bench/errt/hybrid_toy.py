@@ -1,0 +1,68 @@
+"""Problem 2 of the errt bench: the planar bar robot through two corridors (thesis
+Fig. 5.8-5.9), hybrid eRRT against J+RRT with pGoal 0.4 and 0.8.
+
+The energy map lives on the bar's centre (task space), learned from demonstrations
+through the corridors; the planners search (x, y, theta) and must turn the bar near
+horizontal to pass. Kernel width, margin and steps are those of :mod:`.problems`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...data.synthetic_planning import CORRIDOR_WALLS, TARGETS, synthetic_planning_demos
+from ...energy import EnergyMap
+from ...planning import HybridERRT, JPlusRRT, PlanarBody, PlanningProblem, PointGoal, TaskSpaceGoal
+from ...metrics import path_length
+from .problems import ENERGY_C, ENERGY_MARGIN, GOAL_TOL, KERNEL_SIGMA, STEP
+
+HYBRID_PLANNERS = ("hybrid eRRT", "J+RRT0.4", "J+RRT0.8")
+JOINT_STEP = 0.03
+"""Configuration-space extension length ((x, y) units; theta in rad)."""
+START_SD = (0.03, 0.05)
+"""Spread of the start centre around (0.1, 0.5); the heading is uniform in [-pi, pi]."""
+
+
+def corridor_world(rng: np.random.Generator):
+    """The bar robot, its energy map and demonstrations."""
+    demos = synthetic_planning_demos("corridors", n_demos=4, random_state=rng)
+    body = PlanarBody(boxes=tuple((np.array(lo), np.array(hi)) for lo, hi in CORRIDOR_WALLS))
+    energy = EnergyMap(gamma=1.0 / (2.0 * KERNEL_SIGMA**2), C=ENERGY_C, margin=ENERGY_MARGIN).fit(
+        demos, targets=TARGETS["corridors"])
+    return body, energy, demos
+
+
+def draw_configuration(body: PlanarBody, rng: np.random.Generator) -> np.ndarray:
+    """A free start configuration left of the wall."""
+    while True:
+        q = np.array([0.1 + rng.normal(0.0, START_SD[0]), 0.5 + rng.normal(0.0, START_SD[1]),
+                      rng.uniform(-np.pi, np.pi)])
+        if body.is_free(q):
+            return q
+
+
+def make_hybrid_planner(name: str, body: PlanarBody, energy: EnergyMap):
+    if name == "hybrid eRRT":
+        return HybridERRT(energy, body, task_step=STEP)
+    return JPlusRRT(body, task_step=STEP, p_goal=float(name[5:]))
+
+
+def run_corridors(n_seeds: int, time_limit: float, seed: int, rng: np.random.Generator):
+    """Rows of every hybrid planner from ``n_seeds`` start configurations, and one example."""
+    body, energy, demos = corridor_world(rng)
+    goal = TaskSpaceGoal(PointGoal(np.asarray(TARGETS["corridors"], dtype=float), GOAL_TOL), body)
+    rows, examples = [], {}
+    for k in range(n_seeds):
+        q0 = draw_configuration(body, rng)
+        prob = PlanningProblem(q0, goal, body.lower, body.upper, body, step=JOINT_STEP, time_limit=time_limit,
+                               name="corridors")
+        for name in HYBRID_PLANNERS:
+            res = make_hybrid_planner(name, body, energy).plan(prob, random_state=seed + k)
+            rows.append({"experiment": "corridors", "problem": "corridors", "planner": name, "seed": seed + k,
+                         "success": res.success, "reason": res.reason, "time_s": res.time_s,
+                         "nodes": res.n_nodes, "gradient_steps": res.n_gradient_steps,
+                         "path_cost": None,
+                         "path_length": path_length(res.path[:, :2]) if res.success else None})
+            if k == 0:
+                examples[name] = res
+    return rows, (body, demos, examples)

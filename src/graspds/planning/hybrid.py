@@ -1,0 +1,171 @@
+"""Hybrid planners: configuration-space trees guided in task space (thesis Sec. 5.6).
+
+* :class:`HybridERRT`, Algorithm 5.3: nodes hold (q, x = f(q)); the best node (lowest
+  energy of x) takes an eRRT gradient step in task space, mapped to q by the Jacobian
+  pseudo-inverse (q_grad = q_best + J^+ (x_grad - x_best)), kept when the motion in q
+  is free and the energy of f(q_grad) is lower (the node stores the true f(q_grad), not
+  x_grad); when it fails, the node's priority falls by the N-th-root rule (N = task
+  dimension) and one RRT extension in q is made toward the best of n_q uniform
+  configurations, ranked by the energy of their nearest node's x.
+* :class:`JPlusRRT`, J+RRT (Vahrenkamp et al. 2009): an RRT in q; with probability
+  ``p_goal`` the node whose x is nearest the goal takes a Jacobian pseudo-inverse step of
+  task length ``task_step`` toward the goal point.
+
+Both take a :class:`PlanningProblem` in configuration space whose goal is a
+:class:`TaskSpaceGoal`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+from .base import TreePlanner
+from .errt import ENERGY_CEILING, Energy, EnergyPriorityQueue
+from .nearest import IncrementalNearest
+from .problem import PointGoal
+from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
+
+
+def _task_goal(problem) -> TaskSpaceGoal:
+    if not isinstance(problem.goal, TaskSpaceGoal):
+        raise ParameterError("hybrid planners need a TaskSpaceGoal (the goal in task space)")
+    return problem.goal
+
+
+class HybridERRT(TreePlanner):
+    """Hybrid Energy-RRT, Algorithm 5.3.
+
+    Parameters
+    ----------
+    energy : Energy
+        Energy map over the task space.
+    task : TaskMap
+        Forward kinematics and Jacobian.
+    task_step : float
+        Length of a gradient step in task space (task units); ``problem.step`` is the
+        configuration-space extension length.
+    spacing : float
+        Gradient steps landing closer than ``spacing * task_step`` to a node's x fail.
+    n_explore : int or None
+        Configurations per biased exploration (None: the configuration dimension).
+    """
+
+    name = "hybrid eRRT"
+
+    def __init__(self, energy: Energy, task: TaskMap, task_step: float, spacing: float = 0.5,
+                 n_explore: int | None = None) -> None:
+        if not task_step > 0:
+            raise ParameterError(f"task_step must be > 0, got {task_step}")
+        if not 0 <= spacing < 1:
+            raise ParameterError(f"spacing must be in [0, 1), got {spacing}")
+        self.energy = energy
+        self.task = task
+        self.task_step = task_step
+        self.spacing = spacing
+        self.n_explore = n_explore
+
+    def _setup(self) -> None:
+        _task_goal(self.problem)
+        self.queue = EnergyPriorityQueue()
+        self.h: list[float] = []
+        self.grad: list[np.ndarray] = []
+        x0 = self.task.position(self.problem.start)
+        self.xs = IncrementalNearest(len(x0))
+        self.N = len(x0)
+        self.h_start = min(float(self.energy.value_and_gradient(x0)[0]), ENERGY_CEILING)
+
+    def _on_insert(self, i: int) -> None:
+        x = self.task.position(self.tree.x(i))
+        self.xs.add(x)
+        h, g = self.energy.value_and_gradient(x)
+        self.h.append(float(h))
+        self.grad.append(np.array(g, dtype=float))
+        self.queue.push(i, -float(h))
+
+    def _gradient_step(self, best: int) -> np.ndarray | None:
+        g = self.grad[best]
+        norm = float(np.linalg.norm(g))
+        if norm == 0.0:
+            return None
+        x_best = self.xs.points[best]
+        x_grad = x_best - g * (self.task_step / norm)
+        if not float(self.energy.value_and_gradient(x_grad)[0]) < self.h[best]:
+            return None
+        if self.xs.nearest(x_grad)[1] < self.spacing * self.task_step:
+            return None
+        q_best = self.tree.x(best)
+        q_grad = pseudo_inverse_step(self.task, q_best, x_grad - x_best)
+        if not float(self.energy.value_and_gradient(self.task.position(q_grad))[0]) < self.h[best]:
+            return None
+        if not self.problem.checker.motion_is_free(q_best, q_grad):
+            return None
+        return q_grad
+
+    def _iterate(self) -> int | None:
+        best = self.queue.front()
+        q_grad = self._gradient_step(best)
+        if q_grad is not None:
+            self.n_gradient_steps += 1
+            return self._insert(q_grad, best)
+        ratio = self.h_start / min(self.h[best], ENERGY_CEILING)
+        self.queue.push(best, self.queue.priority[best] * ratio ** (1.0 / self.N))
+        q_rand, i_near, best_h = None, -1, np.inf
+        for _ in range(self.n_explore or self.problem.dim):
+            q = self.problem.random_state(self.rng)
+            j, _ = self.tree.nearest(q)
+            if self.h[j] < best_h:
+                q_rand, i_near, best_h = q, j, self.h[j]
+        q_new = self._extend_from(i_near, q_rand)
+        return None if q_new is None else self._insert(q_new, i_near)
+
+
+class JPlusRRT(TreePlanner):
+    """J+RRT (Vahrenkamp et al. 2009): configuration-space RRT with Jacobian goal steps.
+
+    Parameters
+    ----------
+    task : TaskMap
+    task_step : float
+        Task-space length of a goal step.
+    p_goal : float
+        Probability of a goal step per iteration (the thesis runs 0.4 and 0.8).
+    """
+
+    name = "J+RRT"
+
+    def __init__(self, task: TaskMap, task_step: float, p_goal: float = 0.4) -> None:
+        if not 0 < p_goal < 1:
+            raise ParameterError(f"p_goal must be in (0, 1), got {p_goal}")
+        if not task_step > 0:
+            raise ParameterError(f"task_step must be > 0, got {task_step}")
+        self.task = task
+        self.task_step = task_step
+        self.p_goal = p_goal
+
+    def _setup(self) -> None:
+        goal = _task_goal(self.problem).goal
+        if not isinstance(goal, PointGoal):
+            raise ParameterError("J+RRT steps toward a goal point: give a PointGoal in task space")
+        self.goal_point = np.asarray(goal.point, dtype=float)
+        self.xs = IncrementalNearest(len(self.goal_point))
+
+    def _on_insert(self, i: int) -> None:
+        self.xs.add(self.task.position(self.tree.x(i)))
+
+    def _iterate(self) -> int | None:
+        if self.rng.random() < self.p_goal:
+            i, dist = self.xs.nearest(self.goal_point)
+            if dist == 0.0:
+                return None
+            x = self.xs.points[i]
+            dx = (self.goal_point - x) * min(1.0, self.task_step / dist)
+            q = self.tree.x(i)
+            q_new = pseudo_inverse_step(self.task, q, dx)
+            if self.problem.checker.motion_is_free(q, q_new):
+                return self._insert(q_new, i)
+            return None
+        q_rand = self.problem.random_state(self.rng)
+        i_near, _ = self.tree.nearest(q_rand)
+        q_new = self._extend_from(i_near, q_rand)
+        return None if q_new is None else self._insert(q_new, i_near)

@@ -88,53 +88,70 @@ class ERRT(TreePlanner):
         self.queue = EnergyPriorityQueue()
         self.h: list[float] = []
         self.grad: list[np.ndarray] = []
-        self.N = self.problem.dim
-        self.h_start = min(float(self.energy.value_and_gradient(self.problem.start)[0]), ENERGY_CEILING)
+        x0 = self._task_of(self.problem.start)
+        self.N = len(x0)
+        self.h_start = min(float(self.energy.value_and_gradient(x0)[0]), ENERGY_CEILING)
+
+    # The energy lives on task points; for eRRT a node's task point is its state.
+    def _task_of(self, state: np.ndarray) -> np.ndarray:
+        return state
+
+    def _task_point(self, i: int) -> np.ndarray:
+        return self.tree.x(i)
+
+    def _task_clearance(self, x: np.ndarray) -> float:
+        """Distance from task point ``x`` to the nearest node's task point."""
+        return self.tree.nearest(x)[1]
+
+    def _state_for_step(self, best: int, x_grad: np.ndarray) -> np.ndarray | None:
+        """The new node's state for a gradient step to task point ``x_grad``."""
+        x_best = self.tree.x(best)
+        return x_grad if self.problem.checker.motion_is_free(x_best, x_grad) else None
 
     def _on_insert(self, i: int) -> None:
-        h, g = self.energy.value_and_gradient(self.tree.x(i))
+        h, g = self.energy.value_and_gradient(self._task_point(i))
         self.h.append(float(h))
         self.grad.append(np.array(g, dtype=float))
         self.queue.push(i, -float(h))
 
     def _gradient_step(self, best: int) -> np.ndarray | None:
-        """ERRTGRADSTEP: the state one step down the gradient, or None when it fails."""
+        """ERRTGRADSTEP: the new state one task step down the gradient, or None."""
         g = self.grad[best]
         norm = float(np.linalg.norm(g))
         if norm == 0.0:
             return None
-        x_best = self.tree.x(best)
-        x_grad = x_best - g * (self.problem.step / norm)
+        x_grad = self._task_point(best) - g * (self.task_step / norm)
         h_grad = float(self.energy.value_and_gradient(x_grad)[0])
         if not h_grad < self.h[best]:
             return None  # a local minimum along the gradient
-        _, d_near = self.tree.nearest(x_grad)
-        if d_near < self.spacing * self.problem.step:
+        if self._task_clearance(x_grad) < self.spacing * self.task_step:
             return None
-        if not self.problem.checker.motion_is_free(x_best, x_grad):
-            return None
-        return x_grad
+        return self._state_for_step(best, x_grad)
 
     def _decrease_priority(self, i: int) -> None:
         ratio = self.h_start / min(self.h[i], ENERGY_CEILING)
         self.queue.push(i, self.queue.priority[i] * ratio ** (1.0 / self.N))
 
     def _biased_explore(self) -> tuple[np.ndarray, int]:
-        """BIASEDEXPLORE: the best of N uniform samples by the energy of their nearest node."""
+        """BIASEDEXPLORE: the best of n uniform samples by the energy of their nearest node."""
         best_x, best_near, best_h = None, -1, np.inf
-        for _ in range(self.n_explore or self.N):
+        for _ in range(self.n_explore or self.problem.dim):
             x = self.problem.random_state(self.rng)
             i_near, _ = self.tree.nearest(x)
             if self.h[i_near] < best_h:
                 best_x, best_near, best_h = x, i_near, self.h[i_near]
         return best_x, best_near
 
+    @property
+    def task_step(self) -> float:
+        return self.problem.step
+
     def _iterate(self) -> int | None:
         best = self.queue.front()
-        x_grad = self._gradient_step(best)
-        if x_grad is not None:
+        state = self._gradient_step(best)
+        if state is not None:
             self.n_gradient_steps += 1
-            return self._insert(x_grad, best)
+            return self._insert(state, best)
         self._decrease_priority(best)
         x_rand, i_near = self._biased_explore()
         x_new = self._extend_from(i_near, x_rand)

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .base import TreePlanner
-from .errt import ENERGY_CEILING, Energy, EnergyPriorityQueue
+from .errt import ERRT, Energy
 from .nearest import IncrementalNearest
 from .problem import PointGoal
 from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
@@ -33,8 +33,9 @@ def _task_goal(problem) -> TaskSpaceGoal:
     return problem.goal
 
 
-class HybridERRT(TreePlanner):
-    """Hybrid Energy-RRT, Algorithm 5.3.
+class HybridERRT(ERRT):
+    """Hybrid Energy-RRT, Algorithm 5.3: eRRT whose nodes are configurations q and whose
+    energy, gradient steps and spacing rule live on their task points x = f(q).
 
     Parameters
     ----------
@@ -55,69 +56,44 @@ class HybridERRT(TreePlanner):
 
     def __init__(self, energy: Energy, task: TaskMap, task_step: float, spacing: float = 0.5,
                  n_explore: int | None = None) -> None:
+        super().__init__(energy, spacing=spacing, n_explore=n_explore)
         if not task_step > 0:
             raise ParameterError(f"task_step must be > 0, got {task_step}")
-        if not 0 <= spacing < 1:
-            raise ParameterError(f"spacing must be in [0, 1), got {spacing}")
-        self.energy = energy
         self.task = task
-        self.task_step = task_step
-        self.spacing = spacing
-        self.n_explore = n_explore
+        self._task_step = task_step
+
+    @property
+    def task_step(self) -> float:
+        return self._task_step
 
     def _setup(self) -> None:
         _task_goal(self.problem)
-        self.queue = EnergyPriorityQueue()
-        self.h: list[float] = []
-        self.grad: list[np.ndarray] = []
-        x0 = self.task.position(self.problem.start)
-        self.xs = IncrementalNearest(len(x0))
-        self.N = len(x0)
-        self.h_start = min(float(self.energy.value_and_gradient(x0)[0]), ENERGY_CEILING)
+        self.xs = IncrementalNearest(len(self.task.position(self.problem.start)))
+        super()._setup()
+
+    def _task_of(self, state: np.ndarray) -> np.ndarray:
+        return self.task.position(state)
 
     def _on_insert(self, i: int) -> None:
-        x = self.task.position(self.tree.x(i))
-        self.xs.add(x)
-        h, g = self.energy.value_and_gradient(x)
-        self.h.append(float(h))
-        self.grad.append(np.array(g, dtype=float))
-        self.queue.push(i, -float(h))
+        self.xs.add(self.task.position(self.tree.x(i)))
+        super()._on_insert(i)
 
-    def _gradient_step(self, best: int) -> np.ndarray | None:
-        g = self.grad[best]
-        norm = float(np.linalg.norm(g))
-        if norm == 0.0:
-            return None
-        x_best = self.xs.points[best]
-        x_grad = x_best - g * (self.task_step / norm)
-        if not float(self.energy.value_and_gradient(x_grad)[0]) < self.h[best]:
-            return None
-        if self.xs.nearest(x_grad)[1] < self.spacing * self.task_step:
-            return None
+    def _task_point(self, i: int) -> np.ndarray:
+        return self.xs.points[i]
+
+    def _task_clearance(self, x: np.ndarray) -> float:
+        return self.xs.nearest(x)[1]
+
+    def _state_for_step(self, best: int, x_grad: np.ndarray) -> np.ndarray | None:
+        """q_grad = q_best + J^+ (x_grad - x_best), kept if f(q_grad) still lowers h and
+        the joint-space motion is free."""
         q_best = self.tree.x(best)
-        q_grad = pseudo_inverse_step(self.task, q_best, x_grad - x_best)
+        q_grad = pseudo_inverse_step(self.task, q_best, x_grad - self.xs.points[best])
         if not float(self.energy.value_and_gradient(self.task.position(q_grad))[0]) < self.h[best]:
             return None
         if not self.problem.checker.motion_is_free(q_best, q_grad):
             return None
         return q_grad
-
-    def _iterate(self) -> int | None:
-        best = self.queue.front()
-        q_grad = self._gradient_step(best)
-        if q_grad is not None:
-            self.n_gradient_steps += 1
-            return self._insert(q_grad, best)
-        ratio = self.h_start / min(self.h[best], ENERGY_CEILING)
-        self.queue.push(best, self.queue.priority[best] * ratio ** (1.0 / self.N))
-        q_rand, i_near, best_h = None, -1, np.inf
-        for _ in range(self.n_explore or self.problem.dim):
-            q = self.problem.random_state(self.rng)
-            j, _ = self.tree.nearest(q)
-            if self.h[j] < best_h:
-                q_rand, i_near, best_h = q, j, self.h[j]
-        q_new = self._extend_from(i_near, q_rand)
-        return None if q_new is None else self._insert(q_new, i_near)
 
 
 class JPlusRRT(TreePlanner):

@@ -377,3 +377,17 @@ def test_reopening_is_peak_to_trough_with_the_level_at_t_p_interpolated():
         reopening(t, c, 4.5)
     with pytest.raises(ParameterError, match="same n"):
         reopening(t, c[:3], 1.0)
+
+
+def test_path_length_and_cost_integral():
+    from graspds.metrics import path_cost, path_length
+
+    path = np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 4.0], [3.0, 6.0]])
+    assert path_length(path) == pytest.approx(7.0)
+    assert path_cost(path, lambda X: np.ones(len(X)), 0.1) == pytest.approx(7.0)
+    # cost = x on the first segment (x from 0 to 3 over length 5): integral = 5 * 1.5
+    assert path_cost(path[:2], lambda X: X[:, 0], 0.01) == pytest.approx(7.5, rel=1e-9)
+    with pytest.raises(ParameterError):
+        path_cost(path, lambda X: X[:, 0], 0.0)
+    with pytest.raises(ParameterError):
+        path_length(np.zeros(3))

@@ -1,4 +1,4 @@
-"""The ``graspds`` command line: demo, fit, rollout, plot, info and the benches.
+"""The ``graspds`` command line: demo, fit, rollout, plot, info, the benches, sweep and report.
 
 User errors (bad files, unknown names, invalid numbers) print one line and exit with
 status 2; no traceback.
@@ -16,6 +16,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from .cli_sweep import add_sweep_commands
 from .errors import GraspdsError, ParameterError
 
 app = typer.Typer(
@@ -286,6 +287,9 @@ def _fmt(v) -> str:
     if isinstance(v, list):
         return ", ".join(_fmt(x) for x in v)
     return "" if v is None else str(v)
+
+
+add_sweep_commands(app, bench_app)
 
 
 def main() -> None:

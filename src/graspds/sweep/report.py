@@ -72,7 +72,7 @@ def summarize_sweep(store: ResultStore, name: str) -> SweepSummary:
     counts = Counter(r["status"] for r in rows)
     ok = [r for r in rows if r["status"] == "ok"]
     problem_keys = list(spec["problem"])
-    names = list(dict.fromkeys(k for r in ok for k in r["params"]))
+    names = [*spec["fixed"], *spec["grid"], *spec["random"]]
     swept = [k for k in names if k not in problem_keys and k != "seed"
              and len(ordered_values([r["params"].get(k) for r in ok])) > 1]
     groups: dict[str, list[dict[str, Any]]] = {}

@@ -89,7 +89,7 @@ class ResultStore:
             self._conn.execute(
                 "INSERT INTO sweeps (name, spec, created_at, updated_at) VALUES (?, ?, ?, ?) "
                 "ON CONFLICT(name) DO UPDATE SET spec = excluded.spec, updated_at = excluded.updated_at",
-                (spec.name, canonical_json(spec.to_dict()), now, now))
+                (spec.name, json.dumps(spec.to_dict()), now, now))
 
     def finished_keys(self, keys: Iterable[str], *, statuses: tuple[str, ...] = ("ok", "failed", "timeout")) -> set[str]:
         """Those of ``keys`` whose row has one of ``statuses``."""

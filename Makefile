@@ -19,7 +19,7 @@ $(VENV)/.installed-run: pyproject.toml | $(BIN)/python
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed-run
-	$(BIN)/python -m pip install --quiet -e ".[sim,planning,bench,test]"
+	$(BIN)/python -m pip install --quiet -e ".[sim,planning,bench,dist,test]"
 	touch $@
 
 demo: $(VENV)/.installed-run

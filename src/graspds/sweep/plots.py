@@ -17,10 +17,13 @@ def _problem_label(problem: dict[str, Any]) -> str:
 
 def _axis(ax, values: list[Any], which: str) -> list[float]:
     """Positions of ``values`` on an axis: the numbers themselves (log scale when they
-    span >= 50x), else 0, 1, 2, ... with the values as tick labels."""
+    span >= 50x, else a tick at each of up to 12 values), else 0, 1, 2, ... with the
+    values as tick labels."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         if min(values) > 0 and max(values) / min(values) >= 50:
             (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+        elif len(values) <= 12:
+            (ax.set_xticks if which == "x" else ax.set_yticks)(values, [format_value(v) for v in values])
         return [float(v) for v in values]
     (ax.set_xticks if which == "x" else ax.set_yticks)(range(len(values)), [str(v) for v in values])
     return list(range(len(values)))

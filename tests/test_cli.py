@@ -114,3 +114,40 @@ def test_quick_benches_run_from_the_cli(suite, tmp_path, capsys, monkeypatch):
     code, text = run(["bench", suite, "--quick", "--json", str(out)], capsys, monkeypatch)
     assert code == 0, text
     assert f"{suite} summary" in text and out.exists()
+
+
+@pytest.mark.parametrize("command", [["sweep"], ["report"], ["bench", "sweep"]])
+def test_sweep_commands_have_help(command, capsys, monkeypatch):
+    code, out = run([*command, "--help"], capsys, monkeypatch)
+    assert code == 0 and "Usage" in out
+
+
+def test_sweep_then_report_end_to_end(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "cli.toml"
+    path.write_text('[sweep]\nname = "cli"\ncell = "trivial"\nmetrics = ["value"]\n[grid]\nx = [1, 2, 3]\n')
+    db = tmp_path / "r.sqlite"
+    code, out = run(["sweep", str(path), "--db", str(db), "--workers", "1", "--no-progress"], capsys, monkeypatch)
+    assert code == 0, out
+    assert "3 cells, 0 already stored; ran 3" in out and "3 ok, 0 failed, 0 timed out" in out
+    code, out = run(["sweep", str(path), "--db", str(db), "--workers", "1", "--no-progress"], capsys, monkeypatch)
+    assert code == 0 and "3 already stored; ran 0" in out
+    code, out = run(["report", "--db", str(db), "--plots", str(tmp_path / "plots"), "-o", str(tmp_path / "r.md")],
+                    capsys, monkeypatch)
+    assert code == 0
+    assert "| 1 | 1 |" in out and (tmp_path / "plots" / "cli_value_vs_x.png").exists()
+    assert (tmp_path / "r.md").read_text().startswith("# Sweep report")
+
+
+def test_a_malformed_sweep_file_is_one_error_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "bad.toml"
+    path.write_text('[sweep]\nname = "bad"\ncell = "trivial"\n[grid]\nx = "not a list"\n')
+    db = tmp_path / "never.sqlite"
+    code, out = run(["sweep", str(path), "--db", str(db)], capsys, monkeypatch)
+    assert code == 2
+    assert out.count("\n") == 1 and "error:" in out and "[grid] x" in out
+    assert not db.exists()
+
+
+def test_report_on_a_missing_database_is_one_error_line(tmp_path, capsys, monkeypatch):
+    code, err = run(["report", "--db", str(tmp_path / "none.sqlite")], capsys, monkeypatch)
+    assert code == 2 and "no such database" in err and err.count("\n") == 1

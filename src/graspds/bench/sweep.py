@@ -27,6 +27,7 @@ import os
 import tempfile
 import time
 from concurrent import futures as cf
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -78,6 +79,26 @@ def time_raw_pool(pool: cf.ProcessPoolExecutor, cells: int) -> float:
     return time.perf_counter() - t0
 
 
+@contextmanager
+def local_executor(workers: int):
+    """A started :class:`LocalExecutor`, closed on exit."""
+    executor = LocalExecutor(workers)
+    try:
+        yield executor
+    finally:
+        executor.close()
+
+
+@contextmanager
+def dask_executor(workers: int):
+    """A :class:`DaskExecutor` on a fresh ``LocalCluster`` of single-threaded worker processes."""
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        yield DaskExecutor(client)
+
+
 def _median(fn, repeats: int) -> float:
     return float(np.median([fn() for _ in range(repeats)]))
 
@@ -95,8 +116,6 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     """Run the sweep bench and write its report (and ``sweep_throughput.png``)."""
     import multiprocessing
 
-    from distributed import Client, LocalCluster
-
     cells = min(cells, 200) if quick else cells
     repeats = 1 if quick else 3
     time_inline(20)
@@ -106,27 +125,15 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         rows.append(_row("raw_pool", "raw_pool", 2, cells, _median(lambda: time_raw_pool(pool, cells), repeats)))
     startup: dict[str, float] = {}
     for workers in (2, 1):
-        t0 = time.perf_counter()
-        local = LocalExecutor(workers)
-        try:
-            time_sweep(local, 4 * workers)
-            startup.setdefault("local_startup_s", time.perf_counter() - t0)
-            if workers == 2:
-                rows.append(_row("local", "local", 2, cells, _median(lambda: time_sweep(local, cells), repeats)))
-            rows.append(_row(f"local_sleep_{workers}w", "local", workers, cells,
-                             time_sweep(local, cells, SLEEP_S), SLEEP_S))
-        finally:
-            local.close()
-        t0 = time.perf_counter()
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-                Client(cluster) as client:
-            dask = DaskExecutor(client)
-            time_sweep(dask, 4 * workers)
-            startup.setdefault("dask_startup_s", time.perf_counter() - t0)
-            if workers == 2:
-                rows.append(_row("dask", "dask", 2, cells, _median(lambda: time_sweep(dask, cells), repeats)))
-            rows.append(_row(f"dask_sleep_{workers}w", "dask", workers, cells,
-                             time_sweep(dask, cells, SLEEP_S), SLEEP_S))
+        for name, open_executor in (("local", local_executor), ("dask", dask_executor)):
+            t0 = time.perf_counter()
+            with open_executor(workers) as executor:
+                time_sweep(executor, 4 * workers)
+                startup.setdefault(f"{name}_startup_s", time.perf_counter() - t0)
+                if workers == 2:
+                    rows.append(_row(name, name, 2, cells, _median(lambda: time_sweep(executor, cells), repeats)))
+                rows.append(_row(f"{name}_sleep_{workers}w", name, workers, cells,
+                                 time_sweep(executor, cells, SLEEP_S), SLEEP_S))
     by = {r["config"]: r for r in rows}
     summary = {
         "cells": cells,

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .report import SweepSummary, format_value, ordered_values
+from .report import SweepSummary, format_value
 from .search import canonical_json
 
 
@@ -41,8 +41,8 @@ def plot_metric_vs_parameter(path: Path, summary: SweepSummary, metric: str, par
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    values = ordered_values([c.params[param] for c in summary.choices])
-    problems = list({canonical_json(c.problem): c.problem for c in summary.choices}.values())
+    values = summary.levels[param]
+    problems = summary.problems()
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100)
     xs = _axis(ax, values, "x")
     alone = len(summary.swept) == 1
@@ -59,6 +59,7 @@ def plot_metric_vs_parameter(path: Path, summary: SweepSummary, metric: str, par
             errs.append(here[0].std[metric] if alone else float(np.std(means)))
         if at:
             ax.errorbar(at, ys, yerr=errs, marker="o", capsize=3, label=_problem_label(problem))
+    ax.margins(x=0.08)
     ax.set_xlabel(param)
     ax.set_ylabel(metric)
     spread = "std over seeds" if alone else f"mean and std over {', '.join(p for p in summary.swept if p != param)}"
@@ -81,9 +82,8 @@ def plot_heatmaps(path: Path, summary: SweepSummary, metric: str) -> None:
     from matplotlib.patches import Rectangle
 
     px, py = summary.swept
-    xv = ordered_values([c.params[px] for c in summary.choices])
-    yv = ordered_values([c.params[py] for c in summary.choices])
-    problems = list({canonical_json(c.problem): c.problem for c in summary.choices}.values())
+    xv, yv = summary.levels[px], summary.levels[py]
+    problems = summary.problems()
     cols = min(3, len(problems))
     rows = int(np.ceil(len(problems) / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), dpi=100, squeeze=False)
@@ -102,7 +102,9 @@ def plot_heatmaps(path: Path, summary: SweepSummary, metric: str) -> None:
         for i in range(len(yv)):
             for j in range(len(xv)):
                 if np.isfinite(grid[i, j]):
-                    ax.text(j, i, format_value(float(grid[i, j])), ha="center", va="center", fontsize=7, color="white")
+                    bright = image.norm(grid[i, j]) > 0.6
+                    ax.text(j, i, format_value(float(grid[i, j])), ha="center", va="center", fontsize=7,
+                            color="black" if bright else "white")
         best = next((c for c in summary.best if c.problem == problem), None)
         if best is not None and metric == best_by:
             j = [canonical_json(v) for v in xv].index(canonical_json(best.params[px]))

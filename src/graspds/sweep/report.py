@@ -48,6 +48,16 @@ class SweepSummary:
     choices: list[Choice]
     best: list[Choice]
     failures: list[dict[str, Any]]
+    levels: dict[str, list[Any]]
+
+    def problems(self) -> list[dict[str, Any]]:
+        """The distinct problems, in the order of their parameters' levels."""
+        unique = {canonical_json(c.problem): c.problem for c in self.choices}.values()
+        return sorted(unique, key=lambda p: [self.rank(k, v) for k, v in p.items()])
+
+    def rank(self, name: str, value: Any) -> int:
+        """Position of ``value`` among the levels of parameter ``name``."""
+        return [canonical_json(v) for v in self.levels[name]].index(canonical_json(value))
 
     @property
     def metrics(self) -> list[str]:
@@ -59,10 +69,14 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def ordered_values(values: list[Any]) -> list[Any]:
-    """Distinct values, sorted when they are all numbers (else in order of appearance)."""
+def ordered_values(values: list[Any], listed: list[Any] | None = None) -> list[Any]:
+    """Distinct values, sorted when they are all numbers, else in the order of ``listed``
+    (a grid's list) and then of appearance."""
     unique = list({canonical_json(v): v for v in values}.values())
-    return sorted(unique) if all(_is_number(v) for v in unique) else unique
+    if all(_is_number(v) for v in unique):
+        return sorted(unique)
+    rank = {canonical_json(v): i for i, v in enumerate(listed or [])}
+    return sorted(unique, key=lambda v: rank.get(canonical_json(v), len(rank)))
 
 
 def summarize_sweep(store: ResultStore, name: str) -> SweepSummary:
@@ -73,8 +87,8 @@ def summarize_sweep(store: ResultStore, name: str) -> SweepSummary:
     ok = [r for r in rows if r["status"] == "ok"]
     problem_keys = list(spec["problem"])
     names = [*spec["fixed"], *spec["grid"], *spec["random"]]
-    swept = [k for k in names if k not in problem_keys and k != "seed"
-             and len(ordered_values([r["params"].get(k) for r in ok])) > 1]
+    swept = [k for k in names if k not in problem_keys
+             and len({canonical_json(r["params"].get(k)) for r in ok}) > 1]
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in ok:
         groups.setdefault(canonical_json([[r["params"].get(k) for k in problem_keys],
@@ -99,17 +113,13 @@ def summarize_sweep(store: ResultStore, name: str) -> SweepSummary:
         if key not in best or sign * c.mean[best_by] < sign * best[key].mean[best_by]:
             best[key] = c
     failures = [r for r in rows if r["status"] != "ok"]
-    return SweepSummary(name, spec, counts, swept, choices, list(best.values()), failures)
+    levels = {k: ordered_values([r["params"].get(k) for r in ok], spec["grid"].get(k)) for k in names}
+    return SweepSummary(name, spec, counts, swept, choices, list(best.values()), failures, levels)
 
 
 def choice_order(summary: SweepSummary, choice: Choice) -> list[int]:
-    """Sort key of a choice: the rank of each of its values (problem first, numbers ascending)."""
-    key = []
-    for part in ("problem", "params"):
-        for name, value in getattr(choice, part).items():
-            values = [canonical_json(v) for v in ordered_values([getattr(c, part)[name] for c in summary.choices])]
-            key.append(values.index(canonical_json(value)))
-    return key
+    """Sort key of a choice: the rank of each of its values, problem first."""
+    return [summary.rank(k, v) for part in (choice.problem, choice.params) for k, v in part.items()]
 
 
 def format_value(value: Any) -> str:

@@ -104,3 +104,10 @@ def test_bench_cells_accept_the_suites_options():
     spec = parse_sweep({"sweep": {"name": "g", "cell": "bench", "suite": "gsvm", "metrics": ["wall_s"]},
                         "fixed": {"quick": True}, "seeds": {"values": [0, 1]}})
     assert [c.params for c in expand_cells(spec)] == [{"quick": True, "seed": 0}, {"quick": True, "seed": 1}]
+
+
+def test_two_sweeps_never_share_a_key(write_sweep):
+    first = expand_cells(load_sweep(write_sweep(GRID_AND_RANDOM)))
+    renamed = expand_cells(load_sweep(write_sweep(GRID_AND_RANDOM.replace('"mixed"', '"other"'), "renamed.toml")))
+    assert [c.params for c in renamed] == [c.params for c in first]
+    assert {c.key for c in renamed}.isdisjoint({c.key for c in first})

@@ -138,15 +138,17 @@ def check_cell(spec, fail: Callable[[str, str], Exception]) -> None:
     """
     names = {*spec.fixed, *spec.grid, *spec.random}
     allowed_target = {"estimator": {"estimator", "data"}, "bench": {"suite"}, "trivial": set()}[spec.cell]
-    for key in sorted(set(spec.target) - allowed_target):
-        raise fail(f"[sweep] {key}", f"not used by cell = {spec.cell!r}")
+    unused = sorted(set(spec.target) - allowed_target)
+    if unused:
+        raise fail(f"[sweep] {unused[0]}", f"not used by cell = {spec.cell!r}")
     if spec.cell == "estimator":
         _check_estimator(spec, names, fail)
     elif spec.cell == "bench":
         _check_bench(spec, names, fail)
     else:
-        for key in sorted(names - TRIVIAL_PARAMS):
-            raise fail(f"parameter {key}", f"the trivial cell takes {', '.join(sorted(TRIVIAL_PARAMS))}")
+        unknown = sorted(names - TRIVIAL_PARAMS)
+        if unknown:
+            raise fail(f"parameter {unknown[0]}", f"the trivial cell takes {', '.join(sorted(TRIVIAL_PARAMS))}")
         _check_metrics(spec, TRIVIAL_METRICS, fail)
 
 
@@ -166,9 +168,10 @@ def _check_estimator(spec, names: set[str], fail) -> None:
             raise fail("parameter shape", f"{value!r} is not a single-pattern LASA shape "
                                           f"({', '.join(LASA_SINGLE_SHAPES)})")
     accepted = set(inspect.signature(_estimator_class(spec.target["estimator"])).parameters) - {"random_state"}
-    for key in sorted(names - accepted - {"shape"}):
-        raise fail(f"parameter {key}", f"not a hyper-parameter of {spec.target['estimator']} "
-                                       f"({', '.join(sorted(accepted))})")
+    unknown = sorted(names - accepted - {"shape"})
+    if unknown:
+        raise fail(f"parameter {unknown[0]}", f"not a hyper-parameter of {spec.target['estimator']} "
+                                              f"({', '.join(sorted(accepted))})")
     _check_metrics(spec, LASA_METRICS, fail)
 
 
@@ -179,8 +182,10 @@ def _check_bench(spec, names: set[str], fail) -> None:
     accepted = set(inspect.signature(_suite_run(suite)).parameters) - {"json_path", "plots_dir", "show_progress"}
     if spec.seeds is not None and "seed" not in accepted:
         raise fail("[seeds]", f"bench {suite} takes no seed (its options: {', '.join(sorted(accepted))})")
-    for key in sorted(names - accepted):
-        raise fail(f"parameter {key}", f"not an option of bench {suite} ({', '.join(sorted(accepted - {'seed'}))})")
+    unknown = sorted(names - accepted)
+    if unknown:
+        raise fail(f"parameter {unknown[0]}", f"not an option of bench {suite} "
+                                              f"({', '.join(sorted(accepted - {'seed'}))})")
 
 
 def _check_metrics(spec, known: tuple[str, ...], fail) -> None:

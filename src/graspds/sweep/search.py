@@ -1,8 +1,8 @@
 """Cell expansion: grid (cartesian product) and random search, crossed with the seeds.
 
 A cell is one call of the sweep's cell function with one set of parameters. Its key is
-the SHA-256 of the canonical JSON of ``(cell kind, target, parameters)``, so the same
-cell always has the same key, whichever file or run it comes from.
+the SHA-256 of the canonical JSON of ``(sweep name, cell kind, target, parameters)``, so
+a cell of a sweep has the same key in every run, and two sweeps never share a row.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ class Cell:
 
     Attributes
     ----------
-    key : hex SHA-256 of :func:`cell_identity` (the database's uniqueness key).
+    key : hex SHA-256 of the sweep name and :func:`cell_identity` (the database's
+        uniqueness key).
     params : parameter name -> value (JSON-compatible), ``seed`` included.
     """
 
@@ -82,6 +83,6 @@ def expand_cells(spec: SweepSpec) -> list[Cell]:
                 params = {**spec.fixed, **point, **draw}
                 if seed is not None:
                     params["seed"] = seed
-                key = hashlib.sha256(cell_identity(spec, params).encode()).hexdigest()
+                key = hashlib.sha256(canonical_json([spec.name, cell_identity(spec, params)]).encode()).hexdigest()
                 cells.setdefault(key, Cell(key, params))
     return list(cells.values())

@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError
+from .cells import check_cell
 
 CELL_KINDS = ("estimator", "bench", "trivial")
 SWEEP_KEYS = {"name", "cell", "estimator", "data", "suite", "metrics", "problem", "best_by", "goal", "timeout_s"}
@@ -129,8 +130,6 @@ def load_sweep(path: str | os.PathLike) -> SweepSpec:
 
 def parse_sweep(data: dict[str, Any], source: str = "sweep") -> SweepSpec:
     """Check the tables of a parsed sweep file and build the :class:`SweepSpec`."""
-    from .cells import check_cell
-
     def fail(key: str, message: str) -> ParameterError:
         return ParameterError(f"{source}: {key}: {message}")
 

@@ -30,11 +30,10 @@ class CellTimeout(Exception):
 @lru_cache(maxsize=1)
 def worker_versions() -> dict[str, str]:
     """Versions of Python and the numerical libraries in this worker process."""
+    from .. import __version__
     from ..bench.report import machine_info
 
     info = machine_info()
-    from .. import __version__
-
     return {"graspds": __version__, **{k: str(info[k]) for k in ("python", "numpy", "scipy", "scikit_learn", "numba")}}
 
 

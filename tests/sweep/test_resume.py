@@ -1,4 +1,4 @@
-"""A sweep killed with SIGKILL mid-run and resumed stores every cell exactly once."""
+"""A sweep killed with SIGKILL mid-run and resumed stores every cell exactly once (Linux: /proc)."""
 
 import os
 import signal
@@ -45,6 +45,19 @@ def stored(db) -> int:
         return 0
 
 
+def children(pid: int) -> list[int]:
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    return [int(p) for p in out.split()]
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for its reaper counts as gone)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+
+
 @pytest.mark.slow
 def test_sigkill_mid_run_then_resume_stores_every_cell_exactly_once(tmp_path):
     sweep_file, db = tmp_path / "killed.toml", tmp_path / "killed.sqlite"
@@ -55,9 +68,18 @@ def test_sigkill_mid_run_then_resume_stores_every_cell_exactly_once(tmp_path):
         assert proc.poll() is None, proc.stdout.read()
         assert time.monotonic() < deadline, "the sweep stored no cells in 180 s"
         time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)  # the coordinator and its worker processes
+    workers = children(proc.pid)
+    assert len(workers) >= 2  # the pool's processes (and its resource tracker)
+    proc.kill()  # SIGKILL to the coordinator alone
     proc.wait()
     proc.stdout.close()
+    try:
+        deadline = time.monotonic() + 30
+        while any(alive(pid) for pid in workers):
+            assert time.monotonic() < deadline, "worker processes outlived their coordinator by 30 s"
+            time.sleep(0.1)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
     with sqlite3.connect(db) as conn:
         assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
         before = conn.execute("SELECT COUNT(*) FROM cells").fetchone()[0]

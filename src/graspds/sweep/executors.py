@@ -11,6 +11,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import socket
+import threading
 import time
 from collections.abc import Callable, Iterable
 from concurrent import futures as cf
@@ -31,13 +32,27 @@ def failure_outcome(error: str, status: str = "failed") -> dict[str, Any]:
             "wall_s": None, "host": socket.gethostname(), "pid": None, "versions": {}}
 
 
+def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
+    """Worker initializer: end this process once ``parent_pid`` is gone (a killed
+    coordinator would otherwise leave its idle workers running: each holds both ends of
+    the pool's call queue, so it never reads an end-of-file)."""
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(poll_s)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 class LocalExecutor:
     """Cells in ``workers`` local processes (spawned, so no thread state is forked).
 
     Timeouts are enforced inside the workers (each cell runs on a worker's main thread,
     see :func:`graspds.sweep.worker.deadline`). A worker that dies (a crash in native
     code, ``os._exit``) breaks the pool: the cells in flight are recorded as failed and a
-    fresh pool is started.
+    fresh pool is started. Workers end themselves when the coordinating process is gone
+    (:func:`exit_with_parent`).
 
     Parameters
     ----------
@@ -58,7 +73,8 @@ class LocalExecutor:
         self._broken = False
 
     def _new_pool(self) -> cf.ProcessPoolExecutor:
-        return cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
+        return cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                      initializer=exit_with_parent, initargs=(os.getpid(),))
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
         if self._broken:

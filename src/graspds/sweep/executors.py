@@ -1,7 +1,7 @@
 """Where cells run: local worker processes, or a Dask cluster (the ``dist`` extra).
 
 Both wrap an existing pool — :class:`concurrent.futures.ProcessPoolExecutor` or a
-:class:`distributed.Client` — behind the few calls the coordinator needs: ``submit``,
+:class:`distributed.Client` — behind the few calls the coordinator needs: ``submit`` a batch,
 ``wait`` for the first finished futures, ``outcomes`` of finished futures, ``cancel``.
 Neither schedules nor transports anything itself.
 """
@@ -76,11 +76,12 @@ class LocalExecutor:
         return cf.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                       initializer=exit_with_parent, initargs=(os.getpid(),))
 
-    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
+    def submit(self, fn: Callable[..., Any], calls: list[tuple[Any, ...]]) -> list[cf.Future]:
+        """Futures of ``fn(*args)`` for every ``args`` in ``calls``."""
         if self._broken:
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool, self._broken = self._new_pool(), False
-        return self._pool.submit(fn, *args)
+        return [self._pool.submit(fn, *args) for args in calls]
 
     def wait(self, pending: Iterable[cf.Future], timeout: float) -> list[cf.Future]:
         done, _ = cf.wait(list(pending), timeout=timeout, return_when=cf.FIRST_COMPLETED)
@@ -111,8 +112,8 @@ class DaskExecutor:
 
     Every round trip to the scheduler costs milliseconds, so without a timeout many
     cells are kept in flight (:data:`IN_FLIGHT_PER_DASK_THREAD` per worker thread, at
-    least :data:`MIN_IN_FLIGHT_DASK`) and results are fetched as they finish by
-    ``distributed.as_completed``.
+    least :data:`MIN_IN_FLIGHT_DASK`), submitted in batches with ``Client.map``, and
+    results are fetched as they finish by ``distributed.as_completed``.
     Dask runs tasks on worker threads, where a cell cannot be interrupted: with a
     timeout the coordinator keeps one cell per worker thread in flight (so a cell starts
     when it is submitted), enforces ``timeout_s`` from submission, cancels the future
@@ -137,7 +138,7 @@ class DaskExecutor:
         else:
             try:
                 self.client, self._owned = distributed.Client(scheduler, timeout="20s"), True
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise ParameterError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         self.workers = max(1, sum(self.client.nthreads().values()))
         self.capacity = max(IN_FLIGHT_PER_DASK_THREAD * self.workers, MIN_IN_FLIGHT_DASK)
@@ -148,10 +149,13 @@ class DaskExecutor:
         """One cell per worker thread in flight (timeouts count from submission)."""
         self.capacity = self.workers
 
-    def submit(self, fn: Callable[..., Any], *args: Any):
-        future = self.client.submit(fn, *args, pure=False)
-        self._completed.add(future)
-        return future
+    def submit(self, fn: Callable[..., Any], calls: list[tuple[Any, ...]]) -> list[Any]:
+        """Futures of ``fn(*args)`` for every ``args`` in ``calls`` (one ``Client.map``)."""
+        if not calls:
+            return []
+        futures = self.client.map(fn, *zip(*calls), pure=False)
+        self._completed.update(futures)
+        return futures
 
     def wait(self, pending: Iterable[Any], timeout: float) -> list[Any]:
         """Futures finished since the last call (their results already fetched by Dask's

@@ -90,10 +90,11 @@ def run_sweep(spec: SweepSpec, store: ResultStore, executor: Any, *, retry_faile
             progress.advance(outcome["status"])
 
     while todo or in_flight:
-        while todo and len(in_flight) < executor.capacity:
-            cell = todo.popleft()
-            future = executor.submit(execute_cell, spec.cell, spec.target, cell.params, spec.metrics, spec.timeout_s)
-            in_flight[future] = (cell, time.monotonic())
+        batch = [todo.popleft() for _ in range(min(len(todo), executor.capacity - len(in_flight)))]
+        calls = [(spec.cell, spec.target, cell.params, spec.metrics, spec.timeout_s) for cell in batch]
+        submitted = time.monotonic()
+        for cell, future in zip(batch, executor.submit(execute_cell, calls)):
+            in_flight[future] = (cell, submitted)
         done = executor.wait(in_flight, timeout=POLL_S)
         for future, outcome in zip(done, executor.outcomes(done)):
             if future in in_flight:  # else: already recorded as timed out

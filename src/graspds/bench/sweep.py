@@ -8,6 +8,8 @@ cell stored in a fresh SQLite database, one transaction per cell):
 - ``raw_pool``: the same cells submitted straight to a 2-process
   ``ProcessPoolExecutor`` with no spec, store or progress (the in-run reference of
   ``sweep_local_vs_raw_pool``);
+- ``raw_dask``: the same cells sent with one ``Client.map`` to the 2-worker
+  LocalCluster and gathered (the reference of ``sweep_dask_vs_raw_dask``);
 - ``local``: :func:`graspds.sweep.run_sweep` on 2 local processes;
 - ``dask``: the same on a ``distributed.LocalCluster`` of 2 single-threaded worker
   processes;
@@ -99,6 +101,13 @@ def dask_executor(workers: int):
         yield DaskExecutor(client)
 
 
+def time_raw_dask(client, cells: int) -> float:
+    """Wall seconds of ``cells`` trivial calls sent with one ``Client.map`` and gathered."""
+    t0 = time.perf_counter()
+    client.gather(client.map(run_trivial, [{}] * cells, [{"x": x} for x in range(cells)], pure=False))
+    return time.perf_counter() - t0
+
+
 def _median(fn, repeats: int) -> float:
     return float(np.median([fn() for _ in range(repeats)]))
 
@@ -132,6 +141,9 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                 startup.setdefault(f"{name}_startup_s", time.perf_counter() - t0)
                 if workers == 2:
                     rows.append(_row(name, name, 2, cells, _median(lambda: time_sweep(executor, cells), repeats)))
+                if workers == 2 and name == "dask":
+                    rows.append(_row("raw_dask", "raw_dask", 2, cells,
+                                     _median(lambda: time_raw_dask(executor.client, cells), repeats)))
                 rows.append(_row(f"{name}_sleep_{workers}w", name, workers, cells,
                                  time_sweep(executor, cells, SLEEP_S), SLEEP_S))
     by = {r["config"]: r for r in rows}
@@ -145,6 +157,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         "local_ms_per_cell": by["local"]["ms_per_cell"],
         "dask_ms_per_cell": by["dask"]["ms_per_cell"],
         "sweep_local_vs_raw_pool": by["local"]["cells_per_s"] / by["raw_pool"]["cells_per_s"],
+        "raw_dask_cells_per_s": by["raw_dask"]["cells_per_s"],
+        "sweep_dask_vs_raw_dask": by["dask"]["cells_per_s"] / by["raw_dask"]["cells_per_s"],
         "dask_vs_local": by["dask"]["cells_per_s"] / by["local"]["cells_per_s"],
         "local_sleep_overhead_ms_per_cell": by["local_sleep_2w"]["overhead_ms_per_cell"],
         "dask_sleep_overhead_ms_per_cell": by["dask_sleep_2w"]["overhead_ms_per_cell"],

@@ -119,6 +119,9 @@ class DaskExecutor:
     when it is submitted), enforces ``timeout_s`` from submission, cancels the future
     and records the cell as timed out. The thread itself runs on until the cell returns.
 
+    The cells run on the workers, which must import the same graspds (its version is
+    stored with every row).
+
     Parameters
     ----------
     scheduler : a ``tcp://HOST:PORT`` address, or a connected ``distributed.Client``.

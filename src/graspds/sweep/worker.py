@@ -38,12 +38,16 @@ def worker_versions() -> dict[str, str]:
 
 
 @lru_cache(maxsize=1)
-def single_threaded_blas() -> None:
-    """Limit BLAS/OpenMP to one thread in this process, once (cells are the parallelism;
-    it also makes results independent of the executor)."""
-    from threadpoolctl import threadpool_limits
+def _thread_pools():
+    from threadpoolctl import ThreadpoolController
 
-    threadpool_limits(1)
+    return ThreadpoolController()
+
+
+def single_threaded_blas():
+    """Context in which BLAS/OpenMP use one thread (cells are the parallelism; it also
+    makes results independent of the executor); the previous limits come back on exit."""
+    return _thread_pools().limit(limits=1)
 
 
 def signal_timeouts_available() -> bool:
@@ -99,11 +103,10 @@ def execute_cell(kind: str, target: dict[str, Any], params: dict[str, Any], metr
         ``error`` (text or None), ``started_at``/``finished_at`` (Unix s), ``wall_s``,
         ``host``, ``pid``, ``versions``.
     """
-    single_threaded_blas()
     started, t0 = time.time(), time.perf_counter()
     status, kept, error = "ok", None, None
     try:
-        with deadline(timeout_s):
+        with single_threaded_blas(), deadline(timeout_s):
             values = RUNNERS[kind](target, params)
         missing = [m for m in metrics if m not in values]
         if missing:

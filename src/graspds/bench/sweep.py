@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import MissingExtraError
 from ..sweep import DaskExecutor, LocalExecutor, ResultStore, expand_cells, parse_sweep, run_sweep
 from ..sweep.cells import run_trivial
 from ..sweep.worker import execute_cell
@@ -122,8 +123,19 @@ def _row(config: str, executor: str, workers: int, cells: int, wall: float, slee
 
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None, *,
         cells: int = 1000, quick: bool = False) -> dict[str, Any]:
-    """Run the sweep bench and write its report (and ``sweep_throughput.png``)."""
+    """Run the sweep bench and write its report (and ``sweep_throughput.png``).
+
+    Raises
+    ------
+    MissingExtraError
+        dask.distributed (the ``dist`` extra) is not installed.
+    """
     import multiprocessing
+
+    try:
+        import distributed  # noqa: F401
+    except ImportError as exc:
+        raise MissingExtraError('the sweep bench compares with a Dask LocalCluster: pip install "graspds[dist]"') from exc
 
     cells = min(cells, 200) if quick else cells
     repeats = 1 if quick else 3

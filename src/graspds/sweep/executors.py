@@ -18,7 +18,7 @@ from concurrent import futures as cf
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from ..errors import ParameterError
+from ..errors import MissingExtraError, ParameterError
 
 IN_FLIGHT_PER_DASK_THREAD = 8
 MIN_IN_FLIGHT_DASK = 32
@@ -134,7 +134,8 @@ class DaskExecutor:
         try:
             import distributed
         except ImportError:
-            raise ParameterError("--scheduler needs dask.distributed: pip install 'graspds[dist]'") from None
+            raise MissingExtraError('a Dask cluster needs dask.distributed, which is not installed: '
+                                    'pip install "graspds[dist]"') from None
         self._distributed = distributed
         if isinstance(scheduler, distributed.Client):
             self.client, self._owned = scheduler, False

@@ -29,6 +29,8 @@ from .quaternion import MIN_NORM, matrix_to_quat_into, quat_to_matrix_into
 
 SMALL_ANGLE = 1e-4
 """Angle (rad) below which ``sin(theta / 2) / theta`` is taken from its series."""
+PI_ROUNDOFF = math.pi * (1.0 + 1e-12)
+"""Angles up to this are pi up to rounding (their quaternion keeps w >= 0)."""
 
 
 @njit(cache=True)
@@ -63,7 +65,10 @@ def quat_exp_into(xi, out):
         out[3] = xi[2] * k
     else:
         s = math.sin(theta * 0.5)
-        out[0] = math.cos(theta * 0.5)
+        c = math.cos(theta * 0.5)
+        if c < 0.0 and theta <= PI_ROUNDOFF:
+            c = 0.0  # |xi| = pi up to rounding: keep the promised w >= 0
+        out[0] = c
         out[1] = xi[0] / theta * s
         out[2] = xi[1] / theta * s
         out[3] = xi[2] / theta * s

@@ -25,3 +25,14 @@ def test_quick_errt_bench_runs_the_bar_robot_alone(tmp_path):
     report = errt.run(tmp_path / "errt.json", tmp_path / "plots", quick=True, seed=7, kinds=("corridors",))
     assert {r["planner"] for r in report["rows"]} == {"hybrid eRRT", "J+RRT0.4", "J+RRT0.8"}
     assert (tmp_path / "plots" / "errt_corridors.png").stat().st_size > 10_000
+
+
+def test_stats_skip_rows_without_a_path_cost():
+    from graspds.bench.errt.runs import stats
+
+    rows = [{"time_s": t, "success": ok, "nodes": 5, "path_cost": None, "path_length": 1.0}
+            for t, ok in ((1.0, True), (2.0, False), (3.0, True))]
+    st = stats(rows)
+    assert st["success_rate"] == 2 / 3 and st["path_cost_median"] is None and st["path_length_median"] == 1.0
+    rows[0]["path_cost"] = 0.5
+    assert stats(rows)["path_cost_median"] == 0.5

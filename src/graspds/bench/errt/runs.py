@@ -22,9 +22,11 @@ def run_row(maps: Maps, planner_name: str, planner, prob, seed: int, **extra: An
 
 
 def stats(rows: list[dict]) -> dict[str, Any]:
-    """Success rate, median and IQR of the time, median nodes and path cost of ``rows``."""
+    """Success rate, median and IQR of the time, median nodes and path cost of ``rows``
+    (path cost over the successful rows that have one: the bar robot's have none)."""
     t = np.array([r["time_s"] for r in rows])
     ok = [r for r in rows if r["success"]]
+    costs = [r["path_cost"] for r in ok if r["path_cost"] is not None]
     q25, q50, q75 = np.percentile(t, [25, 50, 75])
     return {
         "runs": len(rows),
@@ -32,6 +34,6 @@ def stats(rows: list[dict]) -> dict[str, Any]:
         "time_s_median": float(q50),
         "time_s_iqr": float(q75 - q25),
         "nodes_median": float(np.median([r["nodes"] for r in rows])),
-        "path_cost_median": float(np.median([r["path_cost"] for r in ok])) if ok else None,
+        "path_cost_median": float(np.median(costs)) if costs else None,
         "path_length_median": float(np.median([r["path_length"] for r in ok])) if ok else None,
     }

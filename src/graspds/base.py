@@ -4,15 +4,30 @@ Follows scikit-learn's conventions: hyper-parameters only in ``__init__`` and st
 as given, ``fit`` returns ``self``, learned state in attributes ending with ``_``.
 Models that can be saved with :func:`graspds.save` also implement the two state
 hooks below and are registered with :func:`graspds.io.register_model`.
+
+Validation (the pattern every estimator follows, so ``fit`` and ``load`` agree):
+
+- ``_parameter_constraints``: a table of :mod:`graspds.params` constraints for every
+  ``__init__`` parameter; ``fit`` starts with ``self._validate_params()`` and
+  :func:`graspds.load` calls :meth:`Model.validate_parameters` on the parameters
+  read from a file. Data-independent relations between parameters go in
+  ``_check_parameter_relations``.
+- ``_state_spec``: a table of :mod:`graspds.fitted_state` specs for every entry of
+  ``_get_state()`` (shapes with named dimensions, dtypes, finiteness), checked by
+  :meth:`Model.check_state` when a file is loaded, before the arrays are read;
+  relations the table cannot express go in ``_check_state_relations``.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, ClassVar
 
 from sklearn.base import BaseEstimator
 
 from .errors import NotFittedError
+from .fitted_state import Spec, check_state
+from .params import validate_parameters
 
 
 class Model(BaseEstimator):
@@ -24,6 +39,44 @@ class Model(BaseEstimator):
     """
 
     _fitted_attributes: tuple[str, ...] = ()
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {}
+    _state_spec: ClassVar[dict[str, Spec] | None] = None
+
+    @classmethod
+    def validate_parameters(cls, params: dict[str, Any]) -> None:
+        """Raise :class:`graspds.errors.ParameterError` unless ``params`` (name ->
+        value, as ``get_params(deep=False)``) satisfy ``_parameter_constraints`` and
+        ``_check_parameter_relations``."""
+        validate_parameters(cls.__name__, cls._parameter_constraints, params)
+        cls._check_parameter_relations(params)
+
+    @classmethod
+    def _check_parameter_relations(cls, params: dict[str, Any]) -> None:
+        """Data-independent relations between parameters (ParameterError); none by default."""
+
+    def _validate_params(self) -> None:
+        """:meth:`validate_parameters` on this estimator's parameters (``fit`` calls it first)."""
+        type(self).validate_parameters(self.get_params(deep=False))
+
+    @classmethod
+    def check_state(cls, params: dict[str, Any], state: dict[str, Any],
+                    read: Callable[[Any], Any]) -> dict[str, Any]:
+        """Validate a fitted ``state`` read from a file against ``_state_spec`` and
+        the (valid) ``params``; returns it with its arrays read by ``read``.
+
+        Raises :class:`graspds.errors.ParameterError` on the first problem. A class
+        without ``_state_spec`` only gets its arrays read (sizes are still bounded by
+        the archive reader).
+        """
+        if cls._state_spec is None:
+            return read(state)
+        checked, dims = check_state(cls._state_spec, state, read)
+        cls._check_state_relations(params, checked, dims)
+        return checked
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        """Relations between state entries, dimensions and parameters (ParameterError); none by default."""
 
     def check_fitted(self) -> None:
         """Raise :class:`NotFittedError` unless ``fit`` (or ``load``) has run."""

@@ -12,6 +12,24 @@ as ``{"__list__": [...]}`` / ``{"__dict__": {...}}``. Files are written atomical
 (temporary file in the same folder, then ``os.replace``) and read with
 ``allow_pickle=False``; the class is looked up in :data:`MODEL_REGISTRY`, never
 imported by a name found in the file.
+
+Loading treats the file as untrusted input and refuses every malformed file with
+:class:`graspds.errors.ModelFileError`, in bounded memory and time:
+
+1. the archive and every member's ``.npy`` header are checked before any array is
+   allocated (:class:`graspds.archive.NpzArchive`: declared shape and dtype against
+   the member's real size, a bound on the total size);
+2. the JSON header is bounded in size and nesting depth before it is parsed
+   (:mod:`graspds.model_header`);
+3. each model entry's hyper-parameters are validated by the class' own
+   :meth:`graspds.base.Model.validate_parameters` (the same check ``fit`` runs), and
+   its fitted state against the class' ``_state_spec`` (declared shapes and dtypes
+   first, finiteness after reading; :mod:`graspds.fitted_state`);
+4. only then is the model built, under a last guard that reports any remaining
+   failure of the class' own state hooks as a ``ModelFileError``.
+
+:func:`describe` reads what a file holds (classes, parameters, array shapes) without
+building anything, for inspecting an untrusted file.
 """
 
 from __future__ import annotations
@@ -21,18 +39,16 @@ import inspect
 import json
 import os
 import tempfile
-import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .archive import MemberInfo, NpzArchive
 from .base import Model
-from .errors import ModelFileError
-
-FORMAT_NAME = "graspds-model"
-SCHEMA_VERSION = 1
-HEADER_KEY = "__graspds_header__"
+from .errors import GraspdsError, ModelFileError
+from .model_header import FORMAT_NAME, HEADER_KEY, SCHEMA_VERSION, created_by, read_header
 
 MODEL_REGISTRY: dict[str, type[Model]] = {}
 
@@ -124,54 +140,119 @@ def save(model: Model, path: str | os.PathLike) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class ArrayRef:
+    """An archive array named by the header, not yet read: what its ``.npy`` header
+    declares (``shape``, ``dtype``, ``ndim``), checked by the state spec before
+    :meth:`_Decoder.read` allocates it."""
+
+    info: MemberInfo
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.info.shape
+
+    @property
+    def dtype(self) -> np.dtype:
+        return self.info.dtype
+
+    @property
+    def ndim(self) -> int:
+        return self.info.ndim
+
+
 class _Decoder:
-    def __init__(self, arrays: Any, where: str) -> None:
-        self.arrays = arrays
-        self.where = where
+    """Turns header entries into values; ``__model__`` entries into built models."""
+
+    def __init__(self, archive: NpzArchive) -> None:
+        self.archive = archive
+        self.where = archive.where
 
     def fail(self, msg: str) -> ModelFileError:
         return ModelFileError(f"{self.where}: {msg}")
 
-    def value(self, v: Any) -> Any:
+    def value(self, v: Any, at: str) -> Any:
+        """Decoded entry ``v`` found at header path ``at``; arrays as :class:`ArrayRef`."""
         if isinstance(v, dict):
-            if set(v) == {"__array__"}:
-                key = v["__array__"]
-                if not isinstance(key, str) or key not in self.arrays.files:
-                    raise self.fail(f"array {key!r} referenced by the header is missing")
-                try:
-                    return self.arrays[key]
-                except ValueError as exc:  # object arrays need pickle
-                    raise self.fail(f"array {key!r} holds pickled objects, refused") from exc
-            if set(v) == {"__model__"}:
-                return self.model(v["__model__"])
-            if set(v) == {"__list__"} and isinstance(v["__list__"], list):
-                return [self.value(x) for x in v["__list__"]]
-            if set(v) == {"__dict__"} and isinstance(v["__dict__"], dict):
-                return {k: self.value(x) for k, x in v["__dict__"].items()}
-            raise self.fail(f"unrecognised header entry {sorted(v)!r}")
+            if len(v) != 1:
+                raise self.fail(f"unrecognised header entry at {at} (keys {_keys(v)})")
+            (tag, inner), = v.items()
+            if tag == "__array__":
+                if not isinstance(inner, str) or inner == HEADER_KEY or inner not in self.archive.members:
+                    raise self.fail(f"array {_short(inner)} referenced at {at} is missing")
+                return ArrayRef(self.archive.members[inner])
+            if tag == "__model__":
+                return self.model(inner, at)
+            if tag == "__list__" and isinstance(inner, list):
+                return [self.value(x, f"{at}/{i}") for i, x in enumerate(inner)]
+            if tag == "__dict__" and isinstance(inner, dict):
+                return {k: self.value(x, f"{at}/{k}") for k, x in inner.items()}
+            raise self.fail(f"unrecognised header entry at {at} (keys {_keys(v)})")
         if isinstance(v, list):
-            raise self.fail("bare list in header (expected an encoded entry)")
+            raise self.fail(f"bare list in header at {at} (expected an encoded entry)")
         return v
 
-    def model(self, node: Any) -> Model:
-        if not isinstance(node, dict) or not {"class", "params", "state"} <= set(node):
-            raise self.fail("model entry lacks class/params/state")
+    def read(self, v: Any) -> Any:
+        """``v`` with every :class:`ArrayRef` (also inside lists and dicts) read."""
+        if isinstance(v, ArrayRef):
+            return self.archive.read(v.info.key)
+        if isinstance(v, list):
+            return [self.read(x) for x in v]
+        if isinstance(v, dict):
+            return {k: self.read(x) for k, x in v.items()}
+        return v
+
+    def model(self, node: Any, at: str) -> Model:
+        if not isinstance(node, dict) or set(node) != {"class", "params", "state"}:
+            raise self.fail(f"model entry at {at} must have exactly the keys class, params, state")
         name = node["class"]
-        cls = MODEL_REGISTRY.get(name)
+        cls = MODEL_REGISTRY.get(name) if isinstance(name, str) else None
         if cls is None:
-            raise self.fail(f"unknown model class {name!r} (not in graspds' registry)")
-        params = {k: self.value(v) for k, v in dict(node["params"]).items()}
+            raise self.fail(f"unknown model class {_short(name)} at {at} (not in graspds' registry)")
+        for part in ("params", "state"):
+            if not isinstance(node[part], dict):
+                raise self.fail(f"{name} {part} at {at} must be a mapping, got {type(node[part]).__name__}")
+        params = {k: self.value(v, f"{at}/params/{k}") for k, v in node["params"].items()}
         accepted = set(inspect.signature(cls.__init__).parameters) - {"self"}
         unknown = set(params) - accepted
         if unknown:
             raise self.fail(f"{name} has no parameters {sorted(unknown)}")
-        model = cls(**params)
-        state = {k: self.value(v) for k, v in dict(node["state"]).items()}
+        params = self.read(params)
         try:
+            cls.validate_parameters(params)
+        except GraspdsError as exc:
+            raise self.fail(f"invalid {name} parameter: {exc}") from None
+        state = {k: self.value(v, f"{at}/state/{k}") for k, v in node["state"].items()}
+        try:
+            state = cls.check_state(params, state, self.read)
+        except GraspdsError as exc:
+            raise self.fail(f"inconsistent {name} state: {exc}") from None
+        return self._build(cls, params, state)
+
+    def _build(self, cls: type[Model], params: dict[str, Any], state: dict[str, Any]) -> Model:
+        # Last guard: the class' own constructor and state hooks (matrix factorisations,
+        # compiled-kernel warm-ups) run on data that passed the checks above; any
+        # failure left is still the file's fault and is reported as such.
+        try:
+            model = cls(**params)
             model._set_state(state)
-        except (KeyError, ValueError, TypeError, IndexError) as exc:
-            raise self.fail(f"inconsistent {name} state ({exc})") from exc
+        except Exception as exc:  # noqa: BLE001 - see the comment above
+            raise self.fail(f"inconsistent {cls.__name__} state ({type(exc).__name__}: "
+                            f"{_clip(str(exc), 200)})") from None
         return model
+
+
+def _clip(text: str, n: int) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def _short(v: Any) -> str:
+    """``repr(v)`` clipped to 60 characters (values read from a file may be huge)."""
+    return _clip(repr(v), 60)
+
+
+def _keys(v: dict) -> str:
+    return _short(sorted(map(str, v))[:5])
 
 
 def _import_model_packages() -> None:
@@ -183,49 +264,93 @@ def _import_model_packages() -> None:
                 raise
 
 
-def load(path: str | os.PathLike) -> Model:
-    """Read a model written by :func:`save`.
-
-    Raises :class:`ModelFileError` for a missing, truncated, corrupted, foreign
-    (any npz/zip not written by graspds), pickled-object or newer-version file.
-    """
-    _import_model_packages()
+def _open(path: str | os.PathLike) -> NpzArchive:
     path = Path(path)
     where = str(path)
     if not path.is_file():
         raise ModelFileError(f"{where}: no such model file")
-    try:
-        arrays = np.load(path, allow_pickle=False)
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
-        raise ModelFileError(f"{where}: not a graspds model file (not a readable npz: {exc})") from exc
-    if not isinstance(arrays, np.lib.npyio.NpzFile):
-        raise ModelFileError(f"{where}: not a graspds model file (a bare .npy array)")
-    with arrays:
-        try:
-            if HEADER_KEY not in arrays.files:
-                raise ModelFileError(f"{where}: not a graspds model file (no graspds header)")
-            raw = arrays[HEADER_KEY]
-            if raw.dtype != np.uint8:
-                raise ModelFileError(f"{where}: corrupted header")
-            header = json.loads(raw.tobytes().decode("utf-8"))
-        except ModelFileError:
-            raise
-        except (ValueError, UnicodeDecodeError, zipfile.BadZipFile, EOFError, OSError) as exc:
-            raise ModelFileError(f"{where}: corrupted or truncated model file ({exc})") from exc
-        if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-            raise ModelFileError(f"{where}: not a graspds model file (format is not {FORMAT_NAME!r})")
-        version = header.get("schema_version")
-        if not isinstance(version, int):
-            raise ModelFileError(f"{where}: corrupted header (schema_version missing)")
-        if version > SCHEMA_VERSION:
-            raise ModelFileError(
-                f"{where}: written with schema version {version} by "
-                f"{header.get('created_by', 'a newer graspds')}; this graspds reads up to "
-                f"version {SCHEMA_VERSION} — upgrade graspds to load it"
-            )
-        try:
-            return _Decoder(arrays, where).model(header.get("model"))
-        except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
-            if isinstance(exc, ModelFileError):
-                raise
-            raise ModelFileError(f"{where}: corrupted or truncated model file ({exc})") from exc
+    return NpzArchive(path, ModelFileError, where)
+
+
+def load(path: str | os.PathLike) -> Model:
+    """Read a model written by :func:`save`.
+
+    Raises
+    ------
+    ModelFileError
+        For a missing, truncated, corrupted, oversized, foreign (any npz/zip not
+        written by graspds), pickled-object or newer-version file, invalid
+        hyper-parameters or a fitted state inconsistent with them (module
+        docstring); never another exception type.
+    """
+    _import_model_packages()
+    with _open(path) as archive:
+        header = read_header(archive)
+        return _Decoder(archive).model(header.get("model"), "model")
+
+
+@dataclass(frozen=True)
+class ModelFileInfo:
+    """What a model file holds, read without building the model (:func:`describe`).
+
+    Attributes
+    ----------
+    path : str
+    schema_version : int
+    created_by : str
+    model : dict
+        ``{"class": name, "known": bool, "params": {...}, "state": {...}}`` with
+        arrays shown as ``"<array float64 (3, 4)>"`` and nested models as such dicts.
+    arrays : dict of str to str
+        Every archive member (but the header): key -> ``"float64 (3, 4)"``.
+    """
+
+    path: str
+    schema_version: int
+    created_by: str
+    model: dict[str, Any]
+    arrays: dict[str, str]
+
+
+def describe(path: str | os.PathLike) -> ModelFileInfo:
+    """Inspect a model file without building the model or reading its arrays.
+
+    Only the bounded archive directory, the ``.npy`` headers and the JSON header
+    are read; no model class is instantiated and no parameter is checked, so a
+    hostile file is shown as it is.
+
+    Raises
+    ------
+    ModelFileError
+        When the archive or the JSON header cannot be read (as :func:`load`).
+    """
+    _import_model_packages()
+    with _open(path) as archive:
+        header = read_header(archive)
+        arrays = {k: m.describe() for k, m in archive.members.items() if k != HEADER_KEY}
+        model = _summary(header.get("model"), archive)
+    return ModelFileInfo(str(path), header["schema_version"], created_by(header), model, arrays)
+
+
+def _summary(v: Any, archive: NpzArchive) -> Any:
+    """A printable copy of header entry ``v``: tags replaced by their contents."""
+    if isinstance(v, dict) and len(v) == 1:
+        (tag, inner), = v.items()
+        if tag == "__array__" and isinstance(inner, str):
+            member = archive.members.get(inner)
+            return f"<array {member.describe()}>" if member else f"<missing array {_short(inner)}>"
+        if tag == "__model__":
+            return _summary(inner, archive)
+        if tag == "__list__" and isinstance(inner, list):
+            return [_summary(x, archive) for x in inner]
+        if tag == "__dict__" and isinstance(inner, dict):
+            return {k: _summary(x, archive) for k, x in inner.items()}
+    if isinstance(v, dict) and {"class", "params", "state"} <= set(v):
+        name = v["class"]
+        return {"class": name, "known": isinstance(name, str) and name in MODEL_REGISTRY,
+                "params": _summary(v["params"], archive), "state": _summary(v["state"], archive)}
+    if isinstance(v, dict):
+        return {str(k): _summary(x, archive) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_summary(x, archive) for x in v]
+    return v

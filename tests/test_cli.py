@@ -151,3 +151,34 @@ def test_a_malformed_sweep_file_is_one_error_line_and_exit_2(tmp_path, capsys, m
 def test_report_on_a_missing_database_is_one_error_line(tmp_path, capsys, monkeypatch):
     code, err = run(["report", "--db", str(tmp_path / "none.sqlite")], capsys, monkeypatch)
     assert code == 2 and "no such database" in err and err.count("\n") == 1
+
+
+def test_info_describes_a_malicious_file_without_building_it(tmp_path, capsys, monkeypatch):
+    import json
+
+    import graspds.io
+
+    good = graspds.save(graspds.ds.LinearDS(x_star=[0.0, 0.0]), tmp_path / "lin.npz")
+    with np.load(good) as z:
+        arrays = {k: z[k] for k in z.files}
+    header = json.loads(arrays["__graspds_header__"].tobytes())
+    header["created_by"] = "[red]evil[/red] \x1b[2J"
+    header["model"]["params"]["stable"] = {"__dict__": {"exec": "import os"}}
+    header["model"]["state"]["nested"] = {"__model__": {"class": "os.system", "params": {}, "state": {}}}
+    arrays["__graspds_header__"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **arrays)
+
+    def no_building(*args, **kwargs):
+        raise AssertionError("info built a model")
+
+    monkeypatch.setattr(graspds.io._Decoder, "model", no_building)
+    code, text = run(["info", str(bad)], capsys, monkeypatch)
+    assert code == 0, text
+    assert "model LinearDS" in text and "2-D" in text and "A_ = <array float64 (2, 2)>" in text
+    assert "{'exec': 'import os'}" in text
+    assert "model 'os.system' (not a graspds model class: cannot be loaded)" in text
+    assert "\x1b" not in text and "'[red]evil[/red] \\x1b[2J'" in text
+    with pytest.raises(graspds.ModelFileError):
+        monkeypatch.undo()
+        graspds.load(bad)

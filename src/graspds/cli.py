@@ -182,13 +182,54 @@ def plot(
 
 @app.command()
 def info(model_path: Annotated[Path, typer.Argument(metavar="MODEL", help="Model file.")]) -> None:
-    """Show what a model file holds (class, parameters, dimension)."""
-    from .io import load
+    """Show what a model file holds (class, parameters, array shapes, version, writer)
+    without building the model: safe on an untrusted file."""
+    from .io import describe
 
-    model = load(model_path)
-    console.print(f"{model_path}: {type(model).__name__}, {model.dim}-D, attractor {np.round(model.attractor, 4).tolist()}")
-    for k, v in model.get_params(deep=False).items():
-        console.print(f"  {k} = {v!r}")
+    d = describe(model_path)
+    dim = "" if d.dim is None else f", {d.dim}-D"
+    _plain(f"{d.path}: graspds model file{dim}, schema version {d.schema_version}, written by {d.created_by!r}")
+    for line in _model_lines(d.model, "  "):
+        _plain(line)
+    total = sum(1 for _ in d.arrays)
+    _plain(f"  {total} array member(s): " + ", ".join(f"{k} {v}" for k, v in list(d.arrays.items())[:50])
+           + (" ..." if total > 50 else ""))
+
+
+def _plain(text: str) -> None:
+    """Print text read from a file verbatim (no rich markup or highlighting)."""
+    console.print(text, markup=False, highlight=False, soft_wrap=True)
+
+
+def _model_lines(node, indent: str, depth: int = 0) -> list[str]:
+    """Indented lines of a :func:`graspds.io.describe` model summary."""
+    if not isinstance(node, dict) or "class" not in node or depth > 8:
+        return [f"{indent}{_clipped(node)}"]
+    known = "" if node.get("known") else " (not a graspds model class: cannot be loaded)"
+    lines = [f"{indent}model {_name(node['class'])}{known}"]
+    for part in ("params", "state"):
+        entries = node.get(part)
+        lines.append(f"{indent}  {part}:")
+        if not isinstance(entries, dict):
+            lines.append(f"{indent}    {_clipped(entries)}")
+            continue
+        for k, v in entries.items():
+            if isinstance(v, dict) and "class" in v:
+                lines.append(f"{indent}    {_name(k)}:")
+                lines.extend(_model_lines(v, indent + "      ", depth + 1))
+            else:
+                lines.append(f"{indent}    {_name(k)} = {_clipped(v)}")
+    return lines
+
+
+def _name(v) -> str:
+    """A class or parameter name as is when it is an identifier, else quoted."""
+    return v if isinstance(v, str) and v.isidentifier() else _clipped(v)
+
+
+def _clipped(v) -> str:
+    text = repr(v)
+    return text if len(text) <= 100 else text[:97] + "..."
 
 
 @bench_app.command("lasa")

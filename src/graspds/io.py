@@ -303,6 +303,9 @@ class ModelFileInfo:
         arrays shown as ``"<array float64 (3, 4)>"`` and nested models as such dicts.
     arrays : dict of str to str
         Every archive member (but the header): key -> ``"float64 (3, 4)"``.
+    dim : int or None
+        State dimension of a dynamical system (the declared length of its
+        ``attractor_``), None for other models.
     """
 
     path: str
@@ -310,6 +313,16 @@ class ModelFileInfo:
     created_by: str
     model: dict[str, Any]
     arrays: dict[str, str]
+    dim: int | None
+
+
+class ShownArray(str):
+    """An array in a :class:`ModelFileInfo` summary: ``"<array float64 (3, 4)>"``, whose
+    ``repr`` is the text itself (file strings are shown with ``repr``, so the two
+    cannot be confused)."""
+
+    def __repr__(self) -> str:
+        return str(self)
 
 
 def describe(path: str | os.PathLike) -> ModelFileInfo:
@@ -329,7 +342,15 @@ def describe(path: str | os.PathLike) -> ModelFileInfo:
         header = read_header(archive)
         arrays = {k: m.describe() for k, m in archive.members.items() if k != HEADER_KEY}
         model = _summary(header.get("model"), archive)
-    return ModelFileInfo(str(path), header["schema_version"], created_by(header), model, arrays)
+        dim = None
+        node = header.get("model")
+        state = node.get("state") if isinstance(node, dict) else None
+        ref = state.get("attractor_") if isinstance(state, dict) else None
+        key = ref.get("__array__") if isinstance(ref, dict) else None
+        member = archive.members.get(key) if isinstance(key, str) else None
+        if member is not None and member.ndim == 1:
+            dim = member.shape[0]
+    return ModelFileInfo(str(path), header["schema_version"], created_by(header), model, arrays, dim)
 
 
 def _summary(v: Any, archive: NpzArchive) -> Any:
@@ -338,7 +359,7 @@ def _summary(v: Any, archive: NpzArchive) -> Any:
         (tag, inner), = v.items()
         if tag == "__array__" and isinstance(inner, str):
             member = archive.members.get(inner)
-            return f"<array {member.describe()}>" if member else f"<missing array {_short(inner)}>"
+            return ShownArray(f"<array {member.describe()}>" if member else "<missing array>")
         if tag == "__model__":
             return _summary(inner, archive)
         if tag == "__list__" and isinstance(inner, list):

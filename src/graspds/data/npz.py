@@ -3,19 +3,20 @@
 One array per field: ``t`` (N,), ``x`` (N, d), optional ``xdot`` (N, d), optional
 ``demo_id`` (N,) integers, optional ``ch_<name>`` (N, k) per extra channel, and
 optional metadata ``attractor`` (d,), ``frame`` and ``name`` (0-d string arrays).
-Rows are numbered from 0 in error messages. Files are read with
-``allow_pickle=False`` and written atomically (temporary file, then rename).
+Rows are numbered from 0 in error messages. Files are read within the bounds of
+:class:`graspds.archive.NpzArchive` (never unpickling, never allocating what a
+member merely declares) and written atomically (temporary file, then rename).
 """
 
 from __future__ import annotations
 
-import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..archive import NpzArchive
 from ..errors import DemoError
 from .demo import CHANNEL_NAME, Demo
 from .demoset import DEFAULT_END_TOL, DemoSet
@@ -33,24 +34,13 @@ _STRINGS = ("frame", "name")
 
 
 def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """Every array of the archive, read within the bounds of :class:`graspds.archive.NpzArchive`."""
     with open(path, "rb") as fh:
         magic = fh.read(6)
     if magic == b"\x93NUMPY":
         raise DemoError(f"{path}: is a single .npy array, not an .npz archive of fields")
-    if not zipfile.is_zipfile(path):
-        raise DemoError(f"{path}: not a readable .npz file (not a zip archive)")
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            return {key: archive[key] for key in archive.files}
-    except ValueError as exc:
-        if "allow_pickle" in str(exc):
-            raise DemoError(
-                f"{path}: contains pickled Python objects, which are never loaded; "
-                "store plain numeric and string arrays"
-            ) from None
-        raise DemoError(f"{path}: not a readable .npz file ({exc})") from None
-    except (OSError, EOFError, zipfile.BadZipFile) as exc:
-        raise DemoError(f"{path}: not a readable .npz file ({exc})") from None
+    with NpzArchive(path, DemoError) as archive:
+        return {key: archive.read(key) for key in archive.members}
 
 
 def _check_numeric(path: Path, key: str, arr: np.ndarray, ndim: int) -> np.ndarray:

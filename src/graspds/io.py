@@ -213,10 +213,15 @@ class _Decoder:
             if not isinstance(node[part], dict):
                 raise self.fail(f"{name} {part} at {at} must be a mapping, got {type(node[part]).__name__}")
         params = {k: self.value(v, f"{at}/params/{k}") for k, v in node["params"].items()}
-        accepted = set(inspect.signature(cls.__init__).parameters) - {"self"}
-        unknown = set(params) - accepted
+        signature = {k: p for k, p in inspect.signature(cls.__init__).parameters.items() if k != "self"}
+        unknown = set(params) - set(signature)
         if unknown:
             raise self.fail(f"{name} has no parameters {sorted(unknown)}")
+        missing = sorted(k for k, p in signature.items() if k not in params and p.default is inspect.Parameter.empty)
+        if missing:
+            raise self.fail(f"{name} parameters {missing} are missing")
+        # A parameter absent from the file (e.g. one added after it was written) takes its default.
+        params = {k: params[k] if k in params else p.default for k, p in signature.items()}
         params = self.read(params)
         try:
             cls.validate_parameters(params)

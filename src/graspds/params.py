@@ -24,7 +24,8 @@ writing its table.
 Constraints: :class:`Interval` (integer or real range; bools are never numbers,
 NaN is in no interval), :class:`Options` (one of fixed values), ``None``,
 :class:`Boolean`, :class:`IntSequence` (distinct integers in a range, e.g.
-candidate ``K``), :class:`Mapping` (a dict with keys from a fixed set, each value
+candidate ``K``), :class:`Items` (a sequence of constrained items),
+:class:`Mapping` (a dict with keys from a fixed set, each value
 checked by its own constraints), :class:`ArrayLike` (finite numbers of a given
 dimension), :class:`Callable` and :class:`RandomStates`.
 """
@@ -50,8 +51,8 @@ class Constraint:
         raise NotImplementedError
 
     def problem(self, value: Any) -> str | None:
-        """Why ``value`` fails this constraint when the type is right but the content
-        is not (used in messages), or None."""
+        """What ``value`` must be, more precisely than ``str(self)``, when its type is
+        right but its content is not (used in messages), or None."""
         return None
 
 
@@ -66,7 +67,8 @@ def _is_real(v: Any) -> bool:
 class Interval(Constraint):
     """Numbers of ``kind`` (:data:`Integral` or :data:`Real`) between ``left`` and
     ``right`` (None: unbounded); ``closed`` is ``"both"``, ``"left"``, ``"right"`` or
-    ``"neither"``. Real intervals accept integers; NaN is in none."""
+    ``"neither"``. Real intervals accept integers and hold finite numbers only (NaN
+    and inf are in none)."""
 
     def __init__(self, kind: type, left: float | None, right: float | None, closed: str = "both") -> None:
         if kind not in (Integral, Real) or closed not in ("both", "left", "right", "neither"):
@@ -77,7 +79,7 @@ class Interval(Constraint):
         if not (_is_int(value) if self.kind is Integral else _is_real(value)):
             return False
         v = float(value) if self.kind is Real else int(value)
-        if v != v:
+        if not np.isfinite(v):
             return False
         if self.left is not None:
             if v < self.left or (v == self.left and self.closed in ("right", "neither")):
@@ -88,7 +90,7 @@ class Interval(Constraint):
         return True
 
     def __str__(self) -> str:
-        what = "an integer" if self.kind is Integral else "a number"
+        what = "an integer" if self.kind is Integral else "a finite number"
         lo = "" if self.left is None else (">= " if self.closed in ("both", "left") else "> ") + f"{self.left:g}"
         hi = "" if self.right is None else (("<= " if self.closed in ("both", "right") else "< ") + f"{self.right:g}")
         bounds = " and ".join(b for b in (lo, hi) if b)
@@ -155,11 +157,11 @@ class Mapping(Constraint):
             return None
         unknown = sorted(str(k) for k in value if k not in self.constraints)
         if unknown:
-            return f"unknown keys {unknown} (allowed: {list(self.constraints)})"
+            return f"{self} (unknown keys {unknown})"
         for k, v in value.items():
             failure = _failure(self.constraints[k], v)
             if failure:
-                return f"entry {k!r} must be {failure}"
+                return f"a dict whose entry {k!r} is {failure}"
         return None
 
     def __str__(self) -> str:
@@ -190,6 +192,21 @@ class ArrayLike(Constraint):
         return "finite numbers" + ("" if self.ndim is None else f" of {self.ndim} dimension(s)")
 
 
+class Items(Constraint):
+    """A list or tuple (at most ``max_length`` long) whose every item satisfies one
+    of ``constraints``."""
+
+    def __init__(self, constraints: Sequence[Any], max_length: int = 10_000) -> None:
+        self.constraints, self.max_length = constraints, max_length
+
+    def holds(self, value: Any) -> bool:
+        return isinstance(value, (list, tuple)) and len(value) <= self.max_length \
+            and all(_failure(self.constraints, v) is None for v in value)
+
+    def __str__(self) -> str:
+        return "a sequence of items each " + " or ".join(str(NONE if c is None else c) for c in self.constraints)
+
+
 class Callable(Constraint):
     """A callable object."""
 
@@ -217,6 +234,12 @@ RANDOM_STATE = [NONE, RandomStates()]
 """Constraints of every ``random_state`` parameter."""
 POSITIVE_INT = [Interval(Integral, 1, None)]
 """An integer >= 1 (iteration limits, restarts, numbers of components)."""
+POSITIVE_REAL = [Interval(Real, 0, None, closed="neither")]
+"""A finite number > 0 (tolerances, gains, regularisation)."""
+NON_NEGATIVE_REAL = [Interval(Real, 0, None)]
+"""A finite number >= 0."""
+FLAG = [Boolean()]
+"""True or False."""
 
 
 def _failure(constraints: Sequence[Any], value: Any) -> str | None:

@@ -32,18 +32,22 @@ from threadpoolctl import threadpool_limits
 
 from ..ds import SEDS, DynamicalSystem, Trajectory
 from ..ds.base import StatePerturbation
-from ..ds.seds_choose_k import check_candidates, fit_seds_choosing_k
+from ..ds.seds_choose_k import K_CANDIDATES, fit_seds_choosing_k
 from ..errors import ConvergenceWarning, ParameterError
+from ..fitted_state import Nested, Optional
 from ..io import register_model
 from ..mixtures import GMR, AnchoredGaussianMixture
+from ..params import FLAG, POSITIVE_INT, POSITIVE_REAL, RANDOM_STATE, Callable, Mapping
 from ._cds_kernels import cds_rates, cds_rates_many, hand_rates_many, pack_cds, replay_fingers, slave_rates_many
 from .algorithm import step_rates, step_reference
 from .coupling import Coupling, check_coupling, euclidean_norm
 from .inference import conditional, fit_inference
-from .layout import JointLayout, training_set
+from .layout import JOINT_STATE_SPEC, JointLayout, check_joint_state, training_set
 
 SEDS_OPTIONS = ("objective", "reg_covar", "stability_margin", "max_iter", "tol", "n_init")
 """Keys of ``seds_options`` (passed to every :class:`graspds.ds.SEDS` of the model)."""
+SEDS_OPTION_CONSTRAINTS = Mapping({k: SEDS._parameter_constraints[k] for k in SEDS_OPTIONS})
+"""Constraint of ``seds_options``: the keys of :data:`SEDS_OPTIONS`, valued as for SEDS."""
 
 
 def check_gains(owner: str, alpha: Any, beta: Any) -> tuple[float, float]:
@@ -170,30 +174,47 @@ class CDS(JointLayout, DynamicalSystem):
         self.seds_options = seds_options
         self.random_state = random_state
 
-    # ----------------------------------------------------------------- fitting
-    def _check_params(self) -> dict:
-        check_gains("CDS", self.alpha, self.beta)
-        for name in ("n_components_hand", "n_components_fingers", "n_components_orientation"):
-            check_candidates("CDS", name, getattr(self, name))
-        for name in ("n_components_inference", "max_components"):
-            v = getattr(self, name)
-            if v is None and name != "max_components":
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"CDS: {name} must be a positive integer"
-                                     f"{'' if name == 'max_components' else ' or None'}, got {v!r}")
-        if not (isinstance(self.reg_covar, (int, float, np.floating)) and np.isfinite(self.reg_covar)
-                and self.reg_covar > 0):
-            raise ParameterError(f"CDS: reg_covar must be a positive number, got {self.reg_covar!r}")
-        for name in ("orientation", "include_perturbed"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise ParameterError(f"CDS: {name} must be True or False, got {getattr(self, name)!r}")
-        options = {} if self.seds_options is None else self.seds_options
-        if not isinstance(options, dict) or set(options) - set(SEDS_OPTIONS):
-            raise ParameterError(f"CDS: seds_options must be a dict with keys among {list(SEDS_OPTIONS)}, "
-                                 f"got {self.seds_options!r}")
-        return dict(options)
+    _parameter_constraints = {
+        "n_components_hand": K_CANDIDATES,
+        "n_components_fingers": K_CANDIDATES,
+        "n_components_inference": [None, *POSITIVE_INT],
+        "n_components_orientation": K_CANDIDATES,
+        "alpha": POSITIVE_REAL,
+        "beta": POSITIVE_REAL,
+        "coupling": [None, Callable()],
+        "orientation": FLAG,
+        "include_perturbed": FLAG,
+        "max_components": POSITIVE_INT,
+        "reg_covar": POSITIVE_REAL,
+        "seds_options": [None, SEDS_OPTION_CONSTRAINTS],
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {
+        "hand_ds_": Nested("SEDS"),
+        "finger_ds_": Nested("SEDS"),
+        "finger_inference_": Nested("AnchoredGaussianMixture"),
+        "orientation_ds_": Optional(Nested("SEDS")),
+        "orientation_inference_": Optional(Nested("AnchoredGaussianMixture")),
+        **JOINT_STATE_SPEC,
+    }
 
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        check_joint_state(params, state)
+        slaves = [("finger", state["finger_ds_"], state["finger_inference_"], state["n_fingers_"])]
+        if state["orientation_dim_"]:
+            slaves.append(("orientation", state["orientation_ds_"], state["orientation_inference_"], 3))
+        elif state["orientation_ds_"] is not None or state["orientation_inference_"] is not None:
+            raise ParameterError("orientation models are given but orientation_dim_ is 0")
+        if state["hand_ds_"].dim != state["hand_dim_"]:
+            raise ParameterError(f"hand_ds_ is {state['hand_ds_'].dim}-D, hand_dim_ is {state['hand_dim_']}")
+        for what, ds, inference, d in slaves:
+            if ds is None or inference is None:
+                raise ParameterError(f"the {what} models are missing")
+            if ds.dim != d or inference.n_inputs != 1 or inference.means_.shape[1] != 1 + d:
+                raise ParameterError(f"the {what} models do not fit {d} {what} dimension(s)")
+
+    # ----------------------------------------------------------------- fitting
     def fit(self, demos: Any) -> CDS:
         """Fit the three (five with orientation) mixtures; returns ``self``.
 
@@ -213,7 +234,8 @@ class CDS(JointLayout, DynamicalSystem):
             Not a ReachGraspDemoSet, only perturbed demos, orientation requested but
             missing, or data the sub-models reject.
         """
-        options = self._check_params()
+        self._validate_params()
+        options = dict(self.seds_options or {})
         demos = training_set("CDS", demos, bool(self.include_perturbed), bool(self.orientation))
         X = demos.demos.positions()
         scale = 2.0 * float(np.max(np.linalg.norm(X, axis=1)))

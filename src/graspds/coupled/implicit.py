@@ -17,11 +17,13 @@ import numpy as np
 
 from ..data import Demo, DemoSet
 from ..ds import GMRDS, SEDS, DynamicalSystem, MixtureDS
-from ..ds.seds_choose_k import check_candidates, fit_seds_choosing_k
+from ..ds.seds_choose_k import K_CANDIDATES, fit_seds_choosing_k
 from ..errors import ParameterError
+from ..fitted_state import Nested
 from ..io import register_model
-from .cds import SEDS_OPTIONS
-from .layout import JointLayout, training_set
+from ..params import FLAG, POSITIVE_INT, RANDOM_STATE, Options
+from .cds import SEDS_OPTION_CONSTRAINTS
+from .layout import JOINT_STATE_SPEC, JointLayout, check_joint_state, training_set
 
 ESTIMATORS = ("seds", "gmr")
 
@@ -78,20 +80,41 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
         self.seds_options = seds_options
         self.random_state = random_state
 
+    _parameter_constraints = {
+        "n_components": K_CANDIDATES,
+        "estimator": [Options(*ESTIMATORS)],
+        "orientation": FLAG,
+        "include_perturbed": FLAG,
+        "max_components": POSITIVE_INT,
+        "seds_options": [None, SEDS_OPTION_CONSTRAINTS],
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {"ds_": Nested("SEDS", "GMRDS"), **JOINT_STATE_SPEC}
+
+    @classmethod
+    def _check_parameter_relations(cls, params: dict[str, Any]) -> None:
+        if params["estimator"] == "gmr":
+            extra = set(params["seds_options"] or {}) - {"reg_covar", "max_iter"}
+            if extra:
+                raise ParameterError(f"ImplicitCouplingDS: seds_options must be a dict with keys among "
+                                     f"['reg_covar', 'max_iter'] for estimator='gmr', got {params['seds_options']!r}")
+            if isinstance(params["n_components"], (list, tuple)):
+                raise ParameterError("ImplicitCouplingDS: candidate n_components (a sequence) need "
+                                     "estimator='seds', got estimator='gmr'")
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        check_joint_state(params, state)
+        if type(state["ds_"]).__name__ != {"seds": "SEDS", "gmr": "GMRDS"}[params["estimator"]]:
+            raise ParameterError(f"ds_ is a {type(state['ds_']).__name__}, estimator is {params['estimator']!r}")
+        if state["ds_"].dim != dims["n"]:
+            raise ParameterError(f"ds_ is {state['ds_'].dim}-D, the joint state has {dims['n']} dimensions")
+
     def _estimator(self) -> Callable[[DemoSet], MixtureDS]:
         """The fitting function of the joint mixture DS: ``fit(joint_demos) -> model``."""
-        if self.estimator not in ESTIMATORS:
-            raise ParameterError(f"ImplicitCouplingDS: estimator must be one of {ESTIMATORS}, got {self.estimator!r}")
+        self._validate_params()
         options = {} if self.seds_options is None else self.seds_options
-        allowed = SEDS_OPTIONS if self.estimator == "seds" else ("reg_covar", "max_iter")
-        if not isinstance(options, dict) or set(options) - set(allowed):
-            raise ParameterError(f"ImplicitCouplingDS: seds_options must be a dict with keys among {list(allowed)} "
-                                 f"for estimator={self.estimator!r}, got {self.seds_options!r}")
-        check_candidates("ImplicitCouplingDS", "n_components", self.n_components)
         if isinstance(self.n_components, (list, tuple)):
-            if self.estimator != "seds":
-                raise ParameterError("ImplicitCouplingDS: candidate n_components (a sequence) need "
-                                     f"estimator='seds', got estimator={self.estimator!r}")
             return partial(fit_seds_choosing_k, self.n_components, max_components=self.max_components,
                            random_state=self.random_state, **options)
         cls = SEDS if self.estimator == "seds" else GMRDS
@@ -110,9 +133,6 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
             As :meth:`graspds.coupled.CDS.fit`.
         """
         fit_joint = self._estimator()
-        for name in ("orientation", "include_perturbed"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise ParameterError(f"ImplicitCouplingDS: {name} must be True or False, got {getattr(self, name)!r}")
         demos = training_set("ImplicitCouplingDS", demos, bool(self.include_perturbed), bool(self.orientation))
         joint = demos.joint_demos()
         d_x = demos.hand_dim

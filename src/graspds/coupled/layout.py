@@ -8,8 +8,37 @@ fingers ``f = fingers - grasp_posture`` (curl units, 0 at the grasp).
 
 from __future__ import annotations
 
+from typing import Any
+
+import numpy as np
+
 from ..data import ReachGraspDemoSet
-from ..errors import DemoError
+from ..errors import DemoError, ParameterError
+from ..fitted_state import Array, Int
+
+JOINT_STATE_SPEC = {
+    "grasp_posture_": Array(("f",)),
+    "grasp_quat_": Array((4,)),
+    "hand_dim_": Int(minimum=1),
+    "orientation_dim_": Int(),
+    "n_fingers_": Int(dim="f", minimum=1),
+    "attractor_": Array(("n",)),
+}
+"""State entries of the joint layout, in the ``_state_spec`` of the models mixing in :class:`JointLayout`."""
+
+
+def check_joint_state(params: dict[str, Any], state: dict[str, Any]) -> None:
+    """ParameterError unless a loaded layout state agrees with itself and ``params``:
+    ``orientation_dim_`` 3 with orientation (else 0), ``attractor_`` zeros of length
+    ``hand_dim_ + orientation_dim_ + n_fingers_``, a unit ``grasp_quat_``."""
+    if state["orientation_dim_"] != (3 if params["orientation"] else 0):
+        raise ParameterError(f"orientation_dim_={state['orientation_dim_']} does not match "
+                             f"orientation={params['orientation']}")
+    n = state["hand_dim_"] + state["orientation_dim_"] + state["n_fingers_"]
+    if state["attractor_"].shape != (n,) or np.any(state["attractor_"] != 0):
+        raise ParameterError(f"attractor_ must be {n} zeros (hand, orientation and finger dimensions)")
+    if not np.isclose(np.linalg.norm(state["grasp_quat_"]), 1.0, atol=1e-6):
+        raise ParameterError("grasp_quat_ must be a unit quaternion")
 
 
 class JointLayout:

@@ -27,7 +27,9 @@ from ..base import Model
 from ..data import Demo, ReachGraspDemoSet
 from ..data.reach_grasp_demos import pre_perturbation_speed
 from ..errors import ConvergenceWarning, DemoError, ParameterError
+from ..fitted_state import Array, Real
 from ..io import register_model
+from ..params import POSITIVE_REAL
 from .algorithm import replay_fingers, substep_count
 from .cds import CDS, check_gains
 
@@ -239,6 +241,9 @@ class CouplingFromHandSpeed(Model):
     """
 
     _fitted_attributes = ("alpha_coef_", "beta_coef_", "alpha_r_", "beta_r_")
+    _parameter_constraints = {"floor": POSITIVE_REAL}
+    _state_spec = {"alpha_coef_": Array((2,)), "beta_coef_": Array((2,)),
+                   "alpha_r_": Real(finite=False), "beta_r_": Real(finite=False)}
 
     def __init__(self, floor: float = 1e-3) -> None:
         self.floor = floor
@@ -252,8 +257,7 @@ class CouplingFromHandSpeed(Model):
             Arrays of different lengths, fewer than 2 trials, non-finite values, all
             speeds equal, ``alpha``/``beta`` <= 0, or a bad ``floor``.
         """
-        if not (isinstance(self.floor, (int, float, np.floating)) and np.isfinite(self.floor) and self.floor > 0):
-            raise ParameterError(f"CouplingFromHandSpeed: floor must be a number > 0, got {self.floor!r}")
+        self._validate_params()
         v, a, b = (np.asarray(z, dtype=np.float64).reshape(-1) for z in (hand_speed, alpha, beta))
         if not (v.size == a.size == b.size) or v.size < 2:
             raise ParameterError(f"CouplingFromHandSpeed.fit: need n >= 2 trials with one speed, alpha and beta "

@@ -15,9 +15,12 @@ import numpy as np
 
 from ..data import DemoSet
 from ..errors import DemoError, ParameterError
+from ..fitted_state import Array, Int
 from ..io import register_model
 from ..mixtures import GMR, GaussianMixture
 from ..mixtures._gmr_kernels import conditional_mean_many, conditional_mean_one, pack_conditional
+from ..mixtures.gmm import check_mixture
+from ..params import NON_NEGATIVE_REAL, POSITIVE_INT, RANDOM_STATE
 from .base import DynamicalSystem
 
 
@@ -88,6 +91,21 @@ class MixtureDS(DynamicalSystem):
     """
 
     _fitted_attributes = ("priors_", "means_", "covariances_", "attractor_", "n_components_")
+    _state_spec = {
+        "priors_": Array(("K",)),
+        "means_": Array(("K", "2*d")),
+        "covariances_": Array(("K", "2*d", "2*d")),
+        "attractor_": Array(("d",)),
+        "n_components_": Int(dim="K", minimum=1),
+    }
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        check_mixture(state["priors_"], state["covariances_"])
+        K, n = dims["K"], params["n_components"]
+        if K > (params["max_components"] if n is None else n):
+            raise ParameterError(f"the mixture has {K} components; n_components={n!r} and "
+                                 f"max_components={params['max_components']} allow fewer")
 
     def _set_mixture(self, priors: np.ndarray, means: np.ndarray, covariances: np.ndarray,
                      attractor: np.ndarray) -> None:
@@ -147,13 +165,8 @@ class MixtureDS(DynamicalSystem):
         return conditional_mean_one(state, field)
 
 
-def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:
-    """Validate ``n_components`` (int or None) and ``max_components`` against ``n_samples``."""
-    for name, v, allow_none in (("n_components", n_components, True), ("max_components", max_components, False)):
-        if v is None and allow_none:
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ParameterError(f"{owner}: {name} must be a positive integer{' or None' if allow_none else ''}, got {v!r}")
+def check_n_components(owner: str, n_components: int | None, n_samples: int) -> None:
+    """DemoError when ``n_samples`` are fewer than a given ``n_components`` (validated)."""
     if n_components is not None and n_samples < n_components:
         raise DemoError(f"{owner}.fit: {n_samples} samples are too few for n_components={n_components} "
                         f"(need at least {n_components}); lower n_components or add demonstrations")
@@ -193,6 +206,15 @@ class GMRDS(MixtureDS):
     n_components_ : int
     """
 
+    _parameter_constraints = {
+        "n_components": [None, *POSITIVE_INT],
+        "max_components": POSITIVE_INT,
+        "reg_covar": NON_NEGATIVE_REAL,
+        "max_iter": POSITIVE_INT,
+        "n_init": POSITIVE_INT,
+        "random_state": RANDOM_STATE,
+    }
+
     def __init__(self, n_components: int | None = None, *, max_components: int = 10,
                  reg_covar: float = 1e-4, max_iter: int = 200, n_init: int = 1,
                  random_state: Any = None) -> None:
@@ -214,8 +236,9 @@ class GMRDS(MixtureDS):
         ParameterError
             A bad hyper-parameter.
         """
+        self._validate_params()
         X, V, attractor = training_data("GMRDS", demos, Xdot)
-        check_n_components("GMRDS", self.n_components, self.max_components, X.shape[0])
+        check_n_components("GMRDS", self.n_components, X.shape[0])
         scaling = DataScaling("GMRDS", X, V, attractor)
         gmm = GaussianMixture("bic" if self.n_components is None else self.n_components,
                               max_components=self.max_components, reg_covar=self.reg_covar,

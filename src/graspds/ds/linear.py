@@ -7,7 +7,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..fitted_state import Array
 from ..io import register_model
+from ..params import FLAG, ArrayLike
 from .base import DynamicalSystem
 
 
@@ -30,6 +32,8 @@ class LinearDS(DynamicalSystem):
     """
 
     _fitted_attributes = ("A_", "attractor_")
+    _parameter_constraints = {"A": [None, ArrayLike(ndim=2)], "x_star": [None, ArrayLike(ndim=1)], "stable": FLAG}
+    _state_spec = {"A_": Array(("d", "d")), "attractor_": Array(("d",))}
 
     def __init__(self, A: Any = None, x_star: Any = None, stable: bool = True) -> None:
         self.A = A
@@ -67,6 +71,7 @@ class LinearDS(DynamicalSystem):
         clipped to ``<= -1e-6`` (the skew part is kept), which makes ``A + A^T``
         negative definite.
         """
+        self._validate_params()
         X = np.asarray(X, dtype=np.float64)
         V = np.asarray(Xdot, dtype=np.float64)
         if X.ndim != 2 or X.shape != V.shape or X.shape[0] < X.shape[1]:

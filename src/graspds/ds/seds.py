@@ -10,11 +10,13 @@ from threadpoolctl import threadpool_limits
 
 from ..data import DemoSet
 from ..errors import ParameterError
+from ..fitted_state import Flag, Int, Real
 from ..io import register_model
 from ..mixtures import GaussianMixture
 from ..mixtures.gaussian import inverse_cholesky
 from ..mixtures.gmr import joint_from_conditional
 from ..mixtures.moments import residual_covariances
+from ..params import POSITIVE_INT, POSITIVE_REAL, RANDOM_STATE, Options
 from .gmrds import DataScaling, MixtureDS, check_n_components, training_data
 from .seds_kernels import COMPILED_OBJECTIVES
 from .seds_objectives import input_responsibilities
@@ -96,6 +98,18 @@ class SEDS(MixtureDS):
     """
 
     _fitted_attributes = MixtureDS._fitted_attributes + ("loss_", "n_iter_", "converged_")
+    _parameter_constraints = {
+        "n_components": [None, *POSITIVE_INT],
+        "objective": [Options(*sorted(COMPILED_OBJECTIVES))],
+        "max_components": POSITIVE_INT,
+        "reg_covar": POSITIVE_REAL,
+        "stability_margin": POSITIVE_REAL,
+        "max_iter": POSITIVE_INT,
+        "tol": POSITIVE_REAL,
+        "n_init": POSITIVE_INT,
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {**MixtureDS._state_spec, "loss_": Real(finite=False), "n_iter_": Int(), "converged_": Flag()}
 
     def __init__(self, n_components: int | None = None, *, objective: str = "mse",
                  max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 2e-2,
@@ -110,19 +124,6 @@ class SEDS(MixtureDS):
         self.n_init = n_init
         self.random_state = random_state
 
-    def _check_params(self, n_samples: int) -> None:
-        if self.objective not in COMPILED_OBJECTIVES:
-            raise ParameterError(f"SEDS: objective must be one of {sorted(COMPILED_OBJECTIVES)}, got {self.objective!r}")
-        check_n_components("SEDS", self.n_components, self.max_components, n_samples)
-        for name in ("reg_covar", "stability_margin", "tol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
-                raise ParameterError(f"SEDS: {name} must be a positive number, got {v!r}")
-        for name in ("max_iter", "n_init"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"SEDS: {name} must be a positive integer, got {v!r}")
-
     def fit(self, demos: Any, Xdot: Any = None) -> SEDS:
         """Fit on a :class:`graspds.data.DemoSet`, or on ``X (N, d)``, ``Xdot (N, d)``
         with the attractor at the origin; returns ``self``.
@@ -134,8 +135,9 @@ class SEDS(MixtureDS):
         ParameterError
             A bad hyper-parameter.
         """
+        self._validate_params()
         X, V, attractor = training_data("SEDS", demos, Xdot)
-        self._check_params(X.shape[0])
+        check_n_components("SEDS", self.n_components, X.shape[0])
         with threadpool_limits(limits=1, user_api="blas"):  # tiny matrices: BLAS threads only cost
             self._fit(X, V, attractor, demos if isinstance(demos, DemoSet) else None)
         return self

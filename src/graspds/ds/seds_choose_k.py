@@ -11,26 +11,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
-
 from ..data import DemoSet
-from ..errors import ParameterError
+from ..params import POSITIVE_INT, IntSequence, validate_parameters
 from .seds import SEDS
 from .reproduction import reproduction_error
 
 
+K_CANDIDATES = [None, *POSITIVE_INT, IntSequence(1)]
+"""Constraint (:mod:`graspds.params`) of a number of SEDS Gaussians: None (BIC), one
+``K`` or a sequence of distinct candidates for :func:`fit_seds_choosing_k`."""
+
+
 def check_candidates(owner: str, name: str, value: Any) -> None:
-    """ParameterError unless ``value`` is None, a positive int or a non-empty sequence
-    of distinct positive ints (candidate ``K``)."""
-    if value is None:
-        return
-    values = list(value) if isinstance(value, (list, tuple)) else [value]
-    ok = len(values) > 0 and len(set(values)) == len(values) and all(
-        not isinstance(v, bool) and isinstance(v, (int, np.integer)) and v >= 1 for v in values)
-    if not ok:
-        raise ParameterError(f"{owner}: {name} must be a positive integer, None (BIC) or a sequence "
-                             f"of distinct positive integers (candidates chosen by reproduction "
-                             f"error), got {value!r}")
+    """ParameterError naming ``name`` unless ``value`` satisfies :data:`K_CANDIDATES`."""
+    validate_parameters(owner, {name: K_CANDIDATES}, {name: value})
 
 
 def fit_seds_choosing_k(n_components: int | Sequence[int] | None, demos: DemoSet,

@@ -88,6 +88,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io import register_model
+from ..params import NON_NEGATIVE_REAL, POSITIVE_INT
 from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from .gmm import GaussianMixture, as_samples
 from .gmr import GMR, joint_from_conditional
@@ -205,6 +206,18 @@ class AnchoredGaussianMixture(GaussianMixture):
         self.n_inputs = n_inputs
         self.noise_prior = noise_prior
 
+    _parameter_constraints = {
+        **GaussianMixture._parameter_constraints,
+        "n_inputs": POSITIVE_INT,
+        "noise_prior": NON_NEGATIVE_REAL,
+    }
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        super()._check_state_relations(params, state, dims)
+        if not params["n_inputs"] < dims["D"]:
+            raise ParameterError(f"n_inputs={params['n_inputs']} must be below the mixture's {dims['D']} dimensions")
+
     def fit(self, X: Any) -> AnchoredGaussianMixture:
         """Fit to samples ``X`` ``(n, D)`` whose first ``n_inputs`` columns are ``u``;
         returns ``self``.
@@ -215,14 +228,12 @@ class AnchoredGaussianMixture(GaussianMixture):
             On a bad hyper-parameter (including ``n_inputs`` not in ``1..D-1``),
             non-finite samples, or fewer samples than components.
         """
+        self._validate_params()
         p = self.n_inputs
         X = as_samples(X, "AnchoredGaussianMixture.fit")
-        if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or not 1 <= p < X.shape[1]:
+        if not p < X.shape[1]:
             raise ParameterError(f"AnchoredGaussianMixture: n_inputs must be an integer in 1..{X.shape[1] - 1} "
                                  f"(the samples have {X.shape[1]} columns), got {p!r}")
-        nu = self.noise_prior
-        if isinstance(nu, bool) or not isinstance(nu, (int, float, np.floating)) or not (np.isfinite(nu) and nu >= 0):
-            raise ParameterError(f"AnchoredGaussianMixture: noise_prior must be a number >= 0, got {nu!r}")
         return super().fit(X)
 
     def _n_parameters(self, K: int, D: int) -> int:

@@ -10,7 +10,17 @@ from threadpoolctl import threadpool_limits
 
 from ..base import Model
 from ..errors import ConvergenceWarning, ParameterError
+from ..fitted_state import Array, Flag, Int, Optional, Real
 from ..io import register_model
+from ..params import (
+    NON_NEGATIVE_REAL,
+    POSITIVE_INT,
+    POSITIVE_REAL,
+    RANDOM_STATE,
+    Integral,
+    Interval,
+    Options,
+)
 from .gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from .kmeans import kmeans_labels
 from .moments import component_counts, weighted_covariances
@@ -27,6 +37,19 @@ def as_samples(X: Any, owner: str, n_features: int | None = None) -> np.ndarray:
     if bad.any():
         raise ParameterError(f"{owner}: sample {int(np.argmax(bad))} contains NaN or inf")
     return A
+
+
+def check_mixture(weights: np.ndarray, covariances: np.ndarray) -> None:
+    """ParameterError unless ``weights (K,)`` are >= 0 summing to 1 and every
+    covariance of ``covariances (K, D, D)`` is symmetric positive definite."""
+    if np.any(weights < 0) or not np.isclose(weights.sum(), 1.0, rtol=0, atol=1e-6):
+        raise ParameterError("mixture weights must be >= 0 and sum to 1")
+    if not np.allclose(covariances, covariances.transpose(0, 2, 1), rtol=1e-8, atol=0):
+        raise ParameterError("mixture covariances must be symmetric")
+    try:
+        np.linalg.cholesky(covariances)
+    except np.linalg.LinAlgError:
+        raise ParameterError("mixture covariances must be positive definite") from None
 
 
 def _log_joint(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covs: np.ndarray) -> np.ndarray:
@@ -103,25 +126,35 @@ class GaussianMixture(Model):
         self.n_init = n_init
         self.random_state = random_state
 
+    _parameter_constraints = {
+        "n_components": [Interval(Integral, 1, None), Options("bic")],
+        "max_components": POSITIVE_INT,
+        "reg_covar": NON_NEGATIVE_REAL,
+        "tol": POSITIVE_REAL,
+        "max_iter": POSITIVE_INT,
+        "n_init": POSITIVE_INT,
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {
+        "weights_": Array(("K",)),
+        "means_": Array(("K", "D")),
+        "covariances_": Array(("K", "D", "D")),
+        "n_components_": Int(dim="K", minimum=1),
+        "converged_": Flag(),
+        "n_iter_": Int(),
+        "lower_bound_": Real(finite=False),
+        "bic_scores_": Optional(Array((None,), finite=False)),
+    }
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        check_mixture(state["weights_"], state["covariances_"])
+        K, n = dims["K"], params["n_components"]
+        if K > (params["max_components"] if n == "bic" else n):
+            raise ParameterError(f"the mixture has {K} components; n_components={n!r} and "
+                                 f"max_components={params['max_components']} allow fewer")
+
     # ----------------------------------------------------------------- fitting
-    def _check_params(self) -> None:
-        def positive_int(name: str) -> None:
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"GaussianMixture: {name} must be a positive integer, got {v!r}")
-
-        if self.n_components != "bic":
-            if isinstance(self.n_components, str):
-                raise ParameterError(
-                    f"GaussianMixture: n_components must be a positive integer or 'bic', got {self.n_components!r}")
-            positive_int("n_components")
-        for name in ("max_components", "max_iter", "n_init"):
-            positive_int(name)
-        if not (np.isfinite(self.reg_covar) and self.reg_covar >= 0):
-            raise ParameterError(f"GaussianMixture: reg_covar must be >= 0, got {self.reg_covar!r}")
-        if not (np.isfinite(self.tol) and self.tol > 0):
-            raise ParameterError(f"GaussianMixture: tol must be > 0, got {self.tol!r}")
-
     def _m_step(self, X: np.ndarray, resp: np.ndarray, state: Any
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
         """M-step hook of the EM driver :meth:`_em_run`.
@@ -178,7 +211,7 @@ class GaussianMixture(Model):
             On a bad hyper-parameter, non-finite samples, or fewer samples than
             components.
         """
-        self._check_params()
+        self._validate_params()
         X = as_samples(X, "GaussianMixture.fit")
         n = X.shape[0]
         rng = np.random.default_rng(self.random_state)

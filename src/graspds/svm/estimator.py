@@ -19,7 +19,19 @@ import numpy as np
 
 from ..base import Model
 from ..errors import ConvergenceWarning, ParameterError
+from ..fitted_state import AnyOf, Array, Int, ListOf, Real, Text
 from ..io import register_model
+from ..params import (
+    FLAG,
+    POSITIVE_INT,
+    POSITIVE_REAL,
+    RANDOM_STATE,
+    ArrayLike,
+    Interval,
+    Items,
+    Options,
+)
+from ..params import Real as RealNumber
 from . import jit_kernels
 from .constraints import (
     ConstraintSet,
@@ -38,12 +50,14 @@ from .dual import (
     objective,
     row_gradient,
 )
-from .kernels import make_kernel
+from .kernels import KERNELS, make_kernel
 from .qp import solve_qp
 from .smo import CONVERGED, DIVERGED, solve_smo
 
 SET_TYPES = (ValueInequality, ValueEquality, GradientInequality, GradientEquality)
 SOLVERS = ("smo", "qp")
+NU = [Interval(RealNumber, 0, 1, closed="right")]
+"""A nu of Eq. (4.19): a number in (0, 1]."""
 DIVERGE_LIMIT = 1e10
 """SMO stops when a multiplier exceeds this: the hard constraints of its set cannot be met."""
 
@@ -135,6 +149,45 @@ class GradientSVM(Model):
         "n_features_in_",
     )
 
+    _parameter_constraints = {
+        "kernel": [Options(*KERNELS)],
+        "gamma": POSITIVE_REAL,
+        "degree": POSITIVE_INT,
+        "coef0": [Interval(RealNumber, None, None)],
+        "fit_bias": FLAG,
+        "bias": [Interval(RealNumber, None, None)],
+        "solver": [Options(*SOLVERS)],
+        "tol": POSITIVE_REAL,
+        "max_iter": [None, *POSITIVE_INT],
+        "nu": [None, *NU, Items([None, *NU, ArrayLike(ndim=1)])],
+        "warm_start": FLAG,
+        "cache_size": POSITIVE_REAL,
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {
+        "bias_": Real(),
+        "dual_objective_": Real(finite=False),
+        "n_iter_": Int(),
+        "kkt_gap_": Real(finite=False),
+        "dual_coef_": ListOf(AnyOf(Array((None,)), Array((None, "d"))), "S"),
+        "support_": ListOf(Array((None,), "int64"), "S"),
+        "n_support_": ListOf(Int(), "S"),
+        "n_dropped_": ListOf(Int(), "S"),
+        "sv_points_": Array(("B", "d")),
+        "sv_directions_": Array(("B", "d")),
+        "sv_is_value_": Array(("B",), "bool"),
+        "sv_coef_": Array(("B",)),
+        "sv_set_": Array(("B",), "int64"),
+        "set_kinds_": ListOf(Text(tuple(t.__name__ for t in SET_TYPES)), "S"),
+        "n_features_in_": Int(dim="d", minimum=1),
+    }
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        sv_set = state["sv_set_"]
+        if sv_set.size and (sv_set.min() < 0 or sv_set.max() >= dims["S"]):
+            raise ParameterError(f"sv_set_ must index the {dims['S']} constraint sets")
+
     def __init__(
         self,
         kernel: str = "rbf",
@@ -203,18 +256,6 @@ class GradientSVM(Model):
             raise ParameterError(f"nu has {len(nus)} entries but fit got {n_sets} constraint sets")
         return nus
 
-    def _check_params(self) -> None:
-        if self.solver not in SOLVERS:
-            raise ParameterError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        if not (np.isfinite(self.tol) and self.tol > 0):
-            raise ParameterError(f"tol must be a positive number, got {self.tol}")
-        if self.max_iter is not None and (int(self.max_iter) != self.max_iter or self.max_iter < 1):
-            raise ParameterError(f"max_iter must be a positive integer or None, got {self.max_iter!r}")
-        if not (np.isfinite(self.cache_size) and self.cache_size > 0):
-            raise ParameterError(f"cache_size must be a positive number of MB, got {self.cache_size}")
-        if not np.isfinite(float(self.bias)):
-            raise ParameterError(f"bias must be finite, got {self.bias}")
-
     def fit(self, sets: Sequence[ConstraintSet]) -> GradientSVM:
         """Learn h from a list of constraint sets (any combination of the four kinds).
 
@@ -230,7 +271,7 @@ class GradientSVM(Model):
             The solver stopped on its iteration limit; the message names the set with
             the largest remaining KKT violation.
         """
-        self._check_params()
+        self._validate_params()
         kern = make_kernel(self.kernel, self.gamma, self.degree, self.coef0)
         sets = self._validated_sets(sets)
         problem = build_dual(sets, self._nus(len(sets)), self.fit_bias, self.bias)

@@ -159,7 +159,8 @@ class GradientSVM(Model):
         "solver": [Options(*SOLVERS)],
         "tol": POSITIVE_REAL,
         "max_iter": [None, *POSITIVE_INT],
-        "nu": [None, *NU, Items([None, *NU, ArrayLike(ndim=1)])],
+        # per-set entries: their range (0, 1] is checked by build_dual, which names the set
+        "nu": [None, *NU, Items([None, Interval(RealNumber, None, None), ArrayLike(ndim=1)])],
         "warm_start": FLAG,
         "cache_size": POSITIVE_REAL,
         "random_state": RANDOM_STATE,

@@ -176,7 +176,8 @@ class NpzArchive:
         except self.error:
             raise
         except Exception as exc:  # noqa: BLE001 - header text is parsed by ast/numpy
-            raise self.fail(f"member {info.filename!r} has an unreadable .npy header ({_reason(exc)})") from None
+            raise self.fail(f"member {info.filename!r} is corrupted or has an unreadable .npy header "
+                            f"({_reason(exc)})") from None
         self._check_declared(info, shape, dtype)
         nbytes = _product(shape) * dtype.itemsize
         if nbytes != info.file_size - offset:

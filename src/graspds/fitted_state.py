@@ -45,12 +45,15 @@ class Spec:
         raise NotImplementedError
 
 
-def _bind(name: str, axis: int, dim: Dim, n: int, dims: dict[str, int]) -> None:
+def _bind(name: str, axis: int | None, dim: Dim, n: int, dims: dict[str, int]) -> None:
+    """Bind or check dimension ``dim`` against ``n``: the length of ``name`` along
+    ``axis``, or the value of ``name`` itself when ``axis`` is None."""
     if dim is None:
         return
+    what = f"{name} is {n}" if axis is None else f"{name} has length {n} along axis {axis}"
     if isinstance(dim, int):
         if n != dim:
-            raise ParameterError(f"{name} has length {n} along axis {axis}, expected {dim}")
+            raise ParameterError(f"{what}, expected {dim}")
         return
     factor, symbol = 1, dim
     m = _SCALED.match(dim)
@@ -58,11 +61,10 @@ def _bind(name: str, axis: int, dim: Dim, n: int, dims: dict[str, int]) -> None:
         factor, symbol = int(m.group(1)), m.group(2)
     if symbol not in dims:
         if n % factor:
-            raise ParameterError(f"{name} has length {n} along axis {axis}, expected a multiple of {factor}")
+            raise ParameterError(f"{what}, expected a multiple of {factor}")
         dims[symbol] = n // factor
     elif n != factor * dims[symbol]:
-        raise ParameterError(f"{name} has length {n} along axis {axis}, expected {dim} = "
-                             f"{factor * dims[symbol]} (from the other arrays)")
+        raise ParameterError(f"{what}, expected {dim} = {factor * dims[symbol]} (from the other entries)")
 
 
 def _kind(value: Any) -> str:
@@ -106,7 +108,7 @@ class Int(Spec):
         if value < self.minimum:
             raise ParameterError(f"{name} must be >= {self.minimum}, got {value}")
         if self.dim is not None:
-            _bind(name, 0, self.dim, int(value), dims)
+            _bind(name, None, self.dim, int(value), dims)
         return int(value)
 
 

@@ -226,7 +226,7 @@ class _Decoder:
         try:
             cls.validate_parameters(params)
         except GraspdsError as exc:
-            raise self.fail(f"invalid {name} parameter: {exc}") from None
+            raise self.fail(f"invalid parameter: {exc}") from None
         state = {k: self.value(v, f"{at}/state/{k}") for k, v in node["state"].items()}
         try:
             state = cls.check_state(params, state, self.read)

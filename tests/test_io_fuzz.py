@@ -5,12 +5,20 @@ refused with ModelFileError; never another exception, never more than a bounded
 amount of memory."""
 
 import json
-import tracemalloc
 from datetime import timedelta
 
 import numpy as np
 import pytest
-from file_mutations import FUZZ_EXAMPLES, forged_npy, mutated_archive, npy_bytes, npy_parts, read_members, zip_bytes
+from file_mutations import (
+    FUZZ_EXAMPLES,
+    forged_npy,
+    load_refusing,
+    mutated_archive,
+    npy_bytes,
+    npy_parts,
+    read_members,
+    zip_bytes,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -26,8 +34,6 @@ from graspds.model_header import HEADER_KEY
 from graspds.svm import GradientSVM
 from graspds.svm.constraints import GradientInequality, ValueInequality
 
-MEMORY_BOUND = 64 * 2**20
-"""Peak traced allocation of one load (the files are a few kB to a few hundred kB)."""
 SMALL_SEDS = dict(n_init=1, max_iter=30)
 CLASSES = ["LinearDS", "GaussianMixture", "AnchoredGaussianMixture", "GMRDS", "SEDS", "CouplingFromHandSpeed",
            "CDS", "ImplicitCouplingDS", "GradientSVM"]
@@ -117,16 +123,9 @@ def test_every_registered_class_constrains_every_parameter_and_state_entry():
 
 
 def _load_checked(path):
-    """Load under tracemalloc; return the model or None (refused); re-raise anything else."""
-    tracemalloc.start()
-    try:
-        model = graspds.load(path)
-    except ModelFileError:
-        model = None
-    finally:
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-    assert peak < MEMORY_BOUND, f"load allocated {peak / 2**20:.1f} MB"
+    """Load under the memory bound; the model or None (refused); anything else propagates.
+    A loaded model has valid parameters and answers a query."""
+    model = load_refusing(graspds.load, path, ModelFileError)
     if model is not None:
         assert isinstance(model, Model)
         type(model).validate_parameters(model.get_params(deep=False))

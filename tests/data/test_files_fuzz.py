@@ -4,12 +4,11 @@ byte flips, truncation; CSV cells, lines, headers, metadata and encoding), eithe
 loads or is refused with DemoError; never another exception, never more than a
 bounded amount of memory."""
 
-import tracemalloc
 from datetime import timedelta
 
 import numpy as np
 import pytest
-from file_mutations import FUZZ_EXAMPLES, forged_npy, mutated_archive, mutated_text, npy_parts, read_members, zip_bytes
+from file_mutations import FUZZ_EXAMPLES, forged_npy, load_refusing, mutated_archive, mutated_text, npy_parts, read_members, zip_bytes
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -25,10 +24,6 @@ from graspds.data import (
     save_reach_grasp,
 )
 from graspds.errors import DemoError
-
-MEMORY_BOUND = 64 * 2**20
-"""Peak traced allocation of one load (the files are a few kB)."""
-
 
 def _demos():
     demos = []
@@ -68,40 +63,18 @@ def files(tmp_path_factory):
     })
 
 
-def _load_checked(loader, path):
-    tracemalloc.start()
-    try:
-        loader(path)
-    except DemoError:
-        pass
-    finally:
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-    assert peak < MEMORY_BOUND, f"loading allocated {peak / 2**20:.1f} MB"
-
-
-FUZZ = settings(max_examples=FUZZ_EXAMPLES, deadline=timedelta(seconds=10),
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-
-
-@pytest.mark.parametrize("kind", ["npz", "reach_grasp_npz"])
-@FUZZ
+@pytest.mark.parametrize("kind", ["npz", "csv", "reach_grasp_npz", "reach_grasp_csv"])
+@settings(max_examples=FUZZ_EXAMPLES, deadline=timedelta(seconds=10),
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
-def test_damaged_npz_demo_files_only_raise_demo_error(kind, files, tmp_path, data):
+def test_damaged_demo_files_only_raise_demo_error(kind, files, tmp_path, data):
     loader, path = files[kind]
-    damaged = tmp_path / "damaged.npz"
-    damaged.write_bytes(data.draw(mutated_archive(read_members(path))))
-    _load_checked(loader, damaged)
-
-
-@pytest.mark.parametrize("kind", ["csv", "reach_grasp_csv"])
-@FUZZ
-@given(data=st.data())
-def test_damaged_csv_demo_files_only_raise_demo_error(kind, files, tmp_path, data):
-    loader, path = files[kind]
-    damaged = tmp_path / "damaged.csv"
-    damaged.write_bytes(data.draw(mutated_text(path.read_text())))
-    _load_checked(loader, damaged)
+    damaged = tmp_path / f"damaged{path.suffix}"
+    if path.suffix == ".npz":
+        damaged.write_bytes(data.draw(mutated_archive(read_members(path))))
+    else:
+        damaged.write_bytes(data.draw(mutated_text(path.read_text())))
+    load_refusing(loader, damaged, DemoError)
 
 
 def test_declared_enormous_shape_in_a_demo_file_is_refused(files, tmp_path):

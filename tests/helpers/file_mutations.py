@@ -13,6 +13,7 @@ import io
 import json
 import os
 import struct
+import tracemalloc
 import warnings
 import zipfile
 
@@ -36,6 +37,24 @@ json_values = st.recursive(
     | st.builds(lambda v: {"__dict__": v}, st.dictionaries(st.text(max_size=6), inner, max_size=3)),
     max_leaves=8,
 )
+
+
+MEMORY_BOUND = 64 * 2**20
+"""Peak traced allocation allowed to one load of a damaged file (the files are kB)."""
+
+
+def load_refusing(load, path, error: type[Exception]):
+    """``load(path)``, or None when it raises ``error``; any other exception propagates.
+    Asserts that the call's peak traced allocation stays below :data:`MEMORY_BOUND`."""
+    tracemalloc.start()
+    try:
+        return load(path)
+    except error:
+        return None
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        assert peak < MEMORY_BOUND, f"loading {path} allocated {peak / 2**20:.1f} MB"
 
 
 def npy_bytes(array: np.ndarray) -> bytes:

@@ -4,6 +4,7 @@ truncation, member renames), either loads as a model with valid parameters or is
 refused with ModelFileError; never another exception, never more than a bounded
 amount of memory."""
 
+import functools
 import json
 from datetime import timedelta
 
@@ -69,6 +70,7 @@ def _svm():
     return GradientSVM(gamma=0.5).fit([ValueInequality(P, y, C=1.0), GradientInequality(G, G, C=1.0)])
 
 
+@functools.lru_cache(maxsize=1)
 def _models():
     X, V = _spiral()
     u = np.linspace(0.0, 1.0, 50)

@@ -103,9 +103,9 @@ class MixtureDS(DynamicalSystem):
     def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
         check_mixture(state["priors_"], state["covariances_"])
         K, n = dims["K"], params["n_components"]
-        if K > (params["max_components"] if n is None else n):
-            raise ParameterError(f"the mixture has {K} components; n_components={n!r} and "
-                                 f"max_components={params['max_components']} allow fewer")
+        if (K > params["max_components"]) if n is None else K != n:
+            raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
+                                 f"(max_components={params['max_components']})")
 
     def _set_mixture(self, priors: np.ndarray, means: np.ndarray, covariances: np.ndarray,
                      attractor: np.ndarray) -> None:

@@ -150,9 +150,9 @@ class GaussianMixture(Model):
     def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
         check_mixture(state["weights_"], state["covariances_"])
         K, n = dims["K"], params["n_components"]
-        if K > (params["max_components"] if n == "bic" else n):
-            raise ParameterError(f"the mixture has {K} components; n_components={n!r} and "
-                                 f"max_components={params['max_components']} allow fewer")
+        if (K > params["max_components"]) if n == "bic" else K != n:
+            raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
+                                 f"(max_components={params['max_components']})")
 
     # ----------------------------------------------------------------- fitting
     def _m_step(self, X: np.ndarray, resp: np.ndarray, state: Any

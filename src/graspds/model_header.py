@@ -23,7 +23,7 @@ HEADER_KEY = "__graspds_header__"
 MAX_HEADER_BYTES = 4 * 2**20
 """Largest JSON header read (arrays are separate members; real headers are a few kB)."""
 MAX_HEADER_DEPTH = 64
-"""Deepest bracket nesting read (a CDS with nested SEDS models nests about 12 deep)."""
+"""Deepest bracket nesting read (a CDS file, with its nested SEDS and mixture models, nests 7 deep)."""
 
 def nesting_depth(text: bytes) -> int:
     """Deepest nesting of ``[``/``{`` in JSON ``text``, ignoring brackets inside strings.

@@ -238,6 +238,10 @@ POSITIVE_REAL = [Interval(Real, 0, None, closed="neither")]
 """A finite number > 0 (tolerances, gains, regularisation)."""
 NON_NEGATIVE_REAL = [Interval(Real, 0, None)]
 """A finite number >= 0."""
+FINITE_REAL = [Interval(Real, None, None)]
+"""Any finite number."""
+UNIT_INTERVAL = [Interval(Real, 0, 1, closed="right")]
+"""A number in (0, 1] (e.g. the nu of a nu-SVM, thesis Eq. (4.19))."""
 FLAG = [Boolean()]
 """True or False."""
 

@@ -22,16 +22,16 @@ from ..errors import ConvergenceWarning, ParameterError
 from ..fitted_state import AnyOf, Array, Int, ListOf, Real, Text
 from ..io import register_model
 from ..params import (
+    FINITE_REAL,
     FLAG,
     POSITIVE_INT,
     POSITIVE_REAL,
     RANDOM_STATE,
     ArrayLike,
-    Interval,
     Items,
     Options,
+    UNIT_INTERVAL,
 )
-from ..params import Real as RealNumber
 from . import jit_kernels
 from .constraints import (
     ConstraintSet,
@@ -56,8 +56,6 @@ from .smo import CONVERGED, DIVERGED, solve_smo
 
 SET_TYPES = (ValueInequality, ValueEquality, GradientInequality, GradientEquality)
 SOLVERS = ("smo", "qp")
-NU = [Interval(RealNumber, 0, 1, closed="right")]
-"""A nu of Eq. (4.19): a number in (0, 1]."""
 DIVERGE_LIMIT = 1e10
 """SMO stops when a multiplier exceeds this: the hard constraints of its set cannot be met."""
 
@@ -153,14 +151,14 @@ class GradientSVM(Model):
         "kernel": [Options(*KERNELS)],
         "gamma": POSITIVE_REAL,
         "degree": POSITIVE_INT,
-        "coef0": [Interval(RealNumber, None, None)],
+        "coef0": FINITE_REAL,
         "fit_bias": FLAG,
-        "bias": [Interval(RealNumber, None, None)],
+        "bias": FINITE_REAL,
         "solver": [Options(*SOLVERS)],
         "tol": POSITIVE_REAL,
         "max_iter": [None, *POSITIVE_INT],
         # per-set entries: their range (0, 1] is checked by build_dual, which names the set
-        "nu": [None, *NU, Items([None, Interval(RealNumber, None, None), ArrayLike(ndim=1)])],
+        "nu": [None, *UNIT_INTERVAL, Items([None, *FINITE_REAL, ArrayLike(ndim=1)])],
         "warm_start": FLAG,
         "cache_size": POSITIVE_REAL,
         "random_state": RANDOM_STATE,

@@ -131,11 +131,17 @@ def _load_checked(path):
     if model is not None:
         assert isinstance(model, Model)
         type(model).validate_parameters(model.get_params(deep=False))
-        if isinstance(model, DynamicalSystem):
-            try:
+        try:
+            if isinstance(model, DynamicalSystem):
                 model.velocity(np.zeros(model.dim))
-            except GraspdsError:
-                pass
+            elif isinstance(model, GaussianMixture):
+                model.score_samples(np.zeros((1, model.means_.shape[1])))
+            elif isinstance(model, GradientSVM):
+                model.value_and_gradient(np.zeros(model.n_features_in_))
+            elif isinstance(model, CouplingFromHandSpeed):
+                model.predict(0.2)
+        except GraspdsError:
+            pass
     return model
 
 

@@ -27,6 +27,7 @@ import graspds
 from graspds.base import Model
 from graspds.coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
+from graspds.energy import DemonstrationCostMap, EnergyMap
 from graspds.ds import GMRDS, SEDS, DynamicalSystem, LinearDS
 from graspds.errors import GraspdsError, ModelFileError
 from graspds.io import MODEL_REGISTRY, _import_model_packages
@@ -37,7 +38,8 @@ from graspds.svm.constraints import GradientInequality, ValueInequality
 
 SMALL_SEDS = dict(n_init=1, max_iter=30)
 CLASSES = ["LinearDS", "GaussianMixture", "AnchoredGaussianMixture", "GMRDS", "SEDS", "CouplingFromHandSpeed",
-           "CDS", "ImplicitCouplingDS", "GradientSVM"]
+           "CDS", "ImplicitCouplingDS", "GradientSVM", "EnergyMap",
+           "DemonstrationCostMap"]
 
 
 def _spiral(n=60):
@@ -86,6 +88,10 @@ def _models():
         "CDS": CDS(2, 2, 2, n_components_orientation=2, seds_options=SMALL_SEDS, random_state=0).fit(rg),
         "ImplicitCouplingDS": ImplicitCouplingDS(2, seds_options=SMALL_SEDS, random_state=0).fit(rg),
         "GradientSVM": _svm(),
+        "EnergyMap": EnergyMap(gamma=2.0, C=10.0).fit(DemoSet.from_arrays([(np.linspace(0, 1, 15), X[::4])],
+                                                                          attractor=X[-1], end_atol=1.0)),
+        "DemonstrationCostMap": DemonstrationCostMap().fit(DemoSet.from_arrays([(np.linspace(0, 1, 60), X)],
+                                                                               attractor=X[-1], end_atol=1.0)),
     }
 
 

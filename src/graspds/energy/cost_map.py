@@ -16,7 +16,9 @@ from scipy.spatial import cKDTree
 
 from ..base import Model
 from ..errors import ParameterError
+from ..fitted_state import Array, Int, Real
 from ..io import register_model
+from ..params import POSITIVE_REAL
 from .demonstrations import demonstration_arrays
 
 
@@ -38,12 +40,20 @@ class DemonstrationCostMap(Model):
     """
 
     _fitted_attributes = ("points_", "scale_", "n_features_in_")
+    _parameter_constraints = {"scale": [None, *POSITIVE_REAL]}
+    _state_spec = {"points_": Array(("n", "d")), "scale_": Real(), "n_features_in_": Int(dim="d", minimum=1)}
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        if dims["n"] < 1 or not state["scale_"] > 0:
+            raise ParameterError("points_ must hold at least one sample and scale_ must be > 0")
 
     def __init__(self, scale: float | None = None) -> None:
         self.scale = scale
 
     def fit(self, demos: Any) -> DemonstrationCostMap:
         """Store the samples of ``demos`` (DemoSet, Demo or a sequence of them)."""
+        self._validate_params()
         X, _ = demonstration_arrays(demos)
         if self.scale is None:
             scale = float(np.linalg.norm(X.max(axis=0) - X.min(axis=0)))
@@ -51,8 +61,6 @@ class DemonstrationCostMap(Model):
                 raise ParameterError("all demonstrated samples coincide: pass scale explicitly")
         else:
             scale = float(self.scale)
-            if not (np.isfinite(scale) and scale > 0):
-                raise ParameterError(f"scale must be a positive number, got {self.scale!r}")
         self.points_ = X
         self.scale_ = scale
         self.n_features_in_ = X.shape[1]

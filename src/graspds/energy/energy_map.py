@@ -25,8 +25,11 @@ import numpy as np
 
 from ..base import Model
 from ..errors import ParameterError
+from ..fitted_state import Array, Int, Nested
 from ..io import register_model
+from ..params import NON_NEGATIVE_REAL, POSITIVE_INT, POSITIVE_REAL, Options
 from ..svm import GradientEquality, GradientInequality, GradientSVM, ValueInequality
+from ..svm.estimator import SOLVERS
 from .demonstrations import demonstration_arrays
 
 
@@ -80,6 +83,21 @@ class EnergyMap(Model):
     """
 
     _fitted_attributes = ("svm_", "targets_", "n_features_in_")
+    _parameter_constraints = {
+        "gamma": POSITIVE_REAL,
+        "C": POSITIVE_REAL,
+        "margin": NON_NEGATIVE_REAL,
+        "value_C": [None, *POSITIVE_REAL],
+        "solver": [Options(*SOLVERS)],
+        "tol": POSITIVE_REAL,
+        "max_iter": [None, *POSITIVE_INT],
+    }
+    _state_spec = {"svm_": Nested("GradientSVM"), "targets_": Array((None, "d")), "n_features_in_": Int(dim="d", minimum=1)}
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        if state["svm_"].n_features_in_ != dims["d"]:
+            raise ParameterError(f"svm_ is {state['svm_'].n_features_in_}-D, n_features_in_ is {dims['d']}")
 
     def __init__(self, gamma: float = 1.0, C: float = 10.0, margin: float = 0.0, value_C: float | None = None,
                  solver: str = "qp", tol: float = 1e-6, max_iter: int | None = None) -> None:
@@ -90,17 +108,6 @@ class EnergyMap(Model):
         self.solver = solver
         self.tol = tol
         self.max_iter = max_iter
-
-    def _check_params(self) -> None:
-        for name in ("gamma", "C"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating, np.integer)) and np.isfinite(v) and v > 0):
-                raise ParameterError(f"{name} must be a positive number, got {v!r}")
-        if not (isinstance(self.margin, (int, float, np.floating, np.integer)) and np.isfinite(self.margin)
-                and self.margin >= 0):
-            raise ParameterError(f"margin must be a number >= 0, got {self.margin!r}")
-        if self.value_C is not None and not (np.isfinite(self.value_C) and self.value_C > 0):
-            raise ParameterError(f"value_C must be a positive number or None, got {self.value_C!r}")
 
     def fit(self, demos: Any, targets: Any = None) -> EnergyMap:
         """Learn h from demonstrations (and optional point targets).
@@ -120,7 +127,7 @@ class EnergyMap(Model):
         ParameterError
             Bad hyper-parameters or targets, or constraints the solver cannot meet.
         """
-        self._check_params()
+        self._validate_params()
         X, Xdot = demonstration_arrays(demos)
         T = _targets(targets, X.shape[1])
         sets = [

@@ -23,7 +23,7 @@ def run(argv, capsys, monkeypatch):
 
 @pytest.mark.parametrize("command", [[], ["demo"], ["fit"], ["rollout"], ["plot"], ["info"],
                                      ["bench"], ["bench", "lasa"], ["bench", "sim"], ["bench", "gsvm"],
-                                     ["bench", "cds"]])
+                                     ["bench", "cds"], ["bench", "lasa-select"]])
 def test_every_command_has_help(command, capsys, monkeypatch):
     code, text = run([*command, "--help"], capsys, monkeypatch)
     assert code == 0
@@ -53,6 +53,15 @@ def test_fit_rollout_plot_info_end_to_end(tmp_path, capsys, monkeypatch):
 
     code, text = run(["info", str(model)], capsys, monkeypatch)
     assert code == 0 and "GMRDS" in text and "2-D" in text
+
+
+@pytest.mark.parametrize("method, cls", [("lpvds", "LPVDS"), ("mt", "MeanTrajectoryDS")])
+def test_fit_the_baselines(method, cls, tmp_path, capsys, monkeypatch):
+    model = tmp_path / "m.npz"
+    argv = ["fit", "--method", method, "--data", "lasa:Angle", "-o", str(model)]
+    code, text = run(argv + (["--n-components", "4"] if method == "lpvds" else []), capsys, monkeypatch)
+    assert code == 0, text
+    assert type(graspds.load(model)).__name__ == cls
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -13,6 +13,7 @@ from graspds.metrics import (
     cosine_error,
     dimensionless_jerk,
     dtw_distance,
+    dtw_path,
     final_point_error,
     finger_rejoin_time,
     reach_time,
@@ -391,3 +392,17 @@ def test_path_length_and_cost_integral():
         path_cost(path, lambda X: X[:, 0], 0.0)
     with pytest.raises(ParameterError):
         path_length(np.zeros(3))
+
+
+def test_dtw_path_is_the_optimal_alignment():
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        a = rng.normal(size=(int(rng.integers(1, 30)), 3))
+        b = rng.normal(size=(int(rng.integers(1, 30)), 3))
+        path = dtw_path(a, b)
+        assert tuple(path[0]) == (0, 0) and tuple(path[-1]) == (len(a) - 1, len(b) - 1)
+        steps = np.diff(path, axis=0)
+        assert np.all((steps >= 0) & (steps <= 1)) and np.all(steps.sum(axis=1) >= 1)
+        cost = np.linalg.norm(a[path[:, 0]] - b[path[:, 1]], axis=1).sum()
+        assert cost == pytest.approx(dtw_distance(a, b))
+        assert cost / len(path) == pytest.approx(dtw_distance(a, b, normalize=True))

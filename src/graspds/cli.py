@@ -34,6 +34,8 @@ errors = Console(stderr=True, soft_wrap=True)
 class FitMethod(str, Enum):
     seds = "seds"
     gmr = "gmr"
+    lpvds = "lpvds"
+    mt = "mt"
     cds = "cds"
     implicit_coupling = "implicit-coupling"
 
@@ -86,7 +88,7 @@ def fit(
     data: Annotated[str, typer.Option(help="Demonstrations: a .npz/.csv file, a folder of them, or lasa:NAME "
                                            "(cds, implicit-coupling: reach-to-grasp recordings, see graspds.data.reach_grasp_files).")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Model file to write (.npz).")],
-    method: Annotated[FitMethod, typer.Option(help="Model to fit.")] = FitMethod.seds,
+    method: Annotated[FitMethod, typer.Option(help="Model to fit (lpvds: LPV-DS, mt: mean-trajectory DS).")] = FitMethod.seds,
     n_components: Annotated[int | None, typer.Option(help="Gaussians K (default: chosen by BIC; cds: of every sub-model).")] = None,
     alpha: Annotated[float, typer.Option(help="cds: reaction speed of the coupled slaves (> 0).")] = 1.0,
     beta: Annotated[float, typer.Option(help="cds: reaction amplitude of the coupled slaves (> 0).")] = 1.0,
@@ -112,10 +114,14 @@ def fit(
         else:
             model = ImplicitCouplingDS(n_components, orientation=orientation, random_state=seed)
     else:
-        from .ds import GMRDS, SEDS
+        from .ds import GMRDS, LPVDS, SEDS, MeanTrajectoryDS
 
         demos = _load_demos(data)
-        model = (SEDS if method is FitMethod.seds else GMRDS)(n_components=n_components, random_state=seed)
+        if method is FitMethod.mt:
+            model = MeanTrajectoryDS()
+        else:
+            model = {FitMethod.seds: SEDS, FitMethod.gmr: GMRDS, FitMethod.lpvds: LPVDS}[method](
+                n_components=n_components, random_state=seed)
     t0 = time.perf_counter()
     with console.status(f"fitting {method.value} on {len(demos)} demos..."):
         model.fit(demos)
@@ -194,20 +200,38 @@ def info(model_path: Annotated[Path, typer.Argument(metavar="MODEL", help="Model
 @bench_app.command("lasa")
 def bench_lasa(
     json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
-    methods: Annotated[str, typer.Option(help="Comma-separated: gmr, seds, seds-mse, seds-likelihood.")] = "gmr,seds",
+    methods: Annotated[str, typer.Option(help="Comma-separated: gmr, seds, seds-mse, seds-likelihood, seds-lodo, lpvds (all lpvds-* options), lpvds-gmm-qlf, lpvds-gmm-pqlf, lpvds-directional-qlf, lpvds-directional-pqlf, lpvds-directional-pqlf-lodo, mt.")] = "gmr,seds",
     shapes: Annotated[str, typer.Option(help="'all' or comma-separated LASA shape names.")] = "all",
     protocol: Annotated[str, typer.Option(help="Evaluation protocol.")] = "dsopt",
     repeats: Annotated[int, typer.Option(help="Fits per shape and method (seeds 0..N-1).")] = 1,
     quick: Annotated[bool, typer.Option(help="Four shapes only (when --shapes is 'all').")] = False,
     plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    jobs: Annotated[int, typer.Option(help="Worker processes sharing the (shape, method) pairs.")] = 1,
 ) -> None:
     """LASA Handwriting benchmark (dsopt protocol)."""
     from .bench import lasa
 
     shape_list = None if shapes == "all" else [s.strip() for s in shapes.split(",") if s.strip()]
     report = lasa.run(json_path, plots, methods=[m.strip() for m in methods.split(",")],
-                      shapes=shape_list, protocol=protocol, repeats=repeats, quick=quick)
+                      shapes=shape_list, protocol=protocol, repeats=repeats, quick=quick, jobs=jobs)
     _print_summary(report, json_path)
+
+
+@bench_app.command("lasa-select")
+def bench_lasa_select(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    shapes: Annotated[str, typer.Option(help="'default' (every third shape), 'all' or comma-separated names.")] = "default",
+    jobs: Annotated[int, typer.Option(help="Worker processes.")] = 1,
+) -> None:
+    """SEDS constants (iteration budget, stability margin) chosen by leave-one-demo-out on training demos."""
+    from .bench import lasa_selection
+
+    from .data import LASA_SINGLE_SHAPES
+
+    shape_list = {"default": None, "all": list(LASA_SINGLE_SHAPES)}.get(
+        shapes, [s.strip() for s in shapes.split(",") if s.strip()])
+    report = lasa_selection.run(json_path, shapes=shape_list, jobs=jobs, progress=console.print)
+    console.print(report["summary"])
 
 
 @bench_app.command("sim")

@@ -34,6 +34,7 @@ __all__ = [
     "cosine_error",
     "dimensionless_jerk",
     "dtw_distance",
+    "dtw_path",
     "final_point_error",
     "finger_rejoin_time",
     "premature_closure",
@@ -142,9 +143,26 @@ def cosine_error(v_true: ArrayLike, v_pred: ArrayLike, zero_tol: float = 1e-12) 
     return float(np.mean(err))
 
 
+@njit(cache=True, inline="always")
+def _dtw_cell(a, b, i, j, diag, up, left, diag_len, up_len, left_len):  # pragma: no cover - compiled
+    """One cell of the DTW recurrence: ``(cost, path length, move)`` for pair ``(i, j)``
+    (1-based), ``move`` 0 = diagonal, 1 = from ``(i - 1, j)``, 2 = from ``(i, j - 1)``;
+    among equal costs the shorter path wins."""
+    s = 0.0
+    for k in range(a.shape[1]):
+        diff = a[i - 1, k] - b[j - 1, k]
+        s += diff * diff
+    best, best_len, move = diag, diag_len, 0
+    if up < best or (up == best and up_len < best_len):
+        best, best_len, move = up, up_len, 1
+    if left < best or (left == best and left_len < best_len):
+        best, best_len, move = left, left_len, 2
+    return math.sqrt(s) + best, best_len + 1, move
+
+
 @njit(cache=True)
 def _dtw_kernel(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:  # pragma: no cover - compiled
-    n, d = a.shape
+    n = a.shape[0]
     m = b.shape[0]
     prev = np.full(m + 1, np.inf)
     cur = np.full(m + 1, np.inf)
@@ -154,23 +172,40 @@ def _dtw_kernel(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:  # pragma: n
     for i in range(1, n + 1):
         cur[0] = np.inf
         for j in range(1, m + 1):
-            s = 0.0
-            for k in range(d):
-                diff = a[i - 1, k] - b[j - 1, k]
-                s += diff * diff
-            best = prev[j - 1]
-            best_len = prev_len[j - 1]
-            if prev[j] < best or (prev[j] == best and prev_len[j] < best_len):
-                best = prev[j]
-                best_len = prev_len[j]
-            if cur[j - 1] < best or (cur[j - 1] == best and cur_len[j - 1] < best_len):
-                best = cur[j - 1]
-                best_len = cur_len[j - 1]
-            cur[j] = math.sqrt(s) + best
-            cur_len[j] = best_len + 1
+            cur[j], cur_len[j], _ = _dtw_cell(a, b, i, j, prev[j - 1], prev[j], cur[j - 1],
+                                              prev_len[j - 1], prev_len[j], cur_len[j - 1])
         prev, cur = cur, prev
         prev_len, cur_len = cur_len, prev_len
     return prev[m], prev_len[m]
+
+
+@njit(cache=True)
+def _dtw_path_kernel(a: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    n = a.shape[0]
+    m = b.shape[0]
+    cost = np.full((n + 1, m + 1), np.inf)
+    length = np.zeros((n + 1, m + 1), dtype=np.int64)
+    moves = np.zeros((n + 1, m + 1), dtype=np.int8)
+    cost[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            cost[i, j], length[i, j], moves[i, j] = _dtw_cell(a, b, i, j, cost[i - 1, j - 1], cost[i - 1, j],
+                                                              cost[i, j - 1], length[i - 1, j - 1],
+                                                              length[i - 1, j], length[i, j - 1])
+    path = np.empty((length[n, m], 2), dtype=np.int64)
+    i, j = n, m
+    for r in range(length[n, m] - 1, -1, -1):
+        path[r, 0] = i - 1
+        path[r, 1] = j - 1
+        move = moves[i, j]
+        if move == 0:
+            i -= 1
+            j -= 1
+        elif move == 1:
+            i -= 1
+        else:
+            j -= 1
+    return path
 
 
 def dtw_distance(a: ArrayLike, b: ArrayLike, normalize: bool = False) -> float:
@@ -212,6 +247,24 @@ def dtw_distance(a: ArrayLike, b: ArrayLike, normalize: bool = False) -> float:
     a_arr, b_arr = _same_dim(a, b)
     cost, length = _dtw_kernel(a_arr, b_arr)
     return float(cost) / int(length) if normalize else float(cost)
+
+
+def dtw_path(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """The optimal warping path of :func:`dtw_distance` (same recurrence and tie rule).
+
+    Parameters
+    ----------
+    a : array_like, shape (n, d)
+    b : array_like, shape (m, d)
+
+    Returns
+    -------
+    (|P*|, 2) int ndarray
+        Matched index pairs ``(i, j)`` (0-based), from ``(0, 0)`` to ``(n - 1, m - 1)``,
+        non-decreasing in both columns. Memory: ``17 n m`` bytes for the tables.
+    """
+    a_arr, b_arr = _same_dim(a, b)
+    return _dtw_path_kernel(a_arr, b_arr)
 
 
 def _resample_by_arc_length(x: np.ndarray, n_points: int) -> np.ndarray:

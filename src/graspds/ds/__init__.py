@@ -3,6 +3,9 @@
 from .base import BatchRollout, DynamicalSystem, StatePerturbation, Trajectory
 from .gmrds import GMRDS, MixtureDS
 from .linear import LinearDS
+from .lpvds import LPVDS
+from .mean_trajectory import MeanTrajectoryDS
 from .seds import SEDS
 
-__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LinearDS", "MixtureDS", "SEDS", "StatePerturbation", "Trajectory"]
+__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LPVDS", "LinearDS", "MeanTrajectoryDS", "MixtureDS", "SEDS",
+           "StatePerturbation", "Trajectory"]

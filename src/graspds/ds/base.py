@@ -147,6 +147,20 @@ class DynamicalSystem(Model):
         """
         return self._velocity_one(state)
 
+    def _step_field(self, state: np.ndarray) -> Any:
+        """``self._field`` (the packed arrays of a compiled kernel) for :meth:`step`, after
+        the only checks the 1 kHz path makes: fitted, and ``state`` of shape ``(d,)``
+        (compiled kernels do no bounds checks)."""
+        try:
+            field = self._field
+        except AttributeError:
+            self.check_fitted()
+            raise
+        if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
+            raise ParameterError(f"{type(self).__name__}.step takes one state of shape ({self.attractor_.shape[0]},), "
+                                 f"got {state.shape}")
+        return field
+
     # ----------------------------------------------------------------- integration
     def _check_rollout_args(self, dt: float, max_steps: int, tol: float, method: str) -> None:
         if not (np.isfinite(dt) and dt > 0):

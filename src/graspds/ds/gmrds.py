@@ -17,8 +17,8 @@ from ..data import DemoSet
 from ..errors import DemoError, ParameterError
 from ..io import register_model
 from ..mixtures import GMR, GaussianMixture
-from ..mixtures._gmr_kernels import conditional_mean_many, conditional_mean_one, pack_conditional
-from .base import DynamicalSystem
+from ..mixtures._gmr_kernels import pack_conditional
+from .mixture_field import LinearMixtureField
 
 
 def training_data(owner: str, demos: Any, Xdot: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -77,7 +77,7 @@ class DataScaling:
         return means * s + shift, covariances * np.outer(s, s)
 
 
-class MixtureDS(DynamicalSystem):
+class MixtureDS(LinearMixtureField):
     """A DS whose velocity is the GMR of ``xdot`` on ``x`` under a joint mixture.
 
     Fitted state (all in data units): ``priors_ (K,)``, ``means_ (K, 2d)`` and
@@ -105,8 +105,7 @@ class MixtureDS(DynamicalSystem):
         gmr = GMR(self.priors_, self.means_, self.covariances_, np.arange(d), np.arange(d, 2 * d))
         self._gmr = gmr
         self._field = pack_conditional(gmr)
-        conditional_mean_one(self.attractor_, self._field)
-        conditional_mean_many(self.attractor_[None, :], self._field)
+        self._warm_up()
 
     def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
         """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
@@ -121,30 +120,13 @@ class MixtureDS(DynamicalSystem):
     def _velocity_batch(self, X: np.ndarray) -> np.ndarray:
         return self._gmr.predict(X)
 
-    def _velocity_one(self, x: np.ndarray) -> np.ndarray:
-        try:
-            return conditional_mean_one(x, self._field)
-        except AttributeError:  # only when unfitted: step() skips validation
-            self.check_fitted()
-            raise
 
-    def _velocity_many(self, X: np.ndarray) -> np.ndarray:
-        return conditional_mean_many(X, self._field)
-
-    def step(self, state: np.ndarray, dt: float) -> np.ndarray:
-        """Closed-loop policy step (see :meth:`DynamicalSystem.step`): the compiled
-        velocity at ``state`` (contiguous float64, shape ``(d,)``); ``dt`` is unused.
-        Calls the kernel directly, saving the Python frame of :meth:`_velocity_one`;
-        only the length is checked (the compiled kernel does no bounds checks)."""
-        try:
-            field = self._field
-        except AttributeError:
-            self.check_fitted()
-            raise
-        if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
-            raise ParameterError(f"{type(self).__name__}.step takes one state of shape ({self.attractor_.shape[0]},), "
-                                 f"got {state.shape}")
-        return conditional_mean_one(state, field)
+def check_positive_numbers(owner: str, model: Any, names: tuple[str, ...]) -> None:
+    """ParameterError unless every hyper-parameter ``names`` of ``model`` is a finite number > 0."""
+    for name in names:
+        v = getattr(model, name)
+        if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
+            raise ParameterError(f"{owner}: {name} must be a positive number, got {v!r}")
 
 
 def check_n_components(owner: str, n_components: Any, max_components: Any, n_samples: int) -> None:

@@ -48,9 +48,10 @@ class SEDS(MixtureDS):
        :mod:`graspds.ds.seds_parameters`, in which every point is feasible (the
        constraints hold exactly at every iterate, so no penalty or SQP solver is
        needed and the optimiser cannot end infeasible). The iteration budget
-       ``max_iter`` is part of the method: on LASA, test accuracy is best after
-       100-300 iterations and degrades when the training loss is driven further
-       (early stopping), so reaching it ends a fit normally and is not warned about.
+       ``max_iter`` is part of the method (early stopping), so reaching it ends a fit
+       normally and is not warned about. The defaults of ``max_iter`` and
+       ``stability_margin`` were chosen by leave-one-demo-out on LASA training demos
+       only (``graspds bench lasa-select``, :mod:`graspds.bench.lasa_selection`).
     4. Steps 2-3 are repeated ``n_init`` times from different EM seeds (``K`` is chosen
        once, by the first). Fitted on a :class:`graspds.data.DemoSet`, the restart
        whose rollouts from the demonstrations' starts best reproduce them
@@ -98,7 +99,7 @@ class SEDS(MixtureDS):
     _fitted_attributes = MixtureDS._fitted_attributes + ("loss_", "n_iter_", "converged_")
 
     def __init__(self, n_components: int | None = None, *, objective: str = "mse",
-                 max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 2e-2,
+                 max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 5e-2,
                  max_iter: int = 200, tol: float = 1e-9, n_init: int = 3, random_state: Any = None) -> None:
         self.n_components = n_components
         self.objective = objective

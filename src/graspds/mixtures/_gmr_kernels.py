@@ -37,11 +37,20 @@ from .gmr import GMR
 def pack_conditional(gmr: GMR) -> np.ndarray:
     """The conditioning of ``gmr`` as one flat float64 vector (layout in the module
     docstring); length ``3 + K (1 + p + p^2 + q p + q)``."""
-    K, p = gmr.in_means.shape
-    q = gmr.offsets.shape[1]
-    log_norm = gmr.log_weights + np.log(np.diagonal(gmr.in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
+    return pack_components(gmr.log_weights, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)
+
+
+def pack_components(log_weights: np.ndarray, in_means: np.ndarray, in_inv_chol: np.ndarray, slopes: np.ndarray,
+                    offsets: np.ndarray) -> np.ndarray:
+    """The same vector from per-component arrays: ``log pi_k`` (K,), input means (K, p),
+    inverse Cholesky factors of the input covariances (K, p, p), slopes ``B_k`` (K, q, p)
+    and offsets ``c_k`` (K, q); for fields that mix local linear systems without a joint
+    mixture (:class:`graspds.ds.LPVDS`)."""
+    K, p = in_means.shape
+    q = offsets.shape[1]
+    log_norm = log_weights + np.log(np.diagonal(in_inv_chol, axis1=1, axis2=2)).sum(axis=1)
     return np.concatenate([[K, p, q]] + [np.ascontiguousarray(a, dtype=np.float64).ravel() for a in
-                                         (log_norm, gmr.in_means, gmr.in_inv_chol, gmr.slopes, gmr.offsets)])
+                                         (log_norm, in_means, in_inv_chol, slopes, offsets)])
 
 
 @njit(cache=True, nogil=True)

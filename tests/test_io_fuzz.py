@@ -28,7 +28,7 @@ from graspds.base import Model
 from graspds.coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
 from graspds.energy import DemonstrationCostMap, EnergyMap
-from graspds.ds import GMRDS, SEDS, DynamicalSystem, LinearDS
+from graspds.ds import GMRDS, LPVDS, SEDS, DynamicalSystem, LinearDS, MeanTrajectoryDS
 from graspds.errors import GraspdsError, ModelFileError
 from graspds.io import MODEL_REGISTRY, _import_model_packages
 from graspds.mixtures import AnchoredGaussianMixture, GaussianMixture
@@ -39,7 +39,7 @@ from graspds.svm.constraints import GradientInequality, ValueInequality
 SMALL_SEDS = dict(n_init=1, max_iter=30)
 CLASSES = ["LinearDS", "GaussianMixture", "AnchoredGaussianMixture", "GMRDS", "SEDS", "CouplingFromHandSpeed",
            "CDS", "ImplicitCouplingDS", "GradientSVM", "EnergyMap",
-           "DemonstrationCostMap"]
+           "DemonstrationCostMap", "LPVDS", "MeanTrajectoryDS"]
 
 
 def _spiral(n=60):
@@ -92,6 +92,9 @@ def _models():
                                                                           attractor=X[-1], end_atol=1.0)),
         "DemonstrationCostMap": DemonstrationCostMap().fit(DemoSet.from_arrays([(np.linspace(0, 1, 60), X)],
                                                                                attractor=X[-1], end_atol=1.0)),
+        "LPVDS": LPVDS(2, random_state=0).fit(X - X[-1], V),
+        "MeanTrajectoryDS": MeanTrajectoryDS(n_phases=20).fit(DemoSet.from_arrays([(np.linspace(0, 2, 60), X)],
+                                                                                 attractor=X[-1])),
     }
 
 

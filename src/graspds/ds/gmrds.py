@@ -139,14 +139,6 @@ class MixtureDS(LinearMixtureField):
         return self._gmr.predict(X)
 
 
-def check_positive_numbers(owner: str, model: Any, names: tuple[str, ...]) -> None:
-    """ParameterError unless every hyper-parameter ``names`` of ``model`` is a finite number > 0."""
-    for name in names:
-        v = getattr(model, name)
-        if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
-            raise ParameterError(f"{owner}: {name} must be a positive number, got {v!r}")
-
-
 def check_n_components(owner: str, n_components: int | None, n_samples: int) -> None:
     """DemoError when ``n_samples`` are fewer than a given ``n_components`` (validated)."""
     if n_components is not None and n_samples < n_components:

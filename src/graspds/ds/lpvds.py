@@ -12,7 +12,10 @@ from ..errors import ConvergenceWarning, ParameterError
 from ..io import register_model
 from ..mixtures._gmr_kernels import pack_components
 from ..mixtures.gaussian import inverse_cholesky, log_gaussians, log_sum_exp
-from .gmrds import DataScaling, check_n_components, check_positive_numbers, training_data
+from ..fitted_state import Array, Int
+from ..mixtures.gmm import check_mixture
+from ..params import POSITIVE_INT, POSITIVE_REAL, RANDOM_STATE, Options
+from .gmrds import DataScaling, check_n_components, training_data
 from .lpvds_clustering import CLUSTERINGS, position_mixture
 from .lpvds_optimisation import lyapunov_matrix_from_data, lyapunov_rates, stable_linear_systems
 from .mixture_field import LinearMixtureField
@@ -92,6 +95,27 @@ class LPVDS(LinearMixtureField):
     """
 
     _fitted_attributes = ("priors_", "means_", "covariances_", "A_", "b_", "P_", "attractor_", "n_components_")
+    _parameter_constraints = {
+        "n_components": [None, *POSITIVE_INT],
+        "clustering": [Options(*CLUSTERINGS)],
+        "lyapunov": [Options(*LYAPUNOV_FUNCTIONS)],
+        "max_components": POSITIVE_INT,
+        "reg_covar": POSITIVE_REAL,
+        "stability_margin": POSITIVE_REAL,
+        "direction_weight": POSITIVE_REAL,
+        "speed_floor": POSITIVE_REAL,
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {
+        "priors_": Array(("K",)),
+        "means_": Array(("K", "d")),
+        "covariances_": Array(("K", "d", "d")),
+        "A_": Array(("K", "d", "d")),
+        "b_": Array(("K", "d")),
+        "P_": Array(("d", "d")),
+        "attractor_": Array(("d",)),
+        "n_components_": Int(dim="K", minimum=1),
+    }
 
     def __init__(self, n_components: int | None = None, *, clustering: str = "directional", lyapunov: str = "pqlf",
                  max_components: int = 10, reg_covar: float = 1e-4, stability_margin: float = 1e-2,
@@ -106,13 +130,13 @@ class LPVDS(LinearMixtureField):
         self.speed_floor = speed_floor
         self.random_state = random_state
 
-    def _check_params(self, n_samples: int) -> None:
-        if self.clustering not in CLUSTERINGS:
-            raise ParameterError(f"LPVDS: clustering must be one of {CLUSTERINGS}, got {self.clustering!r}")
-        if self.lyapunov not in LYAPUNOV_FUNCTIONS:
-            raise ParameterError(f"LPVDS: lyapunov must be one of {LYAPUNOV_FUNCTIONS}, got {self.lyapunov!r}")
-        check_n_components("LPVDS", self.n_components, self.max_components, n_samples)
-        check_positive_numbers("LPVDS", self, ("reg_covar", "stability_margin", "direction_weight", "speed_floor"))
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        check_mixture(state["priors_"], state["covariances_"])
+        K, n = dims["K"], params["n_components"]
+        if (K > params["max_components"]) if n is None else K != n:
+            raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
+                                 f"(max_components={params['max_components']})")
 
     def fit(self, demos: Any, Xdot: Any = None) -> LPVDS:
         """Fit on a :class:`graspds.data.DemoSet`, or on ``X (N, d)``, ``Xdot (N, d)``
@@ -125,8 +149,9 @@ class LPVDS(LinearMixtureField):
         ParameterError
             A bad hyper-parameter, or a convex program the solver could not solve.
         """
+        self._validate_params()
         X, V, attractor = training_data("LPVDS", demos, Xdot)
-        self._check_params(X.shape[0])
+        check_n_components("LPVDS", self.n_components, X.shape[0])
         scaling = DataScaling("LPVDS", X, V, attractor)
         d = X.shape[1]
         data = scaling.joint(X, V)

@@ -12,6 +12,7 @@ open, the ones made are stated in :class:`MeanTrajectoryDS`.
 
 from __future__ import annotations
 
+from numbers import Integral
 from typing import Any
 
 import numpy as np
@@ -26,7 +27,8 @@ from ._mean_trajectory_kernels import (
     pack_mean_trajectory,
 )
 from .base import DynamicalSystem
-from .gmrds import check_positive_numbers
+from ..fitted_state import Array
+from ..params import POSITIVE_INT, POSITIVE_REAL, Interval
 
 
 def _resample_in_time(t: np.ndarray, x: np.ndarray, n: int) -> np.ndarray:
@@ -150,6 +152,27 @@ class MeanTrajectoryDS(DynamicalSystem):
     """
 
     _fitted_attributes = ("mean_", "speeds_", "metric_", "attractor_")
+    _parameter_constraints = {
+        "gain": POSITIVE_REAL,
+        "n_phases": [Interval(Integral, 2, None)],
+        "n_align_iter": POSITIVE_INT,
+        "n_position": [None, *POSITIVE_INT],
+        "orientation_weight": POSITIVE_REAL,
+    }
+    _state_spec = {
+        "mean_": Array(("M", "d")),
+        "speeds_": Array(("M",)),
+        "metric_": Array(("d",)),
+        "attractor_": Array(("d",)),
+    }
+
+    @classmethod
+    def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+        if dims["M"] < 2:
+            raise ParameterError(f"the mean trajectory has {dims['M']} vertices; at least 2 are needed")
+        n = params["n_position"]
+        if n is not None and not (n < dims["d"] and dims["d"] - n in (1, 3)):
+            raise ParameterError(f"n_position={n} does not split the {dims['d']}-D state into [r, xi]")
 
     def __init__(self, gain: float = 5.0, *, n_phases: int = 200, n_align_iter: int = 3,
                  n_position: int | None = None, orientation_weight: float = 1.0) -> None:
@@ -160,14 +183,7 @@ class MeanTrajectoryDS(DynamicalSystem):
         self.orientation_weight = orientation_weight
 
     def _check_params(self, dim: int) -> None:
-        check_positive_numbers("MeanTrajectoryDS", self, ("gain", "orientation_weight"))
-        for name, allow_none, low in (("n_phases", False, 2), ("n_align_iter", False, 1), ("n_position", True, 1)):
-            v = getattr(self, name)
-            if v is None and allow_none:
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
-                raise ParameterError(f"MeanTrajectoryDS: {name} must be an integer >= {low}"
-                                     f"{' or None' if allow_none else ''}, got {v!r}")
+        self._validate_params()
         if self.n_position is not None and not (self.n_position < dim and dim - self.n_position in (1, 3)):
             raise ParameterError(f"MeanTrajectoryDS: n_position={self.n_position} leaves {dim - self.n_position} "
                                  f"orientation coordinates of the {dim}-D state; [r, xi] needs 1 (planar) or 3 "

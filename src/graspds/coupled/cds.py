@@ -333,13 +333,7 @@ class CDS(JointLayout, DynamicalSystem):
         dt : float
             Control period (s); 0 gives the continuous-time :meth:`velocity`.
         """
-        try:
-            field = self._field
-        except AttributeError:
-            self.check_fitted()
-            raise
-        if state.ndim != 1 or state.shape[0] != self.attractor_.shape[0]:
-            raise ParameterError(f"CDS.step takes one state of shape ({self.attractor_.shape[0]},) = [x, o, f], got {state.shape}")
+        field = self._step_field(state)
         if self.coupling is None:
             alpha, beta = self._gains()
             return cds_rates(state, float(dt), field, alpha, beta)

@@ -30,7 +30,8 @@ Notes for users of this API (where it differs from a plain reading of the thesis
 * Every set has its own C; ``C=None`` is the hard form. The thesis' ASVM (value
   multipliers unbounded, gradient multipliers bounded) is
   ``ValueInequality(..., C=None)`` with ``GradientInequality(..., C=C)``.
-* Thesis Eq. (5.1) energy map: ``GradientSVM(fit_bias=False, bias=0.0)`` with
+* Thesis Eq. (5.1) energy map (:class:`graspds.energy.EnergyMap` builds it):
+  ``GradientSVM(fit_bias=False, bias=0.0)`` with
   ``ValueInequality(X, -ones, ...)``, ``GradientInequality(X, -Xdot)`` (h decreases
   along the motion) and ``GradientEquality([x*], [0], epsilon=0, C=None)``.
 * ``nu`` lives on the estimator (float for all sets, or one entry per set); nu sets
@@ -40,21 +41,15 @@ Notes for users of this API (where it differs from a plain reading of the thesis
   naming the set; an iteration limit gives a :class:`~graspds.errors.ConvergenceWarning`
   naming the set with the largest remaining KKT violation.
 
-Speed (measured on this machine, 2 shared cores; see the session report):
+Choosing a solver (``graspds bench gsvm`` measures both against Clarabel and libsvm):
 
-* ASVM-type problems (value + gradient inequalities, two-basin trajectories with
-  position noise 0.15, rbf sigma 0.8, C 10): SMO reaches Clarabel's objective to
-  ~1e-10 relative 75-135x faster at 1,000-2,000 constraints; 4,000 take 0.6 s
-  (Clarabel ~90 s at 4,000 on the earlier version of that data).
-* value-only problems: 1.0-1.8x libsvm's time (SVC and SVR, 1,000-4,000 points).
-* one point, 20 SVs, 3-D: ``value_and_gradient`` ~2 us, ``decision_function`` +
-  ``gradient`` ~3.3 us.
-* slow cases for SMO (use ``solver="qp"`` there at these sizes): nearly random
-  labels/directions at the kernel scale (the same data with position noise 1.0:
-  only 2-4x faster than Clarabel at 500-1,000 constraints, no convergence to
-  tol=1e-6 within 10^6 updates at 2,000+), and dense-SV regression with strongly
-  coupled gradient blocks (the 300-point cup with normals, sigma 0.25: SMO ~3 s at
-  tol=1e-3 with 1.3e-4 relative objective error, ~15 s at 1e-6; Clarabel 1.8 s).
+* SMO is the default: on ASVM-type problems (value and gradient inequalities on
+  trajectories) it is much faster than the QP backend and its memory stays at the
+  kernel-row cache.
+* ``solver="qp"`` is faster where SMO's pair updates converge slowly: nearly random
+  labels or directions at the kernel scale, dense-SV regression with strongly coupled
+  gradient blocks, and hard-margin one-class problems with narrow kernels (the energy
+  maps of :mod:`graspds.energy` default to it).
 
 Compare solvers at the same ``tol`` (the KKT-gap tolerance); on ill-conditioned
 gradient problems tol=1e-3 can leave a 1e-4 relative objective error, 1e-6 does not.

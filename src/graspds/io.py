@@ -38,7 +38,7 @@ MODEL_REGISTRY: dict[str, type[Model]] = {}
 
 # Packages whose import registers model classes; imported (from this fixed list, never
 # from a name read in a file) before a model file is decoded. Add new model packages here.
-MODEL_PACKAGES = ("graspds.mixtures", "graspds.ds", "graspds.svm", "graspds.coupled")
+MODEL_PACKAGES = ("graspds.mixtures", "graspds.ds", "graspds.svm", "graspds.coupled", "graspds.multi")
 
 
 def register_model(cls: type[Model]) -> type[Model]:

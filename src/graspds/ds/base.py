@@ -107,6 +107,14 @@ class DynamicalSystem(Model):
         """Fast batch path ``(n, d) -> (n, d)`` used by rollouts; default: reference."""
         return self._velocity_batch(X)
 
+    def _attractor_distance(self, X: np.ndarray) -> np.ndarray | float:
+        """Distance of state(s) ``(d,)`` or ``(n, d)`` to the attractor (a float or ``(n,)``).
+
+        Rollouts stop when it reaches ``tol``; a DS with several attractors overrides
+        it with the distance to the nearest one.
+        """
+        return np.linalg.norm(X - self.attractor_, axis=-1)
+
     # ----------------------------------------------------------------- public queries
     def _checked_states(self, x: Any) -> np.ndarray:
         self.check_fitted()
@@ -202,7 +210,7 @@ class DynamicalSystem(Model):
         self._check_rollout_args(dt, max_steps, tol, method)
         f = self._velocity_one
         xs = [x.copy()]
-        converged = bool(np.linalg.norm(x - self.attractor_) <= tol)
+        converged = bool(self._attractor_distance(x) <= tol)
         k = 0
         while not converged and k < max_steps:
             x = x + self._increment(f, x, dt, method)
@@ -214,7 +222,7 @@ class DynamicalSystem(Model):
                     if x.ndim != 1:
                         raise ParameterError("perturb must return a single state of shape (d,)")
             xs.append(x)
-            converged = bool(np.linalg.norm(x - self.attractor_) <= tol)
+            converged = bool(self._attractor_distance(x) <= tol)
         X = np.asarray(xs)
         return Trajectory(t=dt * np.arange(len(X)), x=X, xdot=self._velocity_many(X), converged=converged)
 
@@ -246,7 +254,7 @@ class DynamicalSystem(Model):
         X = X.copy()
         n = X.shape[0]
         steps = np.zeros(n, dtype=np.int64)
-        done = np.linalg.norm(X - self.attractor_, axis=1) <= tol
+        done = self._attractor_distance(X) <= tol
         paths = [X.copy()] if keep_paths else None
         for k in range(1, max_steps + 1):
             active = ~done
@@ -255,7 +263,7 @@ class DynamicalSystem(Model):
             Xa = X[active]
             X[active] = Xa + self._increment(self._velocity_many, Xa, dt, method)
             steps[active] = k
-            done[active] = np.linalg.norm(X[active] - self.attractor_, axis=1) <= tol
+            done[active] = self._attractor_distance(X[active]) <= tol
             if keep_paths:
                 paths.append(X.copy())
         P = np.asarray(paths) if keep_paths else None

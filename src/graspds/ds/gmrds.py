@@ -108,6 +108,14 @@ class MixtureDS(DynamicalSystem):
         conditional_mean_one(self.attractor_, self._field)
         conditional_mean_many(self.attractor_[None, :], self._field)
 
+    @property
+    def packed_field(self) -> np.ndarray:
+        """The mixture packed for the compiled kernel :func:`graspds.ds.gmr_velocity_one`
+        (:func:`graspds.ds.pack_field` layout); read-only use, for callers that compile
+        the velocity into their own per-step loops."""
+        self.check_fitted()
+        return self._field
+
     def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
         """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
         self.check_fitted()

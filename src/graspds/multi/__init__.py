@@ -1,0 +1,29 @@
+"""Multi-attractor dynamical systems with the Augmented-SVM (thesis Ch. 3).
+
+Public API::
+
+    from graspds.multi import MultiAttractorDS, SVMSwitchingDS, ClassifierModulatedDS
+    ds = MultiAttractorDS(gamma=1.0, C=10.0).fit([demos_a, demos_b, demos_c])
+    ds.velocity(x)          # modulated velocity, Eqs. (3.1)-(3.2)
+    ds.region(x)            # active class argmax_m h_m(x)
+    ds.decision_values(x)   # h_m(x) for every class
+    ds.rollout(x0)          # ends at the attractor of the region x0 is in
+
+Module map: :mod:`.classes` (validation, pooled data), :mod:`.one_vs_all`
+(constraint sets 3.3-3.5, alpha-SV bias), :mod:`.modulation` (Eqs. 3.1-3.2,
+NumPy), :mod:`._kernels` (compiled single-state path), :mod:`.model` (estimators),
+:mod:`.object_frame` (attractors moving with an object).
+"""
+
+from .classes import MotionClasses, motion_classes
+from .model import ClassifierModulatedDS, MultiAttractorDS, SVMSwitchingDS
+from .modulation import modulate
+
+__all__ = [
+    "ClassifierModulatedDS",
+    "MotionClasses",
+    "MultiAttractorDS",
+    "SVMSwitchingDS",
+    "modulate",
+    "motion_classes",
+]

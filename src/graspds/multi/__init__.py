@@ -18,6 +18,7 @@ NumPy), :mod:`._kernels` (compiled single-state path), :mod:`.model` (estimators
 from .classes import MotionClasses, motion_classes
 from .model import ClassifierModulatedDS, MultiAttractorDS, SVMSwitchingDS
 from .modulation import modulate
+from .object_frame import to_object_frame, world_velocity
 
 __all__ = [
     "ClassifierModulatedDS",
@@ -26,4 +27,6 @@ __all__ = [
     "SVMSwitchingDS",
     "modulate",
     "motion_classes",
+    "to_object_frame",
+    "world_velocity",
 ]

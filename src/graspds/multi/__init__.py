@@ -12,16 +12,29 @@ Public API::
 Module map: :mod:`.classes` (validation, pooled data), :mod:`.one_vs_all`
 (constraint sets 3.3-3.5, alpha-SV bias), :mod:`.modulation` (Eqs. 3.1-3.2,
 NumPy), :mod:`._kernels` (compiled single-state path), :mod:`.model` (estimators),
-:mod:`.object_frame` (attractors moving with an object).
+:mod:`.object_frame` (attractors moving with an object); analysis:
+:mod:`.velocity_error` (e_m, k-fold CV, Fig. 3.7), :mod:`.roa` (r_ROA from meshed
+iso-surfaces, Figs. 3.8, 3.13), :mod:`.kernel_width` (gamma maximising r_ROA under
+the CV error).
 """
 
 from .classes import MotionClasses, motion_classes
+from .kernel_width import KernelWidthChoice, choose_kernel_width
 from .model import ClassifierModulatedDS, MultiAttractorDS, SVMSwitchingDS
 from .modulation import modulate
 from .object_frame import to_object_frame, world_velocity
+from .roa import RegionOfAttraction, region_of_attraction
+from .velocity_error import CrossValidation, cross_validate, velocity_error_pct
 
 __all__ = [
     "ClassifierModulatedDS",
+    "CrossValidation",
+    "KernelWidthChoice",
+    "RegionOfAttraction",
+    "choose_kernel_width",
+    "cross_validate",
+    "region_of_attraction",
+    "velocity_error_pct",
     "MotionClasses",
     "MultiAttractorDS",
     "SVMSwitchingDS",

@@ -76,3 +76,97 @@ def synthetic_four_attractors(
         sets.append(DemoSet(tuple(demos), attractor=attractor, name=f"spiral {m}", end_atol=start_radius))
         mats.append(A)
     return sets, np.array(mats)
+
+
+def lasa_on_circle(
+    shapes: tuple[str, ...],
+    radius: float = 1.0,
+    extent: float = 0.45,
+    n_demos: int = 3,
+    points_per_demo: int = 40,
+) -> list[DemoSet]:
+    """LASA shapes placed around a circle, one attractor each (thesis Fig. 3.1).
+
+    Shape k (of K) gets its attractor at ``radius (cos 2 pi k / K, sin 2 pi k / K)``;
+    its first ``n_demos`` demonstrations are rotated so that their mean start points
+    radially outward, scaled so that the farthest sample is ``extent`` from the
+    attractor, and subsampled to ``points_per_demo`` evenly spaced samples (velocities
+    rotated and scaled with them; times unchanged).
+    """
+    from .lasa import load_lasa
+
+    sets = []
+    for k, name in enumerate(shapes):
+        lasa = load_lasa(name)
+        theta = 2.0 * np.pi * k / len(shapes)
+        centre = radius * np.array([np.cos(theta), np.sin(theta)])
+        chosen = [lasa[i] for i in range(min(n_demos, len(lasa)))]
+        u = np.mean([d.start - lasa.attractor for d in chosen], axis=0)
+        a = theta - np.arctan2(u[1], u[0])
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        scale = extent / max(float(np.abs(np.linalg.norm(d.x - lasa.attractor, axis=1)).max()) for d in chosen)
+        demos = []
+        for d in chosen:
+            idx = np.linspace(0, d.n_samples - 1, points_per_demo).round().astype(int)
+            x = centre + scale * (d.x[idx] - lasa.attractor) @ R.T
+            demos.append(Demo(d.t[idx], x, scale * d.xdot[idx] @ R.T))
+        sets.append(DemoSet(tuple(demos), attractor=centre, name=name, end_atol=extent))
+    return sets
+
+
+def funnel_matrix(normal: np.ndarray, tangential_rate: float, normal_rate: float) -> np.ndarray:
+    """``A = -(a_t (I - n n^T) + a_n n n^T)``: sideways error decays at ``a_t``, the
+    distance along the approach direction n at ``a_n`` (a reach that lines up first)."""
+    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+    P = np.outer(n, n)
+    return -(tangential_rate * (np.eye(n.size) - P) + normal_rate * P)
+
+
+def synthetic_grasp_approaches(
+    grasp_points: np.ndarray,
+    approach_directions: np.ndarray,
+    n_trajectories: int = 5,
+    points_per_trajectory: int = 15,
+    start_distance: tuple[float, float] = (0.25, 0.35),
+    cone_deg: float = 30.0,
+    tangential_rate: float = 3.0,
+    normal_rate: float = 1.5,
+    duration: float = 3.0,
+    random_state: Any = None,
+) -> tuple[list[DemoSet], np.ndarray]:
+    """Reach-to-grasp approaches toward several grasp points of an object (Fig. 3.9a).
+
+    Class m starts ``start_distance`` (m) away from ``grasp_points[m]`` inside a cone
+    of half-angle ``cone_deg`` around its outward ``approach_directions[m]`` and
+    follows the closed-form funnel ``xdot = A_m (x - x*_m)``
+    (:func:`funnel_matrix`), sampled at ``points_per_trajectory`` times over
+    ``[0, duration]`` s (exact velocities).
+
+    Returns
+    -------
+    demosets : list of DemoSet (object frame)
+    matrices : (M, d, d) ndarray
+    """
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(random_state)
+    P = np.asarray(grasp_points, dtype=float)
+    N = np.asarray(approach_directions, dtype=float)
+    t = np.linspace(0.0, duration, points_per_trajectory)
+    sets, mats = [], []
+    for m, (p, n) in enumerate(zip(P, N)):
+        n = n / np.linalg.norm(n)
+        A = funnel_matrix(n, tangential_rate, normal_rate)
+        demos = []
+        for _ in range(n_trajectories):
+            while True:
+                u = rng.normal(size=n.size)
+                u /= np.linalg.norm(u)
+                if np.degrees(np.arccos(np.clip(u @ n, -1, 1))) <= cone_deg:
+                    break
+            r0 = rng.uniform(*start_distance) * u
+            rel = np.array([expm(A * s) @ r0 for s in t])
+            demos.append(Demo(t, p + rel, rel @ A.T))
+        sets.append(DemoSet(tuple(demos), attractor=p, name=f"grasp {m}", end_atol=start_distance[1]))
+        mats.append(A)
+    return sets, np.array(mats)

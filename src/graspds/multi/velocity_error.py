@@ -3,7 +3,9 @@
 ``e_m = < |xdot_i - f~(x_i)| / |xdot_i| * 100 >_{i: l_i = m}``: the demonstrated
 velocities against the modulated field at the same points, per class. Points with
 ``|xdot_i| < graspds.svm.MIN_DIRECTION_NORM`` (at rest) have no relative error and
-are left out of the mean.
+are left out of the mean. With ``reference="base"`` the modulated field is compared
+with the class's own base DS at the same points instead (the error *introduced by the
+modulation*, the thesis' reading of Sec. 3.5.2 when the base DS reproduce the data).
 """
 
 from __future__ import annotations
@@ -21,11 +23,20 @@ from ..svm import MIN_DIRECTION_NORM
 from .classes import motion_classes
 
 
-def velocity_error_pct(model: Any, demosets: Sequence[DemoSet]) -> np.ndarray:
-    """e_m of a fitted multi-attractor DS on the classes' demos, shape (M,) (percent)."""
+REFERENCES = ("data", "base")
+
+
+def velocity_error_pct(model: Any, demosets: Sequence[DemoSet], reference: str = "data") -> np.ndarray:
+    """e_m of a fitted multi-attractor DS on the classes' demos, shape (M,) (percent).
+
+    ``reference``: ``"data"`` (demonstrated velocities) or ``"base"`` (class m's base DS).
+    """
+    if reference not in REFERENCES:
+        raise ParameterError(f"velocity_error_pct: reference must be one of {REFERENCES}, got {reference!r}")
     out = []
-    for s in demosets:
-        X, V = s.positions(), s.velocities()
+    for m, s in enumerate(demosets):
+        X = s.positions()
+        V = s.velocities() if reference == "data" else model.base_ds_[m].velocity(X)
         n = np.linalg.norm(V, axis=1)
         keep = n >= MIN_DIRECTION_NORM
         err = np.linalg.norm(model.velocity(X[keep]) - V[keep], axis=1) / n[keep]
@@ -63,7 +74,7 @@ class CrossValidation:
 
 
 def cross_validate(model: Any, demosets: Sequence[DemoSet], n_folds: int = 5, train_folds: int = 2,
-                   random_state: Any = None) -> CrossValidation:
+                   random_state: Any = None, reference: str = "data") -> CrossValidation:
     """k-fold cross-validation of e_m over demos (thesis: 5 folds, 2:3 train:test).
 
     Each class's demos are split by :func:`fold_splits`; a copy of ``model`` (an
@@ -90,6 +101,6 @@ def cross_validate(model: Any, demosets: Sequence[DemoSet], n_folds: int = 5, tr
         tr = [s[splits[m][j][0]] for m, s in enumerate(demosets)]
         te = [s[splits[m][j][1]] for m, s in enumerate(demosets)]
         fitted = copy.deepcopy(model).fit(tr)
-        test.append(velocity_error_pct(fitted, te))
-        train.append(velocity_error_pct(fitted, tr))
+        test.append(velocity_error_pct(fitted, te, reference))
+        train.append(velocity_error_pct(fitted, tr, reference))
     return CrossValidation(np.array(test), np.array(train))

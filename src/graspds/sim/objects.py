@@ -174,13 +174,21 @@ class Pitcher(_FreeObject):
     mass: float = 0.25
     rgba: tuple[float, float, float, float] = (0.2, 0.45, 0.85, 1.0)
 
+    HANDLE_REACH = 0.045
+    """Distance of the handle's grip bar from the body's surface (m)."""
+
+    def grasp_sites(self) -> dict[str, tuple[float, float, float]]:
+        """Object-frame positions (m) of the grasp sites: ``body``, ``handle``, ``rim``."""
+        r, h = self.radius, self.half_height
+        return {"body": (-r, 0.0, 0.0), "handle": (r + self.HANDLE_REACH, 0.0, 0.0), "rim": (0.0, 0.0, h)}
+
     def build(self, spec: mujoco.MjSpec) -> None:
         _check_positive(self.name, radius=self.radius, half_height=self.half_height)
         body = self._body(spec)
         r, h = self.radius, self.half_height
         self._geom(body, name=f"{self.name}/body", type=_CYLINDER, size=[r, h, 0],
                    mass=0.8 * self.mass)
-        reach, bar = 0.045, 0.008
+        reach, bar = self.HANDLE_REACH, 0.008
         handle = dict(type=_CAPSULE, mass=0.2 * self.mass / 3)
         self._geom(body, name=f"{self.name}/handle_top", size=[bar, 0, 0],
                    fromto=[r - 0.005, 0, 0.6 * h, r + reach, 0, 0.6 * h], **handle)
@@ -188,10 +196,8 @@ class Pitcher(_FreeObject):
                    fromto=[r - 0.005, 0, -0.6 * h, r + reach, 0, -0.6 * h], **handle)
         self._geom(body, name=f"{self.name}/handle_grip", size=[bar, 0, 0],
                    fromto=[r + reach, 0, -0.6 * h, r + reach, 0, 0.6 * h], **handle)
-        body.add_site(name=f"{self.name}/body", pos=[-r, 0, 0], size=[0.006, 0, 0], group=3)
-        body.add_site(name=f"{self.name}/handle", pos=[r + reach, 0, 0], size=[0.006, 0, 0],
-                      group=3)
-        body.add_site(name=f"{self.name}/rim", pos=[0, 0, h], size=[0.006, 0, 0], group=3)
+        for site, pos in self.grasp_sites().items():
+            body.add_site(name=f"{self.name}/{site}", pos=list(pos), size=[0.006, 0, 0], group=3)
 
 
 @dataclass(frozen=True)

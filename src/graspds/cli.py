@@ -237,6 +237,20 @@ def bench_gsvm(
     _print_summary(report, json_path)
 
 
+@bench_app.command("multi")
+def bench_multi(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
+    seed: Annotated[int, typer.Option(help="Report seed (0); constants were tuned on seeds 100-102.")] = 0,
+) -> None:
+    """Multi-attractor DS with the Augmented-SVM: four spirals, eight LASA shapes, 3-D grasp points."""
+    from .bench import multi
+
+    with console.status("multi bench: four attractors, eight LASA shapes, pitcher and glass (~10 min)..."):
+        report = multi.run(json_path, plots, seed=seed)
+    _print_summary(report, json_path)
+
+
 @bench_app.command("cds")
 def bench_cds(
     json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],

@@ -20,15 +20,14 @@ def test_flow_stays_in_its_region_and_converges(asvm, x, y):
 
 def test_naive_switching_crosses_somewhere(four_spirals, asvm):
     """The comparison of Fig. 3.2: the plain partition sends some grid starts across."""
-    from graspds.multi import SVMSwitchingDS
+    from graspds.multi import SVMSwitchingDS, boundary_crossings
 
     from .conftest import grid
 
     sets, bases = four_spirals
     naive = SVMSwitchingDS(gamma=asvm.gamma, base_ds=bases).fit(sets)
     X0 = grid(20)
-    for model, expect_cross in ((naive, True), (asvm, False)):
-        r = model.rollout_batch(X0, dt=0.01, max_steps=1500, tol=1e-2, keep_paths=True)
-        T, n, _ = r.paths.shape
-        lab = model.region(r.paths.reshape(-1, 2)).reshape(T, n)
-        assert (lab != lab[0]).any(axis=0).any() == expect_cross
+    assert boundary_crossings(naive, X0, dt=0.01, max_steps=1500, tol=1e-2, chunk=150).rate > 0.0
+    c = boundary_crossings(asvm, X0, dt=0.01, max_steps=1500, tol=1e-2, chunk=150)
+    assert c.rate == 0.0 and c.converged.all()
+    assert np.array_equal(c.end_class, c.start_region)

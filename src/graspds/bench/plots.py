@@ -56,7 +56,9 @@ def draw_streamlines(ax: plt.Axes, ds: DynamicalSystem, lo: np.ndarray, hi: np.n
     # Colour by log speed on the darker 40-100 % of "Blues", so slow regions stay visible.
     cmap = matplotlib.colors.ListedColormap(plt.get_cmap("Blues")(np.linspace(0.4, 1.0, 256)))
     ax.streamplot(xs, ys, u, v, color=log_speed, cmap=cmap, density=1.3, linewidth=0.8, arrowsize=0.8)
-    ax.plot(*ds.attractor, marker="*", color="k", markersize=14, zorder=5, label="attractor")
+    attractors = np.atleast_2d(ds.attractor)  # a multi-attractor DS has (M, 2)
+    ax.plot(attractors[:, 0], attractors[:, 1], ls="none", marker="*", color="k", markersize=14, zorder=5,
+            label="attractor")
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal", adjustable="box")

@@ -19,6 +19,7 @@ the CV error).
 """
 
 from .classes import MotionClasses, motion_classes
+from .crossings import Crossings, boundary_crossings
 from .kernel_width import KernelWidthChoice, choose_kernel_width
 from .model import ClassifierModulatedDS, MultiAttractorDS, SVMSwitchingDS
 from .modulation import modulate
@@ -28,6 +29,8 @@ from .velocity_error import CrossValidation, cross_validate, velocity_error_pct
 
 __all__ = [
     "ClassifierModulatedDS",
+    "Crossings",
+    "boundary_crossings",
     "CrossValidation",
     "KernelWidthChoice",
     "RegionOfAttraction",

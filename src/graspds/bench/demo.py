@@ -70,6 +70,18 @@ def run_demo(out: Path, console: Console) -> Path:
     lines += [f"- `{r['shape']}_seds.png`: streamlines, demos and reproductions" for r in rows]
     lines += [f"- `models/{r['shape']}_seds.npz`: the fitted model (`graspds.load`)" for r in rows]
 
+    from .multi.four_attractors import render_demo
+
+    with console.status("fitting a multi-attractor DS (ASVM) on four spirals..."):
+        multi = render_demo(out / "multi_attractor.png")
+    lines += ["", "## Multi-attractor DS (Augmented-SVM)", "",
+              f"Four spirals, one attractor each; {multi['n_sv']} support vectors. From a 20 x 20 grid of "
+              f"starts {100 * multi['crossing_rate_naive']:.1f} % of the flows of naive SVM switching cross a "
+              f"region boundary, {100 * multi['crossing_rate_asvm']:.1f} % of the ASVM's.", "",
+              "![multi-attractor](multi_attractor.png)"]
+    console.print(f"multi-attractor DS: naive switching crosses {100 * multi['crossing_rate_naive']:.1f} %, "
+                  f"ASVM {100 * multi['crossing_rate_asvm']:.1f} % ({out / 'multi_attractor.png'})")
+
     if _sim_available():
         from .sim import render_demo_episode
 

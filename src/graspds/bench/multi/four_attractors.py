@@ -6,9 +6,11 @@ e_m measures the error the modulation introduces (Sec. 3.5.2). The kernel width 
 chosen on the training data by :func:`graspds.multi.choose_kernel_width` (largest mean
 r_ROA with every class's 5-fold, 2:3 CV error <= 1 %); the model then gets its SV
 count, training time (median of 5 fits of all four h_m), r_ROA per class and the
-boundary-crossing rate of flows from a 100 x 100 grid of starts, next to the naive
-SVM switching and the classifier-only modulation (same data, same SVM solver, same
-width). The thesis' own setting (SEDS base DS) is cross-validated at the chosen width
+boundary-crossing rate of flows from a 100 x 100 grid of starts (Euler, dt = 0.01 s;
+starts that cross are re-integrated at dt / 4 and count when the crossing persists,
+see :func:`graspds.multi.boundary_crossings`; the first-pass rates are reported too),
+next to the naive SVM switching and the classifier-only modulation (same data, same
+SVM solver, same width; the classifier-only field on every 4th start). The thesis' own setting (SEDS base DS) is cross-validated at the chosen width
 too (``cv_error_pct_4attr_seds_base``).
 """
 
@@ -44,7 +46,7 @@ GAMMAS = [0.25, 0.5, 1.0, 2.0, 4.0]
 BOX = (np.array([-2.5, -2.5]), np.array([2.5, 2.5]))
 ROA = dict(n_levels=5, resolution=60, max_points=24, dt=0.02, max_steps=1000, tol=2e-2)
 GRID = 100
-FLOW = dict(dt=0.02, max_steps=600, tol=2e-2)
+FLOW = dict(dt=0.01, max_steps=1000, tol=2e-2)
 SEDS_OPTIONS = {"n_init": 1}
 
 
@@ -64,8 +66,8 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
     P = sum(s.n_samples for s in sets)
     g = np.linspace(BOX[0][0], BOX[1][0], GRID)
     X0 = np.array(np.meshgrid(g, g)).reshape(2, -1).T
-    crossings = {name: boundary_crossings(model, X0, **FLOW)
-                 for name, model in (("naive", naive), ("classifier", clf), ("asvm", asvm))}
+    crossings = {name: boundary_crossings(model, X0, **FLOW) for name, model in (("naive", naive), ("asvm", asvm))}
+    crossings["classifier"] = boundary_crossings(clf, X0[::4], **FLOW)  # every 4th start: it rarely converges
     roa = [region_of_attraction(asvm, m, *BOX, **ROA) for m in range(4)]
     roa_clf = [region_of_attraction(clf, m, *BOX, **ROA) for m in range(4)]
     seds_cv = cross_validate(MultiAttractorDS(gamma=gamma, seds_options=SEDS_OPTIONS,
@@ -79,7 +81,8 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
                      "r_roa_classifier_only": roa_clf[m].r_roa, "n_spurious_ends": roa[m].n_spurious})
     for name, c in crossings.items():
         rows.append({"experiment": "4attr", "kind": "crossings", "method": name, "n_starts": int(c.crossed.size),
-                     "crossing_rate": c.rate, "converged_rate": float(c.converged.mean())})
+                     "crossing_rate": c.rate, "crossing_rate_first_pass": c.rate_coarse,
+                     "converged_rate": float(c.converged.mean()), "dt": FLOW["dt"]})
     summary = {
         "gamma_4attr": gamma, "sigma_4attr": float(sigma_of(gamma)), "kernel_width_feasible_4attr": choice.feasible,
         "cv_error_pct_4attr": float(cv.test_mean.mean()), "cv_error_pct_4attr_worst_class": float(cv.test_mean.max()),
@@ -89,6 +92,8 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
         "n_sv_fraction_4attr": float(asvm.n_support_.sum() / P), "train_s_4attr": train_s,
         "crossing_rate_naive": crossings["naive"].rate, "crossing_rate_classifier_only": crossings["classifier"].rate,
         "crossing_rate_asvm": crossings["asvm"].rate,
+        "crossing_rate_naive_first_pass": crossings["naive"].rate_coarse,
+        "crossing_rate_asvm_first_pass": crossings["asvm"].rate_coarse,
         "converged_rate_asvm_grid": float(crossings["asvm"].converged.mean()),
         "converged_rate_classifier_only_grid": float(crossings["classifier"].converged.mean()),
         "r_roa_mean": float(np.mean([r.r_roa for r in roa])),
@@ -110,3 +115,26 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
         plot_cv(plots / "multi_4attr_cv.png", sigma_of(choice.gammas), test_mean, test_std,
                 cv.train.mean(axis=0), cv.test_mean, choice.r_roa, float(sigma_of(gamma)))
     return rows, summary
+
+
+DEMO_GAMMA = 1.0
+"""Kernel width of the demo field: the width the bench chose on development seed 100."""
+
+
+def render_demo(path: Path, seed: int = 0) -> dict[str, Any]:
+    """The four-spiral field for ``graspds demo``: naive switching beside the ASVM,
+    crossings from a 15 x 15 grid of starts (a few seconds)."""
+    sets, mats = synthetic_four_attractors(turn=TURN, start_radius=START_RADIUS, random_state=seed)
+    bases = [LinearDS(mats[m], s.attractor) for m, s in enumerate(sets)]
+    asvm = MultiAttractorDS(gamma=DEMO_GAMMA, base_ds=bases).fit(sets)
+    naive = SVMSwitchingDS(gamma=DEMO_GAMMA, base_ds=bases).fit(sets)
+    g = np.linspace(BOX[0][0], BOX[1][0], 15)
+    X0 = np.array(np.meshgrid(g, g)).reshape(2, -1).T
+    cross = {name: boundary_crossings(model, X0, **FLOW) for name, model in (("naive", naive), ("asvm", asvm))}
+    plot_fields(path, [(f"naive SVM switching: {100 * cross['naive'].rate:.1f} % of starts cross", naive,
+                        X0[cross["naive"].crossed]),
+                       (f"ASVM: {asvm.n_support_.sum()} SVs, {100 * cross['asvm'].rate:.1f} % cross", asvm,
+                        X0[cross["asvm"].crossed])],
+                sets, *BOX, "Multi-attractor DS (thesis Ch. 3): four spirals, colour h~ = max_m h_m")
+    return {"n_sv": int(asvm.n_support_.sum()), "crossing_rate_naive": cross["naive"].rate,
+            "crossing_rate_asvm": cross["asvm"].rate}

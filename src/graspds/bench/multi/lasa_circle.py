@@ -25,14 +25,14 @@ from .selection import choose, sigma_of
 
 SHAPES = ("Angle", "CShape", "GShape", "JShape", "LShape", "NShape", "Sshape", "WShape")
 """Eight single-stroke letters, fixed before any run (not chosen from outcomes)."""
-GAMMAS = [3.0, 10.0, 30.0, 100.0]
+GAMMAS = [3.0, 10.0, 30.0]
 MAX_ERROR_PCT = 5.0
 """Modulation-error bound of the width choice, set before any run (the 1 % of the
 four-attractor target is for exact base DS; SEDS fits of LASA are ~20 % off the data)."""
 BOX = (np.array([-1.6, -1.6]), np.array([1.6, 1.6]))
-ROA = dict(n_levels=5, resolution=60, max_points=16, dt=0.02, max_steps=1500, tol=2e-2)
-GRID = 50
-FLOW = dict(dt=0.02, max_steps=1500, tol=2e-2)
+ROA = dict(n_levels=5, resolution=60, max_points=16, dt=0.02, max_steps=1000, tol=2e-2)
+GRID = 40
+FLOW = dict(dt=0.02, max_steps=1000, tol=2e-2)
 
 
 def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, Any]], dict[str, Any]]:

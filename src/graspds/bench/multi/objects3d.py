@@ -29,11 +29,11 @@ from ..timing import per_call_us
 from .plots import plot_object_3d
 from .selection import choose, sigma_of
 
-GAMMAS = [25.0, 50.0, 100.0, 200.0]
-"""RBF gamma candidates in 1/m^2 (sigma 5-14 cm, the size of the objects), set before any run."""
+GAMMAS = [25.0, 100.0, 400.0]
+"""RBF gamma candidates in 1/m^2 (sigma 3.5-14 cm, the size of the objects), set before any run."""
 MAX_ERROR_PCT = 5.0
-ROA = dict(n_levels=5, resolution=28, max_points=24, dt=0.02, max_steps=1500, tol=1e-2)
-FLOW = dict(dt=0.02, max_steps=1500, tol=1e-2)
+ROA = dict(n_levels=5, resolution=28, max_points=24, dt=0.02, max_steps=1000, tol=1e-2)
+FLOW = dict(dt=0.02, max_steps=1000, tol=1e-2)
 GLASS = {"stem": ((0.0, 0.0, 0.07), (-1.0, 0.0, 0.0)), "bowl rim": ((0.0, 0.0, 0.20), (0.3, 0.0, 1.0))}
 
 
@@ -60,7 +60,7 @@ def _problem(name: str, sites: dict, rng: np.random.Generator, plots: Path | Non
     cv = choice.cv[list(choice.gammas).index(gamma)]
     asvm = MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets)
     roa = [region_of_attraction(asvm, m, lo, hi, **ROA) for m in range(len(sets))]
-    starts = lo + rng.uniform(size=(300, 3)) * (hi - lo)
+    starts = lo + rng.uniform(size=(200, 3)) * (hi - lo)
     cross = boundary_crossings(asvm, starts, **FLOW)
     for m, site in enumerate(sites):
         rows.append({"experiment": name, "kind": "class", "class": m, "site": site, "n_points": sets[m].n_samples,

@@ -59,11 +59,13 @@ def plot_cv(path: Path, sigmas: np.ndarray, test_mean: np.ndarray, test_std: np.
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.3), dpi=110)
     M = test_mean.shape[1]
     for m in range(M):
-        axes[0].errorbar(sigmas, test_mean[:, m], yerr=test_std[:, m], marker="o", capsize=3,
+        mean = np.maximum(test_mean[:, m], 1e-4)
+        lower = np.minimum(test_std[:, m], 0.9 * mean)  # log axis: bars stop above zero
+        axes[0].errorbar(sigmas, mean, yerr=[lower, test_std[:, m]], marker="o", capsize=3,
                          color=CLASS_COLORS[m % 10], label=f"class {m + 1}")
     axes[0].axvline(chosen, color="k", ls=":", label="chosen")
     axes[0].set_xscale("log")
-    axes[0].set_yscale("symlog", linthresh=0.01)
+    axes[0].set_yscale("log")
     axes[0].set_xlabel("kernel width sigma")
     axes[0].set_ylabel("test e_m [%] (mean +- sd over folds)")
     axes[0].legend(fontsize=7)
@@ -72,7 +74,7 @@ def plot_cv(path: Path, sigmas: np.ndarray, test_mean: np.ndarray, test_std: np.
     axes[1].bar(np.arange(M) - w / 2, train_best, w, label="train")
     axes[1].bar(np.arange(M) + w / 2, test_best, w, label="test")
     axes[1].set_xticks(np.arange(M), [f"class {m + 1}" for m in range(M)])
-    axes[1].set_ylabel("e_m [%]")
+    axes[1].set_ylabel("e_m [%] (mean over folds)")
     axes[1].legend(fontsize=8)
     axes[1].set_title(f"(b) at the chosen width sigma = {chosen:.3g}")
     for m in range(M):

@@ -41,7 +41,15 @@ TURN = 2.5
 START_RADIUS = 0.9
 """Spiral turn rate and start radius: chosen on development seed 100 so that the naive
 switching crosses region boundaries (turn 1.0 gave 0.1 % crossings) while every
-training trajectory stays inside its quadrant (start radius 1.0 touched the axes)."""
+training trajectory stays inside its quadrant (start radius 1.0 touched the axes).
+
+Also chosen from outcomes on development data: the boundary guard of
+:mod:`graspds.multi.modulation` (``boundary_margin=0.5``), added after the thesis'
+modulation let 3.2 % of a 30 x 30 grid cross on seed 100; the bench reports the ASVM
+without it (``crossing_rate_asvm_no_guard``, every 4th grid start). The re-integration
+of crossing starts at dt / 4 (:func:`graspds.multi.boundary_crossings`) was added after
+one demo start (seed 0 of the demo data) crossed at dt = 0.02 s and not at 0.005 s;
+first-pass rates are reported beside."""
 GAMMAS = [0.25, 0.5, 1.0, 2.0, 4.0]
 BOX = (np.array([-2.5, -2.5]), np.array([2.5, 2.5]))
 ROA = dict(n_levels=5, resolution=60, max_points=24, dt=0.02, max_steps=1000, tol=2e-2)
@@ -68,6 +76,8 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
     X0 = np.array(np.meshgrid(g, g)).reshape(2, -1).T
     crossings = {name: boundary_crossings(model, X0, **FLOW) for name, model in (("naive", naive), ("asvm", asvm))}
     crossings["classifier"] = boundary_crossings(clf, X0[::4], **FLOW)  # every 4th start: it rarely converges
+    no_guard = MultiAttractorDS(gamma=gamma, base_ds=bases, boundary_margin=0.0).fit(sets)
+    crossings["asvm_no_guard"] = boundary_crossings(no_guard, X0[::4], **FLOW)
     roa = [region_of_attraction(asvm, m, *BOX, **ROA) for m in range(4)]
     roa_clf = [region_of_attraction(clf, m, *BOX, **ROA) for m in range(4)]
     seds_cv = cross_validate(MultiAttractorDS(gamma=gamma, seds_options=SEDS_OPTIONS,
@@ -92,6 +102,7 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
         "n_sv_fraction_4attr": float(asvm.n_support_.sum() / P), "train_s_4attr": train_s,
         "crossing_rate_naive": crossings["naive"].rate, "crossing_rate_classifier_only": crossings["classifier"].rate,
         "crossing_rate_asvm": crossings["asvm"].rate,
+        "crossing_rate_asvm_no_guard": crossings["asvm_no_guard"].rate,
         "crossing_rate_naive_first_pass": crossings["naive"].rate_coarse,
         "crossing_rate_asvm_first_pass": crossings["asvm"].rate_coarse,
         "converged_rate_asvm_grid": float(crossings["asvm"].converged.mean()),

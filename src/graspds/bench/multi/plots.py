@@ -67,7 +67,7 @@ def plot_cv(path: Path, sigmas: np.ndarray, test_mean: np.ndarray, test_std: np.
     axes[0].set_xscale("log")
     axes[0].set_yscale("log")
     axes[0].set_xlabel("kernel width sigma")
-    axes[0].set_ylabel("test e_m [%] (mean +- sd over folds)")
+    axes[0].set_ylabel("test e_m [%] (mean +- sd over folds; 0 drawn at 1e-4)")
     axes[0].legend(fontsize=7)
     axes[0].set_title("(a) cross-validated velocity error")
     w = 0.38

@@ -1,7 +1,9 @@
 """Boundary crossings of flows (thesis Fig. 3.2): does a flow leave the region it starts in?
 
 A flow from x0 *crosses* when the active class ``argmax_m h_m`` along its Euler path
-ever differs from the one at x0, or when it ends at another class's attractor.
+ever differs from the one at x0, or when it converges to another class's attractor.
+A flow that converges nowhere (a spurious attractor, or too slow for the horizon) is
+not a crossing: ``converged`` reports it.
 
 The field is discontinuous at a region boundary (the base DS switches there), so an
 Euler step from a start a hair's breadth from the boundary can land across it even
@@ -63,6 +65,6 @@ def _integrate(model: Any, X0: np.ndarray, dt: float, max_steps: int, tol: float
         T, n, d = r.paths.shape
         lab = np.asarray(model.region(r.paths.reshape(-1, d))).reshape(T, n)
         end = np.argmin(np.linalg.norm(r.x_final[:, None, :] - model.attractors_[None], axis=2), axis=1)
-        crossed = (lab != lab[0]).any(axis=0) | (end != lab[0])
+        crossed = (lab != lab[0]).any(axis=0) | (r.converged & (end != lab[0]))
         parts.append((lab[0], crossed, r.converged, end))
     return tuple(np.concatenate(p) for p in zip(*parts))

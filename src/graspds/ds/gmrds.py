@@ -110,9 +110,9 @@ class MixtureDS(DynamicalSystem):
 
     @property
     def packed_field(self) -> np.ndarray:
-        """The mixture packed for the compiled kernel :func:`graspds.ds.gmr_velocity_one`
-        (:func:`graspds.ds.pack_field` layout); read-only use, for callers that compile
-        the velocity into their own per-step loops."""
+        """The mixture packed for the compiled conditioning kernels of
+        :mod:`graspds.mixtures._gmr_kernels` (:func:`pack_conditional` layout); read-only
+        use, for callers that compile the velocity into their own per-step loops."""
         self.check_fitted()
         return self._field
 

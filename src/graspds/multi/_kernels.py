@@ -4,7 +4,8 @@ The expansions of all M modulation functions are packed one after the other into
 ``S`` (rows ``starts[m]:starts[m+1]`` are h_m, layout of
 :func:`graspds.svm.jit_kernels.pack_expansion`, one parameter row ``P[m]`` each, its
 first entry the alpha-SV bias b_m); the base DS are packed GMR fields
-(:func:`graspds.ds.pack_field`, a linear DS as a one-component field) in
+(:func:`graspds.mixtures._gmr_kernels.pack_conditional`, a linear DS as a
+one-component mixture) in
 ``fields[fstarts[m]:fstarts[m+1]]``. The NumPy reference is
 :meth:`graspds.multi.MultiAttractorDS._velocity_batch`.
 """
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..ds import gmr_velocity_one
+from ..mixtures._gmr_kernels import conditional_mean_one
 from ..svm.jit_kernels import point_gradient, point_value
 
 
@@ -85,7 +86,7 @@ def velocity_one(x, S, starts, P, fields, fstarts, epsilon, margin, modulated):
     """Velocity of the multi-attractor DS at one state: active class, its base DS,
     modulated when ``modulated`` (else plain switching)."""
     m, h, k, hk = active_class(x, S, starts, P)
-    v = gmr_velocity_one(x, fields[fstarts[m]:fstarts[m + 1]])
+    v = conditional_mean_one(x, fields[fstarts[m]:fstarts[m + 1]])
     if not modulated:
         return v
     return modulate_one(v, modulation_direction(x, S, starts, P, m, h, k, hk, margin), epsilon)

@@ -20,9 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from ..ds import SEDS, DynamicalSystem, LinearDS, MixtureDS, pack_field
+from ..ds import SEDS, DynamicalSystem, LinearDS, MixtureDS
 from ..errors import ParameterError
 from ..io import register_model
+from ..mixtures import GMR
+from ..mixtures._gmr_kernels import pack_conditional
 from ..svm import GradientSVM, make_kernel
 from ..svm.expansion import gradient as expansion_gradient
 from ..svm.expansion import value as expansion_value
@@ -34,10 +36,14 @@ from .one_vs_all import alpha_bias, one_vs_all_sets
 
 
 def _linear_field(ds: LinearDS) -> np.ndarray:
-    """A linear DS ``A (x - x*)`` as a one-component GMR field (slope A, offset -A x*)."""
+    """A linear DS ``A (x - x*)`` as a one-component mixture over ``[x, xdot]`` (mean
+    ``[x*, 0]``, covariance ``[[I, A^T], [A, A A^T + I]]``), whose conditional mean is
+    exactly ``A x - A x*``, packed for the compiled conditioning kernel."""
     A, xs = ds.A_, ds.attractor_
     d = xs.shape[0]
-    return pack_field(np.zeros(1), xs[None, :], np.eye(d)[None], A[None], (-A @ xs)[None, :])
+    cov = np.block([[np.eye(d), A.T], [A, A @ A.T + np.eye(d)]])
+    gmr = GMR(np.ones(1), np.concatenate([xs, np.zeros(d)])[None], cov[None], np.arange(d), np.arange(d, 2 * d))
+    return pack_conditional(gmr)
 
 
 def _base_field(ds: DynamicalSystem) -> np.ndarray | None:

@@ -125,6 +125,14 @@ class MixtureDS(LinearMixtureField):
         self._field = pack_conditional(gmr)
         self._warm_up()
 
+    @property
+    def packed_field(self) -> np.ndarray:
+        """The mixture packed for the compiled conditioning kernels of
+        :mod:`graspds.mixtures._gmr_kernels` (:func:`pack_conditional` layout); read-only
+        use, for callers that compile the velocity into their own per-step loops."""
+        self.check_fitted()
+        return self._field
+
     def local_linear_systems(self) -> tuple[np.ndarray, np.ndarray]:
         """``A_k`` ``(K, d, d)`` and ``b_k`` ``(K, d)`` of thesis Eq. (2.6)."""
         self.check_fitted()

@@ -33,13 +33,15 @@ from graspds.errors import GraspdsError, ModelFileError
 from graspds.io import MODEL_REGISTRY, _import_model_packages
 from graspds.mixtures import AnchoredGaussianMixture, GaussianMixture
 from graspds.model_header import HEADER_KEY
+from graspds.multi import ClassifierModulatedDS, MultiAttractorDS, SVMSwitchingDS
 from graspds.svm import GradientSVM
 from graspds.svm.constraints import GradientInequality, ValueInequality
 
 SMALL_SEDS = dict(n_init=1, max_iter=30)
 CLASSES = ["LinearDS", "GaussianMixture", "AnchoredGaussianMixture", "GMRDS", "SEDS", "CouplingFromHandSpeed",
            "CDS", "ImplicitCouplingDS", "GradientSVM", "EnergyMap",
-           "DemonstrationCostMap", "LPVDS", "MeanTrajectoryDS"]
+           "DemonstrationCostMap", "LPVDS", "MeanTrajectoryDS", "MultiAttractorDS", "SVMSwitchingDS",
+           "ClassifierModulatedDS"]
 
 
 def _spiral(n=60):
@@ -72,6 +74,18 @@ def _svm():
     return GradientSVM(gamma=0.5).fit([ValueInequality(P, y, C=1.0), GradientInequality(G, G, C=1.0)])
 
 
+def _two_classes():
+    """Two small motion classes with linear base systems (attractors at -1 and +1)."""
+    sets, bases = [], []
+    for sign in (-1.0, 1.0):
+        target = np.array([sign, 0.0])
+        t = np.linspace(0.0, 2.0, 12)
+        demos = [(t, target + np.outer(np.exp(-2 * t), [sign * 0.8, off])) for off in (-0.5, 0.5)]
+        sets.append(DemoSet.from_arrays(demos, attractor=target))
+        bases.append(LinearDS(A=-2.0 * np.eye(2), x_star=target))
+    return sets, bases
+
+
 @functools.lru_cache(maxsize=1)
 def _models():
     X, V = _spiral()
@@ -93,6 +107,8 @@ def _models():
         "DemonstrationCostMap": DemonstrationCostMap().fit(DemoSet.from_arrays([(np.linspace(0, 1, 60), X)],
                                                                                attractor=X[-1], end_atol=1.0)),
         "LPVDS": LPVDS(2, random_state=0).fit(X - X[-1], V),
+        **{cls.__name__: cls(gamma=1.0, base_ds=_two_classes()[1]).fit(_two_classes()[0])
+           for cls in (MultiAttractorDS, SVMSwitchingDS, ClassifierModulatedDS)},
         "MeanTrajectoryDS": MeanTrajectoryDS(n_phases=20).fit(DemoSet.from_arrays([(np.linspace(0, 2, 60), X)],
                                                                                  attractor=X[-1])),
     }

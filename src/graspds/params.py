@@ -217,6 +217,19 @@ class Callable(Constraint):
         return "a callable"
 
 
+class InstanceOf(Constraint):
+    """An instance of ``cls`` (e.g. a fitted model passed as a parameter)."""
+
+    def __init__(self, cls: type) -> None:
+        self.cls = cls
+
+    def holds(self, value: Any) -> bool:
+        return isinstance(value, self.cls)
+
+    def __str__(self) -> str:
+        return f"a {self.cls.__name__}"
+
+
 class RandomStates(Constraint):
     """A ``numpy.random.Generator`` or a ``numpy.random.SeedSequence``-style seed (an
     integer >= 0); None is listed separately."""

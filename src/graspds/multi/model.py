@@ -22,9 +22,11 @@ import numpy as np
 
 from ..ds import SEDS, DynamicalSystem, LinearDS, MixtureDS
 from ..errors import ParameterError
+from ..fitted_state import Array, Int, ListOf, Nested
 from ..io import register_model
 from ..mixtures import GMR
 from ..mixtures._gmr_kernels import pack_conditional
+from ..params import NON_NEGATIVE_REAL, POSITIVE_REAL, RANDOM_STATE, InstanceOf, Items, Mapping
 from ..svm import GradientSVM, make_kernel
 from ..svm.expansion import gradient as expansion_gradient
 from ..svm.expansion import value as expansion_value
@@ -52,6 +54,10 @@ def _base_field(ds: DynamicalSystem) -> np.ndarray | None:
     if isinstance(ds, LinearDS):
         return _linear_field(ds)
     return None
+
+
+BASE_DS_CLASSES = ("SEDS", "GMRDS", "LinearDS", "LPVDS", "MeanTrajectoryDS")
+"""Registered dynamical systems a saved model may hold as base DS."""
 
 
 @register_model
@@ -103,6 +109,23 @@ class MultiAttractorDS(DynamicalSystem):
     _gradient_constraints = True
     _modulated = True
     _fitted_attributes = ("attractors_", "svms_", "biases_", "base_ds_", "n_features_in_")
+    _parameter_constraints = {
+        "gamma": POSITIVE_REAL,
+        "C": POSITIVE_REAL,
+        "epsilon": NON_NEGATIVE_REAL,
+        "boundary_margin": NON_NEGATIVE_REAL,
+        "base_ds": [None, Items([InstanceOf(DynamicalSystem)], max_length=1000)],
+        "seds_options": [None, Mapping(SEDS._parameter_constraints)],
+        "tol": POSITIVE_REAL,
+        "random_state": RANDOM_STATE,
+    }
+    _state_spec = {
+        "attractors_": Array(("M", "d")),
+        "svms_": ListOf(Nested("GradientSVM"), length="M"),
+        "biases_": Array(("M",)),
+        "base_ds_": ListOf(Nested(*BASE_DS_CLASSES), length="M"),
+        "n_features_in_": Int(dim="d", minimum=1),
+    }
 
     def __init__(self, gamma: float = 1.0, C: float = 10.0, epsilon: float = 1e-3,
                  boundary_margin: float = 0.5, base_ds: Sequence[DynamicalSystem] | None = None, seds_options: dict | None = None,
@@ -118,16 +141,7 @@ class MultiAttractorDS(DynamicalSystem):
 
     # ------------------------------------------------------------------ fit
     def _check_params(self) -> None:
-        for name in ("gamma", "C", "tol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v > 0):
-                raise ParameterError(f"{type(self).__name__}: {name} must be a positive number, got {v!r}")
-        for name in ("epsilon", "boundary_margin"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating)) and np.isfinite(v) and v >= 0):
-                raise ParameterError(f"{type(self).__name__}: {name} must be a number >= 0, got {v!r}")
-        if self.seds_options is not None and not isinstance(self.seds_options, dict):
-            raise ParameterError(f"{type(self).__name__}: seds_options must be a dict or None")
+        self._validate_params()
 
     def _base_systems(self, demosets: list, data: MotionClasses) -> list[DynamicalSystem]:
         name = type(self).__name__

@@ -80,6 +80,16 @@ class DataScaling:
         return means * s + shift, covariances * np.outer(s, s)
 
 
+def check_mixture_state(params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
+    """ParameterError unless a loaded mixture (``priors_``, ``covariances_``) is valid and
+    has the ``K`` its ``n_components`` / ``max_components`` allow (file loading)."""
+    check_mixture(state["priors_"], state["covariances_"])
+    K, n = dims["K"], params["n_components"]
+    if (K > params["max_components"]) if n is None else K != n:
+        raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
+                             f"(max_components={params['max_components']})")
+
+
 class MixtureDS(LinearMixtureField):
     """A DS whose velocity is the GMR of ``xdot`` on ``x`` under a joint mixture.
 
@@ -101,11 +111,7 @@ class MixtureDS(LinearMixtureField):
 
     @classmethod
     def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
-        check_mixture(state["priors_"], state["covariances_"])
-        K, n = dims["K"], params["n_components"]
-        if (K > params["max_components"]) if n is None else K != n:
-            raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
-                                 f"(max_components={params['max_components']})")
+        check_mixture_state(params, state, dims)
 
     def _set_mixture(self, priors: np.ndarray, means: np.ndarray, covariances: np.ndarray,
                      attractor: np.ndarray) -> None:

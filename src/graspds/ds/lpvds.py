@@ -8,14 +8,13 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..errors import ConvergenceWarning, ParameterError
+from ..errors import ConvergenceWarning
 from ..io import register_model
 from ..mixtures._gmr_kernels import pack_components
 from ..mixtures.gaussian import inverse_cholesky, log_gaussians, log_sum_exp
 from ..fitted_state import Array, Int
-from ..mixtures.gmm import check_mixture
 from ..params import POSITIVE_INT, POSITIVE_REAL, RANDOM_STATE, Options
-from .gmrds import DataScaling, check_n_components, training_data
+from .gmrds import DataScaling, check_mixture_state, check_n_components, training_data
 from .lpvds_clustering import CLUSTERINGS, position_mixture
 from .lpvds_optimisation import lyapunov_matrix_from_data, lyapunov_rates, stable_linear_systems
 from .mixture_field import LinearMixtureField
@@ -132,11 +131,7 @@ class LPVDS(LinearMixtureField):
 
     @classmethod
     def _check_state_relations(cls, params: dict[str, Any], state: dict[str, Any], dims: dict[str, int]) -> None:
-        check_mixture(state["priors_"], state["covariances_"])
-        K, n = dims["K"], params["n_components"]
-        if (K > params["max_components"]) if n is None else K != n:
-            raise ParameterError(f"the mixture has {K} components, but n_components={n!r} "
-                                 f"(max_components={params['max_components']})")
+        check_mixture_state(params, state, dims)
 
     def fit(self, demos: Any, Xdot: Any = None) -> LPVDS:
         """Fit on a :class:`graspds.data.DemoSet`, or on ``X (N, d)``, ``Xdot (N, d)``

@@ -17,7 +17,7 @@ from the demonstrations).
 from __future__ import annotations
 
 import heapq
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 

@@ -16,7 +16,6 @@ too (``cv_error_pct_4attr_seds_base``).
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Any
 

@@ -24,7 +24,7 @@ import numpy as np
 from ...data.synthetic_multi_attractor import synthetic_grasp_approaches
 from ...ds import SEDS
 from ...multi import MultiAttractorDS, boundary_crossings, region_of_attraction, world_velocity
-from ...multi.roa import grid_values, iso_points
+from ...multi.roa import grid_values
 from ..timing import per_call_us
 from .plots import plot_object_3d
 from .selection import choose, sigma_of

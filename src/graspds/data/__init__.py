@@ -35,6 +35,8 @@ from .preprocessing import (
 from .reach_grasp_demos import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
 from .reach_grasp_files import load_reach_grasp, save_reach_grasp
 from .synthetic_reach_to_grasp import synthetic_reach_to_grasp
+from .tool_use_demos import ToolUseDemo, ToolUseDemoSet
+from .tool_use_files import load_tool_use_demos, save_tool_use_demos
 
 __all__ = [
     "DEFAULT_END_TOL",
@@ -68,5 +70,9 @@ __all__ = [
     "shift_to_attractor",
     "subsample",
     "synthetic_reach_to_grasp",
+    "ToolUseDemo",
+    "ToolUseDemoSet",
+    "load_tool_use_demos",
+    "save_tool_use_demos",
     "trim_still",
 ]

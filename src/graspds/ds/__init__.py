@@ -5,7 +5,8 @@ from .gmrds import GMRDS, MixtureDS
 from .linear import LinearDS
 from .lpvds import LPVDS
 from .mean_trajectory import MeanTrajectoryDS
+from .pose_field import RelativePoseField
 from .seds import SEDS
 
-__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LPVDS", "LinearDS", "MeanTrajectoryDS", "MixtureDS", "SEDS",
+__all__ = ["BatchRollout", "DynamicalSystem", "GMRDS", "LPVDS", "LinearDS", "MeanTrajectoryDS", "MixtureDS", "RelativePoseField", "SEDS",
            "StatePerturbation", "Trajectory"]

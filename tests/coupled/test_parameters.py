@@ -116,7 +116,7 @@ def test_grid_errors(cds1d, recorded, demos3d):
 
 def test_linear_relation_to_the_hand_speed(tmp_path):
     v = np.array([0.1, 0.2, 0.3, 0.4])
-    model = CouplingFromHandSpeed().fit(v, 1.0 + 2.0 * v, 3.0 - 4.0 * v)
+    model = CouplingFromHandSpeed(form="linear").fit(v, 1.0 + 2.0 * v, 3.0 - 4.0 * v)
     np.testing.assert_allclose(model.alpha_coef_, [1.0, 2.0])
     np.testing.assert_allclose(model.beta_coef_, [3.0, -4.0])
     assert model.alpha_r_ == pytest.approx(1.0) and model.beta_r_ == pytest.approx(-1.0)
@@ -136,10 +136,31 @@ def test_linear_relation_from_a_grid(cds1d, recorded):
     grid = fit_coupling_grid(cds1d, data, GRID, GRID)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model = CouplingFromHandSpeed().fit(grid.hand_speed, grid.best_alpha, grid.best_beta)
+        model = CouplingFromHandSpeed(form="linear").fit(grid.hand_speed, grid.best_alpha, grid.best_beta)
         alpha, beta = model.predict(grid.hand_speed)
     np.testing.assert_allclose(alpha, model.alpha_coef_[0] + model.alpha_coef_[1] * grid.hand_speed)
     assert np.all(alpha > 0) and np.all(beta > 0)
+
+
+def test_log_linear_relation_stays_positive(tmp_path):
+    """The default form fits log alpha, log beta: exact on exponential data, and positive
+    far outside the fitted speeds, where the straight line has gone negative."""
+    v = np.array([0.1, 0.2, 0.3, 0.4])
+    alpha, beta = 2.0 * np.exp(1.5 * v), 3.0 * np.exp(-4.0 * v)
+    model = CouplingFromHandSpeed().fit(v, alpha, beta)
+    np.testing.assert_allclose(model.alpha_coef_, [np.log(2.0), 1.5])
+    np.testing.assert_allclose(model.beta_coef_, [np.log(3.0), -4.0])
+    a, b = model.predict([0.25, 3.0])
+    np.testing.assert_allclose(a, 2.0 * np.exp(1.5 * np.array([0.25, 3.0])))
+    assert np.all(b > 0)
+    linear = CouplingFromHandSpeed(form="linear").fit(v, alpha, beta)
+    with pytest.warns(ConvergenceWarning, match="floor"):
+        linear.predict(3.0)
+    loaded = graspds.load(graspds.save(model, tmp_path / "log.npz"))
+    assert loaded.form == "log-linear"
+    np.testing.assert_allclose(loaded.predict(0.3)[1], model.predict(0.3)[1])
+    with pytest.raises(ParameterError, match="form"):
+        CouplingFromHandSpeed(form="cubic").fit(v, alpha, beta)
 
 
 @pytest.mark.parametrize("args, match", [

@@ -29,7 +29,7 @@ from ..data.reach_grasp_demos import pre_perturbation_speed
 from ..errors import ConvergenceWarning, DemoError, ParameterError
 from ..fitted_state import Array, Real
 from ..io import register_model
-from ..params import POSITIVE_REAL
+from ..params import POSITIVE_REAL, Options
 from .algorithm import replay_fingers, substep_count
 from .cds import CDS, check_gains
 
@@ -218,34 +218,45 @@ def fit_coupling_grid(cds: CDS, demos: ReachGraspDemoSet, alphas: Any, betas: An
 
 @register_model
 class CouplingFromHandSpeed(Model):
-    """Linear relations of thesis Fig. 2.11: ``alpha`` and ``beta`` from the mean hand
-    speed before a perturbation.
+    """Relations of thesis Fig. 2.11: ``alpha`` and ``beta`` from the mean hand speed
+    before a perturbation.
 
-    ``alpha = a_0 + a_1 v`` and ``beta = b_0 + b_1 v`` are fitted by least squares to
-    the grid optima of perturbed demos (:func:`fit_coupling_grid`); the thesis found
-    such relations per subject (the faster the hand, the smaller the reopening).
+    Fitted by least squares to the grid optima of perturbed demos
+    (:func:`fit_coupling_grid`); the thesis found such relations per subject (the
+    faster the hand, the smaller the reopening). Two forms:
+
+    * ``"log-linear"`` (default): ``log alpha = a_0 + a_1 v``, ``log beta = b_0 + b_1 v``.
+      The predictions are positive at every speed, as ``alpha``, ``beta`` must be
+      (Appendix A.1), so no floor is ever needed.
+    * ``"linear"``: ``alpha = a_0 + a_1 v``, ``beta = b_0 + b_1 v``, the straight lines
+      the thesis drew. Outside the fitted speed range a line can fall below zero; a
+      prediction below ``floor`` is raised to it with a
+      :class:`graspds.errors.ConvergenceWarning`.
 
     Parameters
     ----------
+    form : {"log-linear", "linear"}
+        Which relation (above).
     floor : float
-        Smallest value :meth:`predict` returns; a prediction below it is raised to it
-        with a :class:`graspds.errors.ConvergenceWarning` (``alpha``, ``beta`` must
-        stay > 0, Appendix A.1).
+        Smallest value the ``"linear"`` form's :meth:`predict` returns.
 
     Attributes
     ----------
     alpha_coef_, beta_coef_ : (2,) ndarray
-        ``(intercept, slope)`` of each line (slope in 1 / (m/s)).
+        ``(intercept, slope)`` of each relation (slope in 1 / (m/s); of the logarithm
+        for ``"log-linear"``).
     alpha_r_, beta_r_ : float
-        Pearson correlation of each relation (NaN when a variable is constant).
+        Pearson correlation of the speed with the fitted quantity (``alpha`` or
+        ``log alpha``; NaN when a variable is constant).
     """
 
     _fitted_attributes = ("alpha_coef_", "beta_coef_", "alpha_r_", "beta_r_")
-    _parameter_constraints = {"floor": POSITIVE_REAL}
+    _parameter_constraints = {"form": [Options("log-linear", "linear")], "floor": POSITIVE_REAL}
     _state_spec = {"alpha_coef_": Array((2,)), "beta_coef_": Array((2,)),
                    "alpha_r_": Real(finite=False), "beta_r_": Real(finite=False)}
 
-    def __init__(self, floor: float = 1e-3) -> None:
+    def __init__(self, form: str = "log-linear", floor: float = 1e-3) -> None:
+        self.form = form
         self.floor = floor
 
     def fit(self, hand_speed: Any, alpha: Any, beta: Any) -> CouplingFromHandSpeed:
@@ -269,6 +280,8 @@ class CouplingFromHandSpeed(Model):
         if np.ptp(v) == 0:
             raise ParameterError("CouplingFromHandSpeed.fit: all hand speeds are equal; no relation to fit")
         design = np.column_stack([np.ones_like(v), v])
+        if self.form == "log-linear":
+            a, b = np.log(a), np.log(b)
         self.alpha_coef_ = np.linalg.lstsq(design, a, rcond=None)[0]
         self.beta_coef_ = np.linalg.lstsq(design, b, rcond=None)[0]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -285,6 +298,9 @@ class CouplingFromHandSpeed(Model):
             raise ParameterError("CouplingFromHandSpeed.predict: hand speeds must be finite")
         out = []
         for name, (c0, c1) in (("alpha", self.alpha_coef_), ("beta", self.beta_coef_)):
+            if self.form == "log-linear":
+                out.append(np.exp(c0 + c1 * v))
+                continue
             value = c0 + c1 * v
             if np.any(value < self.floor):
                 warnings.warn(f"CouplingFromHandSpeed: predicted {name} below floor={self.floor:g} for hand speed(s) "

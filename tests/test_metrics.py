@@ -406,3 +406,21 @@ def test_dtw_path_is_the_optimal_alignment():
         cost = np.linalg.norm(a[path[:, 0]] - b[path[:, 1]], axis=1).sum()
         assert cost == pytest.approx(dtw_distance(a, b))
         assert cost / len(path) == pytest.approx(dtw_distance(a, b, normalize=True))
+
+
+def test_acceleration_smoothness_of_a_minimum_jerk_motion():
+    """S = (120/7) L^2 for a minimum-jerk motion, whatever its duration; a jerky path
+    along the same line scores lower."""
+    from graspds.metrics import acceleration_smoothness
+
+    tau = np.linspace(0.0, 1.0, 4001)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    L = 0.3
+    x = np.column_stack([L * s, np.zeros_like(s)])
+    for duration in (1.0, 7.0):
+        assert acceleration_smoothness(duration * tau, x) == pytest.approx(
+            1 / (1 + 120 / 7 * L**2), rel=1e-3)
+    wobbly = x + np.column_stack([np.zeros_like(s), 0.01 * np.sin(40 * np.pi * tau)])
+    assert acceleration_smoothness(tau, wobbly) < 0.5 * acceleration_smoothness(tau, x)
+    with pytest.raises(ParameterError, match="increasing"):
+        acceleration_smoothness(tau[::-1], x)

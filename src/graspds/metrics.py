@@ -10,7 +10,7 @@ These are the measures of the LASA benchmark literature (Khansari-Zadeh & Billar
 2011, "SEDS"; Figueroa & Billard 2018, "LPV-DS" / ``ds-opt``): velocity RMSE,
 cosine error e-dot, DTW distance (DTWD), swept error area (SEA), plus the final-point
 error and time to converge used as success criteria, and the dimensionless jerk as a
-smoothness measure; for reach-to-grasp, :func:`premature_closure` (thesis Sec. 2.4.3,
+smoothness measure (and the constraint paper's :func:`acceleration_smoothness`); for reach-to-grasp, :func:`premature_closure` (thesis Sec. 2.4.3,
 Fig. 2.8: fingers that close before the hand has arrived), and the measures of a
 reach perturbed at ``T_p`` (thesis Sec. 2.5.3, Figs. 2.11, 2.13, 2.14, Table 2.1): the
 fingers' :func:`reopening`, the finger rejoin time :func:`finger_rejoin_time`, the
@@ -477,6 +477,37 @@ def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     integral = float(np.trapezoid(np.sum(jerk**2, axis=1), times))
     return duration**5 / length**2 * integral
 
+
+
+def acceleration_smoothness(t: ArrayLike, x: ArrayLike) -> float:
+    """Smoothness ``1 / (1 + S)`` of the constraint paper's Table III (higher is smoother).
+
+    ``S`` is the time-normalised mean squared acceleration: with time rescaled to
+    ``tau = (t - t_0) / T`` in [0, 1], ``S = mean_k |d^2 x / dtau^2 (tau_k)|^2 =
+    T^4 mean_k |x''(t_k)|^2`` over the samples (the paper gives no formula beyond
+    these words; this is the reading used here). ``x`` in metres, so ``S`` is in m^2
+    and depends on the path's size: a minimum-jerk motion over a path of length ``L``
+    scores ``S = (120 / 7) L^2`` in continuous time (0.42 for ``L`` = 0.3 m).
+    Derivatives are second-order finite differences (``numpy.gradient``).
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Strictly increasing time stamps (s), ``T >= 4``.
+    x : array_like, shape (T, d)
+        Positions (m).
+    """
+    pts = _points(x, "x", min_rows=4)
+    times = np.asarray(t, dtype=np.float64)
+    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
+        raise ParameterError(
+            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
+        )
+    if np.any(np.diff(times) <= 0):
+        raise ParameterError("t must be strictly increasing")
+    tau = (times - times[0]) / (times[-1] - times[0])
+    acc = np.gradient(np.gradient(pts, tau, axis=0, edge_order=2), tau, axis=0, edge_order=2)
+    return 1.0 / (1.0 + float(np.mean(np.sum(acc**2, axis=1))))
 
 
 def premature_closure(hand_distance: ArrayLike, finger_error: ArrayLike,

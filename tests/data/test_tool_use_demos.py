@@ -92,3 +92,24 @@ def test_duplicate_names_and_empty_set():
         ToolUseDemoSet([_demo(name="a"), _demo(name="a")])
     with pytest.raises(DemoError, match="empty"):
         ToolUseDemoSet([])
+
+
+def test_relative_demo_set_converges_to_zero():
+    from graspds.data.tool_use_demos import relative_demo_set
+
+    demos = [_demo(name="a"), _demo(name="b", seed=3)]
+    full = relative_demo_set(demos)
+    assert full.dim == 6 and full.frame == "target"
+    for d in full:
+        np.testing.assert_allclose(d.x[-1], 0.0, atol=1e-12)
+    keep = np.zeros(20, bool)
+    keep[12:] = True
+    planar = relative_demo_set(demos, "planar", masks=[keep, keep])
+    assert planar.dim == 2 and planar[0].n_samples == 8
+    np.testing.assert_allclose(planar[0].x, demos[0].relative_states()[12:, :2])
+    early = np.zeros(20, bool)
+    early[:10] = True
+    with pytest.raises(DemoError, match="'a'.*drops the last one"):
+        relative_demo_set(demos, masks=[early, keep])
+    with pytest.raises(DemoError, match="layout='xyz'"):
+        relative_demo_set(demos, "xyz")

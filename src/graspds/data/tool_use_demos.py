@@ -23,8 +23,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import DemoError
-from ..geometry import log_so3
-from .demo import MIN_SAMPLES, _as_float_array, _check_finite
+from ..geometry import log_so3, relative_state
+from .demo import MIN_SAMPLES, Demo, _as_float_array, _check_finite
+from .demoset import DemoSet
 
 ROTATION_TOL = 1e-6
 """Largest ``|R^T R - I|`` entry (and ``|det R - 1|``) accepted as a rotation."""
@@ -142,6 +143,12 @@ class ToolUseDemo:
         """``[r, xi]`` (T, 6) of the tracked tool."""
         return np.concatenate([self.tool_position, log_so3(self.tool_rotation)], axis=1)
 
+    def relative_states(self) -> np.ndarray:
+        """``[r_tar - r, log(R^T R_tar)]`` (T, 6) relative to the demo's last sample, the
+        target of Sec. II-B of the constraint paper (every demo converges to 0)."""
+        return relative_state(self.robot_position, self.robot_rotation,
+                              self.robot_position[-1], self.robot_rotation[-1])
+
 
 class ToolUseDemoSet(Sequence[ToolUseDemo]):
     """Successful and fail demonstrations of one task, in recording order."""
@@ -181,4 +188,49 @@ class ToolUseDemoSet(Sequence[ToolUseDemo]):
         return [d for d in self._demos if not d.success]
 
 
-__all__ = ["ROTATION_TOL", "ToolUseDemo", "ToolUseDemoSet", "check_rotations"]
+RELATIVE_LAYOUTS = {"pose": slice(0, 6), "position": slice(0, 3), "planar": slice(0, 2)}
+"""Columns of the relative state each layout keeps (``[r_rel, xi_rel]``, ``r_rel``, its x-y)."""
+
+
+def relative_demo_set(demos: Sequence[ToolUseDemo], layout: str = "pose",
+                      masks: Sequence[np.ndarray] | None = None, name: str = "") -> DemoSet:
+    """The demos' relative states as a :class:`DemoSet` converging to 0, for a DS
+    learned on the relative state (e.g. SEDS, LPV-DS, MT, as the constraint paper's
+    baselines; :class:`graspds.ds.RelativePoseField` drives a robot with it).
+
+    Parameters
+    ----------
+    demos : sequence of ToolUseDemo
+    layout : {"pose", "position", "planar"}
+        Columns kept (:data:`RELATIVE_LAYOUTS`).
+    masks : sequence of (T_i,) bool arrays, optional
+        Samples kept per demo (e.g. a critical configuration route); the kept samples
+        must end at the demo's last one, so that each demo still converges to 0.
+    name : str
+        Name of the set.
+
+    Raises
+    ------
+    DemoError
+        An unknown layout, a mask of the wrong length, or one keeping fewer than
+        :data:`MIN_SAMPLES` samples or not ending at the last sample (naming the demo).
+    """
+    if layout not in RELATIVE_LAYOUTS:
+        raise DemoError(f"layout={layout!r} must be one of {sorted(RELATIVE_LAYOUTS)}")
+    cols = RELATIVE_LAYOUTS[layout]
+    out = []
+    for i, demo in enumerate(demos):
+        keep = np.ones(demo.n_samples, bool) if masks is None else np.asarray(masks[i], bool)
+        if keep.shape != (demo.n_samples,):
+            raise DemoError(f"demo {demo.name!r}: mask has shape {keep.shape}, expected "
+                            f"({demo.n_samples},)")
+        if keep.sum() < MIN_SAMPLES or not keep[-1]:
+            raise DemoError(f"demo {demo.name!r}: the mask keeps {int(keep.sum())} samples"
+                            f"{'' if keep[-1] else ' and drops the last one'}; a relative demo "
+                            f"needs >= {MIN_SAMPLES} samples ending at the target")
+        out.append(Demo.from_positions(demo.t[keep], demo.relative_states()[keep][:, cols]))
+    return DemoSet(tuple(out), attractor=np.zeros(cols.stop), frame="target", name=name)
+
+
+__all__ = ["RELATIVE_LAYOUTS", "ROTATION_TOL", "ToolUseDemo", "ToolUseDemoSet", "check_rotations",
+           "relative_demo_set"]

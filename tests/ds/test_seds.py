@@ -147,3 +147,18 @@ def test_bad_data(spiral):
 def test_unfitted_raises():
     with pytest.raises(NotFittedError):
         SEDS().step(np.zeros(2), 0.01)
+
+
+def test_a_diverged_component_width_is_bounded_with_a_warning():
+    """LASA Sharpc without training demo 1, K = 7: the optimiser lets one component's
+    inverse-Cholesky diagonal underflow (1.7e-8); the fit bounds it, says so, and the
+    model is finite (it raised LinAlgError('Singular matrix') before)."""
+    from graspds.bench.lasa import split_dsopt
+    from graspds.data import DemoSet, load_lasa
+    from graspds.errors import ConvergenceWarning
+
+    train, _ = split_dsopt(load_lasa("Sharpc"))
+    demos = DemoSet(tuple(train[i] for i in (1, 2, 3)), attractor=train.attractor)
+    with pytest.warns(ConvergenceWarning, match=r"component\(s\) \[1\] diverged"):
+        model = SEDS(7, random_state=0).fit(demos)
+    assert np.all(np.isfinite(model.velocity(train.positions())))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -9,7 +10,7 @@ from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
 from ..data import DemoSet
-from ..errors import ParameterError
+from ..errors import ConvergenceWarning, ParameterError
 from ..fitted_state import Flag, Int, Real
 from ..io import register_model
 from ..mixtures import GaussianMixture
@@ -22,6 +23,30 @@ from .seds_kernels import COMPILED_OBJECTIVES
 from .seds_objectives import input_responsibilities
 from .seds_parameters import SEDSLayout
 from .reproduction import reproduction_error
+
+MIN_PRECISION_FACTOR = 1e-6
+"""Smallest diagonal entry of a component's inverse Cholesky factor ``W`` (normalised
+units) that :class:`SEDS` keeps: the optimiser can let a component's width diverge
+(``exp`` of its log-diagonal underflows to 0 and ``W^T W`` is singular); such a
+component is given a standard deviation of 1e6 normalised units, with a
+:class:`graspds.errors.ConvergenceWarning`."""
+
+
+def _bounded_precision_factor(W: np.ndarray) -> np.ndarray:
+    """``W`` (K, d, d) with its diagonal raised to :data:`MIN_PRECISION_FACTOR`, warning
+    when that changed it."""
+    diag = np.einsum("kii->ki", W)
+    low = diag < MIN_PRECISION_FACTOR
+    if not low.any():
+        return W
+    warnings.warn(f"SEDS: the width of component(s) {sorted(set(np.nonzero(low)[0].tolist()))} diverged "
+                  f"in the optimiser (inverse-Cholesky diagonal down to {diag.min():.1e}); bounded at a "
+                  f"standard deviation of {1 / MIN_PRECISION_FACTOR:g} normalised units. Fewer components "
+                  "(n_components) avoid it.", ConvergenceWarning, stacklevel=3)
+    W = W.copy()
+    idx = np.arange(W.shape[1])
+    W[:, idx, idx] = np.maximum(diag, MIN_PRECISION_FACTOR)
+    return W
 
 
 @register_model
@@ -192,7 +217,8 @@ class SEDS(MixtureDS):
         self.n_iter_ = int(result.nit)
         self.converged_ = bool(result.status == 0)
         p = layout.unpack(result.x)
-        Sx = np.linalg.inv(p.W.transpose(0, 2, 1) @ p.W)
+        W = _bounded_precision_factor(p.W)
+        Sx = np.linalg.inv(W.transpose(0, 2, 1) @ W)
         Sx = 0.5 * (Sx + Sx.transpose(0, 2, 1))
         if p.V is not None:
             noise = np.linalg.inv(p.V.transpose(0, 2, 1) @ p.V)

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..geometry import quat_exp
+from .slot_path import SlotPath
 
 MIN_THICKNESS = 0.01  # m
 #: Geom group of object geoms (rendered; the robot's collision twins, group 0, are not).
@@ -208,6 +209,14 @@ class ToolOnBoard(_FreeObject):
     ``position`` is the board's top-centre; the tool lies on it at ``tool_offset`` (m,
     board frame) with heading ``tool_yaw`` (rad). Sites: ``"<name>/grip"`` (handle centre),
     ``"<name>/tip"`` (blade tip), ``"<name>_board/top"``.
+
+    With ``blade_hangs`` the blade is a vertical fin (half sizes ``blade_half_size`` =
+    (half length along x, half thickness, half height)) hanging from the handle's front
+    end, its top edge at the handle axis, and the tool rests on two blocks
+    ``rest_height`` (m) tall under the handle's ends so that the fin clears the board
+    (the tool of the bolt-channel experiment: the hand holds the handle above the bolts
+    while the fin runs between them). The tip site is then at the fin's front edge,
+    half-way down.
     """
 
     board_half_size: Vec3 = (0.15, 0.1, 0.01)
@@ -218,8 +227,38 @@ class ToolOnBoard(_FreeObject):
     blade_half_size: Vec3 = (0.04, 0.012, 0.004)
     mass: float = 0.15
     rgba: tuple[float, float, float, float] = (0.95, 0.6, 0.1, 1.0)
+    blade_hangs: bool = False
+    rest_height: float = 0.0
+
+    def tip_offset(self) -> np.ndarray:
+        """Tip site position (3,) in the tool frame (m)."""
+        hl, hr = self.handle_half_length, self.handle_radius
+        lx, _, lz = self.blade_half_size
+        if self.blade_hangs:
+            return np.array([hl + 2 * lx, 0.0, -lz])
+        return np.array([hl + hr + 2 * lx, 0.0, -hr + lz])
+
+    def _blade_centre(self) -> list[float]:
+        hl, hr = self.handle_half_length, self.handle_radius
+        lx, _, lz = self.blade_half_size
+        return [hl + lx, 0.0, -lz] if self.blade_hangs else [hl + hr + lx, 0.0, -hr + lz]
+
+    def tool_position(self) -> np.ndarray:
+        """World position (3,) of the tool frame (handle centre) at rest (m)."""
+        ox, oy, oz = self.tool_offset
+        px, py, pz = self.position
+        return np.array([px + ox, py + oy, pz + oz + self.rest_height + self.handle_radius])
 
     def build(self, spec: mujoco.MjSpec) -> None:
+        if self.blade_hangs:
+            clearance = self.rest_height + self.handle_radius - 2 * self.blade_half_size[2]
+            if clearance <= 0:
+                raise ParameterError(
+                    f"{self.name}: the hanging blade reaches {-clearance:.3f} m into the "
+                    "board; raise rest_height above 2 blade_half_size[2] - handle_radius")
+        elif self.rest_height != 0:
+            raise ParameterError(f"{self.name}: rest_height={self.rest_height} needs "
+                                 "blade_hangs=True (a flat blade lies on the board)")
         _check_positive(self.name, board_half_size=self.board_half_size,
                         handle_radius=self.handle_radius,
                         handle_half_length=self.handle_half_length,
@@ -235,17 +274,26 @@ class ToolOnBoard(_FreeObject):
                        group=3)
         ox, oy, oz = self.tool_offset
         hr, hl = self.handle_radius, self.handle_half_length
-        body = spec.worldbody.add_body(name=self.name, pos=[px + ox, py + oy, pz + oz + hr],
+        if self.rest_height > 0:
+            rest = self.rest_height / 2
+            _check_thickness(f"{self.name} rest", 2 * rest)
+            c, sn = np.cos(self.tool_yaw), np.sin(self.tool_yaw)
+            for k, u in enumerate((-0.75 * hl, 0.75 * hl)):
+                board.add_geom(name=f"{self.name}_board/rest{k}", group=VISIBLE_GROUP,
+                               type=_BOX, size=[0.008, 0.025, rest],
+                               pos=[ox + c * u, oy + sn * u, bz + oz + rest],
+                               quat=_yaw_quat(self.tool_yaw), rgba=[0.45, 0.32, 0.2, 1])
+        body = spec.worldbody.add_body(name=self.name, pos=self.tool_position().tolist(),
                                        quat=_yaw_quat(self.tool_yaw))
         body.add_freejoint(name=f"{self.name}/free")
         self._geom(body, name=f"{self.name}/handle", type=_CAPSULE, size=[hr, 0, 0],
                    fromto=[-hl, 0, 0, hl, 0, 0], mass=0.6 * self.mass)
         lx, ly, lz = self.blade_half_size
         self._geom(body, name=f"{self.name}/blade", type=_BOX, size=[lx, ly, lz],
-                   pos=[hl + hr + lx, 0, -hr + lz], mass=0.4 * self.mass,
+                   pos=self._blade_centre(), mass=0.4 * self.mass,
                    rgba=[0.7, 0.7, 0.75, 1])
         body.add_site(name=f"{self.name}/grip", size=[0.006, 0, 0], group=3)
-        body.add_site(name=f"{self.name}/tip", pos=[hl + hr + 2 * lx, 0, -hr + lz],
+        body.add_site(name=f"{self.name}/tip", pos=self.tip_offset().tolist(),
                       size=[0.006, 0, 0], group=3)
 
 
@@ -326,11 +374,16 @@ class WallWithWindow(SceneObject):
 @dataclass(frozen=True)
 class BoltSlot(SceneObject):
     """A slot lined with bolts (constraint paper, Fig. 4b): two rows of upright bolts
-    along a polyline, leaving a channel of width ``gap`` (m) for a tool.
+    along a centreline, leaving a channel of width ``gap`` (m, between the bolts'
+    surfaces) for a tool.
 
-    ``path`` holds polyline vertices (x, y) relative to ``position`` (the base of the
-    bolts, m). Sites ``"<name>/entry"`` and ``"<name>/exit"`` mark the path ends at
-    ``site_height`` above the base.
+    ``path`` holds centreline vertices (x, y) in the slot frame, whose origin is
+    ``position`` (the base of the bolts, m) and whose x axis is turned by ``yaw`` (rad)
+    about the world z axis; a finely sampled curve (:func:`graspds.sim.slot_path.
+    curved_channel_path`) makes a curved channel, in which a long straight tool must
+    turn its heading with the path. Bolts stand every ``spacing`` m of centreline arc
+    length on both offset curves. Sites ``"<name>/entry"`` and ``"<name>/exit"`` mark
+    the path ends at ``site_height`` above the base.
     """
 
     path: tuple[tuple[float, float], ...] = ((0.0, -0.15), (0.0, 0.0), (0.1, 0.12))
@@ -339,32 +392,34 @@ class BoltSlot(SceneObject):
     bolt_height: float = 0.12
     spacing: float = 0.035
     site_height: float = 0.06
+    yaw: float = 0.0
     rgba: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
+
+    def slot_path(self) -> SlotPath:
+        """The centreline as a :class:`~graspds.sim.slot_path.SlotPath` (slot frame)."""
+        try:
+            return SlotPath(self.path)
+        except ParameterError as err:
+            raise ParameterError(f"{self.name}: {err}") from None
+
+    def to_world(self, xy: np.ndarray) -> np.ndarray:
+        """Slot-frame points (..., 2) to world (x, y) (..., 2) (m)."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        rot = np.array([[c, -s], [s, c]])
+        return np.asarray(xy, float) @ rot.T + np.asarray(self.position[:2], float)
 
     def bolt_positions(self) -> np.ndarray:
         """Bolt axis positions (n, 2) in the slot frame (m)."""
-        pts = np.asarray(self.path, float)
-        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
-            raise ParameterError(f"{self.name}: path must hold >= 2 (x, y) vertices")
-        out = []
-        for a, b in zip(pts[:-1], pts[1:]):
-            seg = b - a
-            length = float(np.linalg.norm(seg))
-            if length == 0:
-                raise ParameterError(f"{self.name}: path has a repeated vertex {a.tolist()}")
-            tangent = seg / length
-            normal = np.array([-tangent[1], tangent[0]])
-            n = max(1, int(np.floor(length / self.spacing)))
-            for s in np.linspace(0.0, length, n, endpoint=False):
-                for side in (-1, 1):
-                    out.append(a + s * tangent + side * (self.gap / 2 + self.bolt_radius) * normal)
-        return np.array(out)
+        path = self.slot_path()
+        offset = self.gap / 2 + self.bolt_radius
+        return np.concatenate([path.offset(side * offset, self.spacing) for side in (-1, 1)])
 
     def build(self, spec: mujoco.MjSpec) -> None:
         _check_positive(self.name, gap=self.gap, bolt_radius=self.bolt_radius,
                         bolt_height=self.bolt_height, spacing=self.spacing)
         _check_thickness(f"{self.name} bolt", 2 * self.bolt_radius)
-        body = spec.worldbody.add_body(name=self.name, pos=list(self.position))
+        body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
+                                       quat=_yaw_quat(self.yaw))
         h = self.bolt_height / 2
         for i, (x, y) in enumerate(self.bolt_positions()):
             body.add_geom(name=f"{self.name}/bolt{i}", group=VISIBLE_GROUP, type=_CYLINDER,

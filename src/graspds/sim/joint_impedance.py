@@ -173,12 +173,12 @@ class VariableImpedanceController:
         a = min(1.0, h / self.tau_ext_filter)
         self.tau_ext += a * (raw - self.tau_ext)
         self.gamma = compliance_gain(self.tau_ext, self.beta, self.gamma_min, self.delta)
-        self.q_d = np.clip(self.q_d + self.qdot_d * h, self.lo, self.hi)
+        self.q_d = np.minimum(np.maximum(self.q_d + self.qdot_d * h, self.lo), self.hi)
         qdot_d = np.where((self.q_d <= self.lo) | (self.q_d >= self.hi), 0.0, self.qdot_d)
         q, qdot = d.qpos[s.arm_qpos], d.qvel[s.arm_dof]
         pd = self.P * (self.q_d - q) + self.D * (qdot_d - qdot)
         tau = (1.0 - self.gamma) * pd + d.qfrc_bias[s.arm_dof]
-        self.tau = np.clip(tau, -s.torque_limit, s.torque_limit)
+        self.tau = np.minimum(np.maximum(tau, -s.torque_limit), s.torque_limit)
         d.ctrl[s.arm_act] = self.tau
 
 

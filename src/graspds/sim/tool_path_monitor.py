@@ -5,9 +5,10 @@ Checked once per control period while the policy drives the held tool:
 * ``jam_force``: the summed normal force (N) of the tool's contacts with anything but
   the robot (bolts, table, board) exceeds ``contact_force``;
 * ``jam_penetration``: one of those contacts penetrates deeper than ``penetration`` (m);
-* ``stalled``: the tip's distance to go (remaining centreline arc length plus its
-  distance from the centreline) has not shrunk by ``stall_progress`` m within the last
-  ``stall_time`` s (the paper's "no progress for 2 s");
+* ``stalled``: within the last ``stall_time`` s the tip's distance to go (remaining
+  centreline arc length plus its distance from the centreline) has not shrunk by
+  ``stall_progress`` m and the tip has not moved by that much either (the paper's "no
+  progress for 2 s": stuck, not merely taking a detour);
 * ``tool_lost``: the tool moved in the gripper by more than ``hold_drift`` m or
   ``hold_rotation`` rad since the monitor started;
 * ``success``: the tip is within ``exit_tolerance`` m of the channel's exit (and none of
@@ -74,7 +75,7 @@ class ToolPathMonitor:
     def reset(self) -> None:
         """Start watching now: the tool's current place in the gripper is the reference."""
         self._rel = self._tool_in_hand()
-        self._history: deque[tuple[float, float]] = deque()
+        self._history: deque[tuple[float, float, np.ndarray]] = deque()
         self.max_force = self.max_penetration = 0.0
         self.best_to_go = np.inf
 
@@ -123,10 +124,12 @@ class ToolPathMonitor:
         self.best_to_go = min(self.best_to_go, to_go)
         if np.linalg.norm(self.tps.tip_position() - self._exit) <= self.th.exit_tolerance:
             return "success"
-        self._history.append((t, self.best_to_go))
+        tip = self.tps.tip_position()
+        self._history.append((t, self.best_to_go, tip))
         while self._history and self._history[0][0] < t - self.th.stall_time:
-            oldest = self._history.popleft()
-            if oldest[1] - self.best_to_go < self.th.stall_progress:
+            _, best_then, tip_then = self._history.popleft()
+            if (best_then - self.best_to_go < self.th.stall_progress
+                    and np.linalg.norm(tip - tip_then) < self.th.stall_progress):
                 return "stalled"
         return None
 

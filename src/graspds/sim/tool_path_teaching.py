@@ -39,7 +39,7 @@ import numpy as np
 from ..data.tool_use_demos import ToolUseDemo, ToolUseDemoSet
 from ..data.tool_use_files import save_tool_use_demos
 from ..errors import ParameterError
-from ..geometry import exp_so3
+from ..geometry import exp_so3, matrix_to_quat
 from .kinematics import Kinematics, solve_ik
 from .pose_reference import PoseReference, cruise, line_segment
 from .tool_path_monitor import JamThresholds, ToolPathMonitor
@@ -121,6 +121,11 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         return p + np.array([0.0, 0.0, up]), R
 
     via = ee_at(-back)
+    length = tps.path.length
+    if kind == "off_path":  # the fin passes over the bolts: it leaves the channel
+        over = tps.config.bolt_height + 0.005 - (tps.config.carry_height
+                                                 - 2 * tps.tool.blade_half_size[2])
+        via = ee_at(-back, up=over)
     segments = []
     if carry:
         high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]), via[1])
@@ -129,15 +134,10 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
     elif np.linalg.norm(start[0] - via[0]) > 0.005:
         segments.append((line_segment(start, via), _duration(start[0], via[0], _SPEED, 1.0),
                          "to_via"))
-    length = tps.path.length
     if kind == "off_path":
-        over = tps.config.bolt_height + 0.005 - (tps.config.carry_height
-                                                 - 2 * tps.tool.blade_half_size[2])
-        lifted = ee_at(s_err, up=over)
         exit_over = ee_at(length, up=over)
-        segments += [(line_segment(via, lifted), 1.0, "lift_over"),
-                     (line_segment(lifted, exit_over),
-                      _duration(lifted[0], exit_over[0], path_speed), "cut", cruise(0.15))]
+        segments.append((line_segment(via, exit_over),
+                         _duration(via[0], exit_over[0], path_speed), "cut", cruise(0.15)))
         return PoseReference(segments)
 
     def along(s0: float, s1: float, h0: float, h1: float):
@@ -168,8 +168,6 @@ def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: 
     s = tps.scene
     kin = Kinematics(s)
     start = _start_pose(tps, rng)
-    from ..geometry import matrix_to_quat
-
     ik = solve_ik(kin, start[0], matrix_to_quat(start[1]), random_state=rng)
     s.reset(ik.q)
     runner = TrialRunner(tps, record_rate=record_rate)

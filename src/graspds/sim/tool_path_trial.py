@@ -77,7 +77,9 @@ class ToolPathResult:
         Grasp frame, tool frame (handle centre) and fin tip (m, world).
     ee_rotation, tool_rotation : ndarray (n, 3, 3)
     q, qdot, qacc, tau : ndarray (n, 7)
-        Joint positions, velocities, accelerations (rad/s^2) and commanded torques (N m).
+        Joint positions, velocities, accelerations (rad/s^2) and commanded torques (N m)
+        (Table III's smoothness of the grasp-frame path is
+        :func:`graspds.metrics.acceleration_smoothness` of ``time``, ``ee_position``).
     gamma : ndarray (n,)
         Compliance gamma_h of Eq. (15b).
     policy_active : ndarray of bool (n,)
@@ -113,13 +115,6 @@ class ToolPathResult:
     def realtime_factor(self) -> float:
         """Simulated seconds per wall-clock second."""
         return self.end_time / self.wall_time if self.wall_time > 0 else float("inf")
-
-    def mean_squared_acceleration(self) -> float:
-        """Time-normalised mean squared joint acceleration S (rad^2/s^4) under the
-        policy (Table III's smoothness is ``1 / (1 + S)``)."""
-        a = self.qacc[self.policy_active]
-        return float(np.mean(np.sum(a * a, axis=1))) if len(a) else float("nan")
-
 
 class _Recorder:
     def __init__(self) -> None:

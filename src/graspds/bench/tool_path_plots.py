@@ -1,0 +1,79 @@
+"""Top view of the bolt-channel task (constraint paper, Fig. 5/6 style): the bolts, the
+channel centreline, the tool's board and the recorded grasp-frame and tool paths of
+successful and fail demonstrations (or of trials)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..data.tool_use_demos import ToolUseDemo  # noqa: E402
+from ..sim.tool_path_scene import ToolPathConfig, ToolPathScene  # noqa: E402
+
+
+def draw_tool_path_scene(ax, tps: ToolPathScene) -> None:
+    """Bolts (circles to scale), centreline, entry/exit and the board on ``ax`` (world
+    x, y in m)."""
+    slot, tool = tps.slot, tps.tool
+    bolts = slot.to_world(slot.bolt_positions())
+    for x, y in bolts:
+        ax.add_patch(plt.Circle((x, y), slot.bolt_radius, color="0.45", zorder=2))
+    line = slot.to_world(tps.path.point(np.linspace(0, tps.path.length, 200)))
+    ax.plot(line[:, 0], line[:, 1], ":", color="0.3", lw=1, label="channel centreline")
+    ends = slot.to_world(tps.path.point(np.array([0.0, tps.path.length])))
+    ax.plot(*ends[0], "v", color="k", ms=6)
+    ax.plot(*ends[1], "*", color="k", ms=10, label="exit (target)")
+    bx, by, _ = tool.board_half_size
+    px, py, _ = tool.position
+    ax.add_patch(plt.Rectangle((px - bx, py - by), 2 * bx, 2 * by, color="#c8a878",
+                               alpha=0.5, zorder=0, label="tool board"))
+    target = tps.target_pose()[0]
+    ax.plot(target[0], target[1], "P", color="tab:green", ms=9, label="target EE pose")
+
+
+def tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
+                     title: str = "") -> plt.Figure:
+    """Top view with each demo's grasp-frame path (solid) and tracked tool path (thin,
+    with the tracker's bias): successes blue, fails red."""
+    tps = ToolPathScene(config)
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    draw_tool_path_scene(ax, tps)
+    labelled = set()
+    for demo in demos:
+        colour = "tab:blue" if demo.success else "tab:red"
+        kind = "success" if demo.success else "fail"
+        ax.plot(demo.robot_position[:, 0], demo.robot_position[:, 1], "-", color=colour,
+                lw=1.4, alpha=0.85, label=None if kind in labelled else f"EE ({kind})")
+        ax.plot(demo.tool_position[:, 0], demo.tool_position[:, 1], "-", color=colour,
+                lw=0.5, alpha=0.5,
+                label=None if kind in labelled else f"tracked tool ({kind})")
+        ax.plot(*demo.robot_position[-1, :2], "o", color=colour, ms=4)
+        labelled.add(kind)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or "bolt channel, top view")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def save_tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
+                          path: str | Path, title: str = "") -> Path:
+    """:func:`tool_path_figure` written as a PNG to ``path``; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig = tool_path_figure(config, demos, title)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["draw_tool_path_scene", "save_tool_path_figure", "tool_path_figure"]

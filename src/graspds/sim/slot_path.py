@@ -104,26 +104,28 @@ class SlotPath:
         table = self._headings.get(tool_length)
         if table is None:
             grid = np.arange(-1.0, self.length + 0.1, _HEADING_STEP)
-            values = np.unwrap([self._chord_heading_exact(g, tool_length) for g in grid])
+            values = np.unwrap(self._chord_heading_exact(grid, tool_length))
             table = self._headings[tool_length] = (grid, values)
         grid, values = table
         if grid[0] <= s <= grid[-1]:
             return float(np.interp(s, grid, values))
         return self._chord_heading_exact(s, tool_length)
 
-    def _chord_heading_exact(self, s: float, tool_length: float) -> float:
+    def _chord_heading_exact(self, s, tool_length: float):
+        """Exact chord heading(s) by bisection on the chord length; ``s`` scalar or (m,)."""
         if not tool_length > 0:
             raise ParameterError(f"tool_length={tool_length!r} must be > 0 m")
-        front = self.point(s)
-        lo, hi = s - 2.0 * tool_length, s
-        for _ in range(40):  # bisection on the chord length
+        s_arr = np.atleast_1d(np.asarray(s, float))
+        front = self.point(s_arr)
+        lo, hi = s_arr - 2.0 * tool_length, s_arr.copy()
+        for _ in range(40):
             mid = 0.5 * (lo + hi)
-            if np.linalg.norm(front - self.point(mid)) > tool_length:
-                lo = mid
-            else:
-                hi = mid
+            longer = np.linalg.norm(front - self.point(mid), axis=1) > tool_length
+            lo = np.where(longer, mid, lo)
+            hi = np.where(longer, hi, mid)
         d = front - self.point(0.5 * (lo + hi))
-        return float(np.arctan2(d[1], d[0]))
+        out = np.arctan2(d[:, 1], d[:, 0])
+        return float(out[0]) if np.ndim(s) == 0 else out
 
     def project(self, p: np.ndarray) -> tuple[float, float]:
         """Arc length (m) of the centreline point nearest to ``p`` (2,) and the distance

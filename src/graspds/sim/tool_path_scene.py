@@ -22,7 +22,7 @@ Clearances of the fin in the channel (:meth:`ToolPathScene.clearances`): on the
 straight parts (gap - thickness) / 2 = 12 mm per side; on the arc a fin whose two ends
 lie on the centreline bulges towards the inside by its sagitta L^2 / (8 R) = 5 mm, leaving
 7 mm; a fin turned by a heading error theta on a straight part needs
-``L sin(theta) + t cos(theta)`` = the gap at theta = 13.9 deg, so a tool held or carried
+``L sin(theta) + t cos(theta)`` = the gap at theta = 14.1 deg, so a tool held or carried
 more than ~14 deg off the path's chord direction cannot enter (it jams at the entry
 bolts), while the correct heading leaves >= 7 mm on each side.
 

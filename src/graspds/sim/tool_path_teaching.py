@@ -152,6 +152,50 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
     return PoseReference(segments)
 
 
+class ScriptedToolPathPolicy:
+    """The demonstrator's motion as a :class:`~graspds.sim.tool_path_trial.ToolPathPolicy`:
+    a scripted reference, not a learned model (the reference executions of tests and
+    benches: what a correct or a deliberately wrong execution does).
+
+    At ``t == 0`` (each hand-over) it looks at the tool in the hand (its true pose, as
+    the demonstrator sees it) and builds :func:`path_reference` from the current grasp
+    pose, passing over the via pose first when the hand is more than 5 cm from it.
+
+    Parameters
+    ----------
+    tps : ToolPathScene
+    kind : {"correct", "wrong_heading", "off_path"}
+    error : float
+        Heading error (rad) of ``"wrong_heading"``.
+    grasp_along : float
+        Grasp point along the handle (m) of :meth:`grasp_pose`.
+    path_speed : float
+        Mean tip speed along the channel (m/s).
+    """
+
+    def __init__(self, tps: ToolPathScene, kind: str = "correct", error: float = 0.0,
+                 grasp_along: float = 0.0, path_speed: float = _PATH_SPEED) -> None:
+        self.tps, self.kind, self.error = tps, kind, error
+        self.grasp_along, self.path_speed = grasp_along, path_speed
+        self.reference: PoseReference | None = None
+
+    def grasp_pose(self) -> Pose:
+        """Grasp-frame pose (world) of the top grasp of the resting tool."""
+        return self.tps.grasp_pose(self.grasp_along)
+
+    def desired_twist(self, r: np.ndarray, R: np.ndarray,
+                      t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Tracking twist of the reference (world frame, m/s and rad/s)."""
+        if t == 0.0 or self.reference is None:
+            p_t, R_t = self.tps.tool_pose()
+            transform = (R.T @ (p_t - r), R.T @ R_t)
+            far = np.linalg.norm(r - self.tps.via_pose()[0]) > 0.05
+            self.reference = path_reference(self.tps, (r, R), transform, kind=self.kind,
+                                            error=self.error, path_speed=self.path_speed,
+                                            carry=far)
+        return self.reference.desired_twist(r, R, t)
+
+
 def _start_pose(tps: ToolPathScene, rng: np.random.Generator) -> Pose:
     p_g, R_g = tps.grasp_pose()
     p = p_g + np.array([rng.uniform(-0.2, -0.05), rng.uniform(-0.05, 0.2),
@@ -264,5 +308,5 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     return out
 
 
-__all__ = ["FAIL_KINDS", "TrackerModel", "grasp_reference", "path_reference",
+__all__ = ["FAIL_KINDS", "ScriptedToolPathPolicy", "TrackerModel", "grasp_reference", "path_reference",
            "record_demonstration", "record_tool_path_demos"]

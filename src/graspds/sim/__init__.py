@@ -35,6 +35,15 @@ from .robots import (  # noqa: E402
     HandSpec,
 )
 from .scene import Scene, build_scene  # noqa: E402
+from .joint_impedance import VariableImpedanceController, compliance_gain  # noqa: E402
+from .tool_path_monitor import JamThresholds  # noqa: E402
+from .tool_path_scene import ToolPathConfig, ToolPathScene  # noqa: E402
+from .tool_path_teaching import (  # noqa: E402
+    ScriptedToolPathPolicy,
+    TrackerModel,
+    record_tool_path_demos,
+)
+from .tool_path_trial import ToolPathPolicy, ToolPathResult, run_tool_path_trial  # noqa: E402
 
 __all__ = [
     "ARMS",
@@ -48,19 +57,30 @@ __all__ = [
     "Cylinder",
     "GraspType",
     "HandSpec",
+    "JamThresholds",
     "Pitcher",
     "RobotAssetsNotFound",
     "Scene",
     "SceneObject",
     "SceneRenderer",
+    "ScriptedToolPathPolicy",
     "Sphere",
     "Stand",
     "StaticBox",
     "Table",
     "ToolOnBoard",
+    "ToolPathConfig",
+    "ToolPathPolicy",
+    "ToolPathResult",
+    "ToolPathScene",
+    "TrackerModel",
+    "VariableImpedanceController",
     "WallWithWindow",
     "build_scene",
+    "compliance_gain",
     "default_view",
+    "record_tool_path_demos",
+    "run_tool_path_trial",
     "save_clip",
     "save_png",
 ]

@@ -37,11 +37,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..geometry import quat_to_matrix
 from .objects import BoltSlot, ToolOnBoard
-from .scene import Scene, build_scene
-from .slot_path import SlotPath, curved_channel_path
+from .scene import build_scene
+from .slot_path import curved_channel_path
 
 Pose = tuple[np.ndarray, np.ndarray]
 
@@ -110,7 +108,8 @@ class ToolPathConfig:
                                    self.exit_length)
         return BoltSlot("slot", position=(*self.slot_position, 0.0), path=path, gap=self.gap,
                         bolt_radius=self.bolt_radius, bolt_height=self.bolt_height,
-                        spacing=self.bolt_spacing, site_height=self.carry_height - 0.035,
+                        spacing=self.bolt_spacing,
+                        site_height=self.carry_height - self.tool.blade_half_size[2],
                         yaw=self.slot_yaw)
 
     def board_tool(self) -> ToolOnBoard:
@@ -270,11 +269,6 @@ def tool_rotation_error(R_a: np.ndarray, R_b: np.ndarray) -> float:
     """Angle (rad) between two rotations (3, 3)."""
     c = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
     return float(np.arccos(np.clip(c, -1.0, 1.0)))
-
-
-def quat_pose(position, quat) -> Pose:
-    """(position (3,), rotation (3, 3)) from a position and a w, x, y, z quaternion."""
-    return np.asarray(position, float), quat_to_matrix(np.asarray(quat, float))
 
 
 __all__ = ["ToolPathConfig", "ToolPathScene", "tool_rotation_error"]

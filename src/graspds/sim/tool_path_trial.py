@@ -88,6 +88,7 @@ class ToolPathResult:
     wall_time : float
         Wall-clock seconds of the simulation loop.
     events : list of str
+        Scheduled perturbations with their simulated times.
     """
 
     success: bool
@@ -323,6 +324,9 @@ def run_tool_path_trial(
     runner.ctrl.reset(posture=runner.ctrl.posture)
     reason, t = "timeout", 0.0
     force = None if push is None else np.asarray(push.impulse, float) / push.duration
+    if push is not None:
+        runner.events.append(f"{handover + push.time:.3f} s: push {list(push.impulse)} N s "
+                             f"over {push.duration} s")
     while t < max_time:
         pushing = push is not None and push.time <= t < push.time + push.duration
         runner.step(policy.desired_twist, t, True, force if pushing else None)

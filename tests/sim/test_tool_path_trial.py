@@ -45,7 +45,6 @@ def test_a_trial_from_the_grasp_picks_the_tool_up_and_completes(tps):
     assert not res.policy_active[: int(res.handover_time * 100) - 5].any()
 
 
-@pytest.mark.slow
 def test_a_push_before_the_channel_makes_the_arm_compliant_and_the_run_still_succeeds(tps):
     push = PushEndEffector(time=0.3, impulse=(0.0, 12.0, 0.0), duration=0.3)
     res = run_tool_path_trial(tps, ScriptedToolPathPolicy(tps), initial_pose=tps.via_pose(),

@@ -42,7 +42,7 @@ def tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     """Top view with each demo's grasp-frame path (solid) and tracked tool path (thin,
     with the tracker's bias): successes blue, fails red."""
     tps = ToolPathScene(config)
-    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    fig, ax = plt.subplots(figsize=(9.0, 7.5))
     draw_tool_path_scene(ax, tps)
     labelled = set()
     for demo in demos:
@@ -59,7 +59,7 @@ def tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(title or "bolt channel, top view")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig

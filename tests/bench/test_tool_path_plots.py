@@ -1,9 +1,16 @@
 """The top-view figure of the bolt-channel task is written as a PNG."""
 
+import importlib.util
+import os
+
 import numpy as np
 import pytest
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
 pytest.importorskip("mujoco")
+if importlib.util.find_spec("robosuite") is None:
+    pytest.skip("robosuite model files not installed (pip install --no-deps robosuite==1.5.2)",
+                allow_module_level=True)
 
 
 @pytest.mark.sim

@@ -7,7 +7,7 @@ Geometry (defaults of :class:`ToolPathConfig`, all in m unless stated):
 * The tool (:class:`~graspds.sim.objects.ToolOnBoard` with a hanging fin): a handle
   (radius 0.012, half length 0.05) along the tool's x axis and, hanging from its front
   end, a fin 0.10 long, 0.010 thick and 0.07 tall. It rests on two blocks on a board
-  with the handle axis at z = 0.112; the tool frame is the handle's centre.
+  with the handle axis at z = 0.102; the tool frame is the handle's centre.
 * The gripper takes the handle from above (palm normal down, fingers closing across the
   handle) ``grasp_depth`` below the handle axis; the handle then lies along the grasp
   frame's y axis (``flip``: along -y, the gripper's other symmetric grasp).

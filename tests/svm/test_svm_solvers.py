@@ -98,7 +98,7 @@ def test_energy_map_variant_of_eq_5_1(svm_problem):
     assert np.all(proj[m.dual_coef_[1] < gi.C] >= -1e-6)
 
 
-@pytest.mark.parametrize("solver", ["smo", "qp"])
+@pytest.mark.parametrize("solver", ["smo", "qp", "osqp"])
 def test_non_separable_hard_margin_is_an_error_naming_the_set(solver, two_class_data):
     X = np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]])
     y = np.array([1.0, 1.0, -1.0, -1.0])
@@ -130,7 +130,7 @@ def test_bad_estimator_input_is_rejected(two_class_data):
     with pytest.raises(ParameterError, match="fit_bias=True needs"):
         GradientSVM().fit([GradientInequality(X, V)])
     with pytest.raises(ParameterError, match="solver"):
-        GradientSVM(solver="osqp").fit([vi])
+        GradientSVM(solver="cvxopt").fit([vi])
     with pytest.raises(ParameterError, match="nu has 1 entries"):
         GradientSVM(nu=[0.5]).fit([vi, GradientInequality(X, V)])
     with pytest.raises(ParameterError, match="expected one of"):
@@ -158,3 +158,36 @@ def test_exact_polish_of_the_active_rows_reaches_the_qp_optimum(svm_problem):
     qp = GradientSVM(solver="qp", **kw).fit(sets)
     assert objective(prob, lam, F) < f_before
     assert objective(prob, lam, F) == pytest.approx(qp.dual_objective_, rel=1e-7)
+
+
+@pytest.mark.parametrize("name", ["classify_soft", "sine_rbf", "poly_regression", "nu_classify"])
+def test_osqp_backend_reaches_the_clarabel_objective(name, fit):
+    qp, _ = fit(name, "qp")
+    peer, _ = fit(name, "osqp", qp_tol=1e-9, max_iter=200_000)
+    rel = abs(peer.dual_objective_ - qp.dual_objective_) / max(1.0, abs(qp.dual_objective_))
+    assert rel <= 1e-6, (peer.dual_objective_, qp.dual_objective_)
+
+
+def test_qp_tolerance_sets_the_accuracy_of_the_returned_multipliers(svm_problem):
+    sets, kw = svm_problem("sine_rbf", np.random.default_rng(3))
+    loose = GradientSVM(solver="qp", qp_tol=1e-2, **kw).fit(sets)
+    tight = GradientSVM(solver="qp", **kw).fit(sets)
+    assert loose.n_iter_ < tight.n_iter_
+    assert loose.dual_objective_ > tight.dual_objective_
+    assert tight.kkt_gap_ < loose.kkt_gap_
+
+
+def test_osqp_iteration_limit_warns(svm_problem):
+    sets, kw = svm_problem("sine_rbf", np.random.default_rng(0))
+    with pytest.warns(ConvergenceWarning, match="OSQP stopped with status MaxIterations"):
+        GradientSVM(solver="osqp", qp_tol=1e-10, max_iter=25, **kw).fit(sets)
+
+
+def test_unknown_qp_method_is_rejected(svm_problem):
+    from graspds.svm.dual import build_dual as build
+    from graspds.svm.qp import solve_qp
+
+    sets, kw = svm_problem("classify_soft", np.random.default_rng(0))
+    prob = build(sets, [None] * len(sets), True, 0.0)
+    with pytest.raises(ParameterError, match="unknown QP method 'gurobi'"):
+        solve_qp(prob, np.eye(prob.n_bases), method="gurobi")

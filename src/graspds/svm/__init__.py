@@ -50,8 +50,11 @@ Choosing a solver (``graspds bench gsvm`` measures both against Clarabel and lib
   labels or directions at the kernel scale, dense-SV regression with strongly coupled
   gradient blocks, and hard-margin one-class problems with narrow kernels (the energy
   maps of :mod:`graspds.energy` default to it).
+* ``solver="osqp"`` is a first-order QP peer (ADMM + polish, ``qp_tol`` default 1e-6):
+  dense Gram like "qp", moderate accuracy.
 
-Compare solvers at the same ``tol`` (the KKT-gap tolerance); on ill-conditioned
+Compare solvers by the ``kkt_gap_`` and ``dual_objective_`` of their results (``tol`` is
+SMO's KKT-gap bound, ``qp_tol`` the QP solvers' own gap/residual tolerance); on ill-conditioned
 gradient problems tol=1e-3 can leave a 1e-4 relative objective error, 1e-6 does not.
 
 Module map: :mod:`.kernels` (NumPy kernels and derivative blocks), :mod:`.jit_kernels`

@@ -55,7 +55,10 @@ from .qp import solve_qp
 from .smo import CONVERGED, DIVERGED, solve_smo
 
 SET_TYPES = (ValueInequality, ValueEquality, GradientInequality, GradientEquality)
-SOLVERS = ("smo", "qp")
+SOLVERS = ("smo", "qp", "osqp")
+QP_METHOD = {"qp": "clarabel", "osqp": "osqp"}
+"""QP method of :func:`graspds.svm.qp.solve_qp` behind each QP ``solver`` option."""
+_QP_NAME = {"qp": "Clarabel", "osqp": "OSQP"}
 DIVERGE_LIMIT = 1e10
 """SMO stops when a multiplier exceeds this: the hard constraints of its set cannot be met."""
 
@@ -82,14 +85,20 @@ class GradientSVM(Model):
         data and h -> 0 far from it.
     bias : float
         The fixed bias when ``fit_bias`` is False.
-    solver : {"smo", "qp"}
-        SMO iterates (compiled) or the Clarabel QP backend (reference; dense Gram).
+    solver : {"smo", "qp", "osqp"}
+        SMO iterates (compiled), the Clarabel interior-point backend ("qp", the
+        reference) or OSQP (ADMM with polish); both QP backends form the dense Gram.
     tol : float
         SMO stopping tolerance on the largest KKT violation (``kkt_gap_``); the QP
-        backend always solves to Clarabel gap/feasibility tolerances of 1e-9.
+        backends use ``qp_tol`` instead.
+    qp_tol : float or None
+        QP backends only: Clarabel's gap/feasibility tolerance (None: 1e-9) or
+        OSQP's ``eps_abs = eps_rel`` (None: 1e-6). It is not a KKT-violation bound;
+        ``kkt_gap_`` reports the KKT violation of every solver's result on the same
+        scale as ``tol``.
     max_iter : int or None
         Iteration limit: SMO pair/row/block updates (None: max(10^6, 100 * #rows))
-        or Clarabel iterations (None: Clarabel's default). Reaching it emits a
+        or QP iterations (None: the solver's default). Reaching it emits a
         :class:`~graspds.errors.ConvergenceWarning` naming the set with the largest
         remaining violation.
     nu : None, float or sequence
@@ -156,6 +165,7 @@ class GradientSVM(Model):
         "bias": FINITE_REAL,
         "solver": [Options(*SOLVERS)],
         "tol": POSITIVE_REAL,
+        "qp_tol": [None, *POSITIVE_REAL],
         "max_iter": [None, *POSITIVE_INT],
         # per-set entries: their range (0, 1] is checked by build_dual, which names the set
         "nu": [None, *UNIT_INTERVAL, Items([None, *FINITE_REAL, ArrayLike(ndim=1)])],
@@ -197,6 +207,7 @@ class GradientSVM(Model):
         bias: float = 0.0,
         solver: str = "smo",
         tol: float = 1e-6,
+        qp_tol: float | None = None,
         max_iter: int | None = None,
         nu: Any = None,
         warm_start: bool = True,
@@ -211,6 +222,7 @@ class GradientSVM(Model):
         self.bias = bias
         self.solver = solver
         self.tol = tol
+        self.qp_tol = qp_tol
         self.max_iter = max_iter
         self.nu = nu
         self.warm_start = warm_start
@@ -314,13 +326,14 @@ class GradientSVM(Model):
 
     def _run_qp(self, problem: DualProblem, sets: list[ConstraintSet], kern):
         K = gram(problem, kern)
-        res = solve_qp(problem, K, self.max_iter)
+        res = solve_qp(problem, K, self.max_iter, self.qp_tol, QP_METHOD[self.solver])
         if res.status in ("DualInfeasible", "AlmostDualInfeasible", "PrimalInfeasible",
                           "AlmostPrimalInfeasible"):
             hard = [_describe(k, s) for k, s in enumerate(sets) if s.C is None]
             who = "; ".join(hard) if hard else "the constraint sets"
             raise ParameterError(
-                f"the constraints cannot all be met (Clarabel: {res.status}); at fault: {who}. "
+                f"the constraints cannot all be met ({_QP_NAME[self.solver]}: {res.status}); "
+                f"at fault: {who}. "
                 "Give the hard sets a finite C (soft margin)"
             )
         F = K @ basis_coefficients(problem, res.lam)
@@ -328,7 +341,8 @@ class GradientSVM(Model):
             _, row = kkt_violations(problem, res.lam, row_gradient(problem, res.lam, F))
             k = int(problem.row_set[row]) if row >= 0 else 0
             warnings.warn(
-                f"Clarabel stopped with status {res.status} after {res.n_iter} iterations; the "
+                f"{_QP_NAME[self.solver]} stopped with status {res.status} after "
+                f"{res.n_iter} iterations; the "
                 f"largest KKT violation is in {_describe(k, sets[k])}; raise max_iter",
                 ConvergenceWarning,
                 stacklevel=3,

@@ -294,12 +294,15 @@ def bench_gsvm(
     json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
     plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
     quick: Annotated[bool, typer.Option(help="Smaller problems.")] = False,
+    seed: Annotated[int | None, typer.Option(
+        help="Seed of every draw (default: the report seed 17; constants were chosen on seed 0).")] = None,
 ) -> None:
     """Gradient-constrained SVM: sine, implicit cup surface, two basins, scaling."""
     from .bench import gsvm
 
-    with console.status("gsvm bench: sine, cup surface, two basins, scaling (~2 min)..."):
-        report = gsvm.run(json_path, plots, quick=quick)
+    with console.status("gsvm bench: sine, cup surface, two basins, scaling (~10 min)..."):
+        report = gsvm.run(json_path, plots, quick=quick,
+                          seed=gsvm.REPORT_SEED if seed is None else seed)
     _print_summary(report, json_path)
 
 

@@ -6,6 +6,8 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import matplotlib.lines
+import matplotlib.patches
 import matplotlib.ticker
 
 matplotlib.use("Agg")
@@ -16,17 +18,22 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 from .problems import sine_truth  # noqa: E402
 
 
-def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
-    """Value and slope panels for the few-data and large-noise cases (thesis Fig. 4.2).
+def plot_sine(examples: dict[tuple[str, str], Any], gammas: dict[str, float], grid: np.ndarray,
+              path: Path) -> None:
+    """Value and slope panels per reading and case (thesis Fig. 4.2), first random draw.
 
-    ``examples[case] = (sample, {True: model_with_gradients, False: model_without})``.
+    ``examples[(reading, case)] = (sample, {True: model_with_gradients, False: model_without})``;
+    ``gammas[reading]`` is the kernel parameter of that reading.
     """
-    titles = {"few": "few data (5 points, noise 1.0 / 1.0)",
+    titles = {"few": "few data (5 random points, noise 1.0 / 1.0)",
               "large_noise": "large noise (noise 10.0 / 5.0)"}
-    fig, axes = plt.subplots(2, len(examples), figsize=(6.5 * len(examples), 7.5),
+    order = sorted(examples, key=lambda k: (k[1] != "few", k[0]))
+    fig, axes = plt.subplots(2, len(order), figsize=(5.2 * len(order), 7.5),
                              sharex=True, squeeze=False)
     h, dh = sine_truth(grid)
-    for col, (case, (sample, fits)) in enumerate(examples.items()):
+    for col, key in enumerate(order):
+        reading, case = key
+        sample, fits = examples[key]
         ax_v, ax_g = axes[0, col], axes[1, col]
         ax_v.plot(grid, h, "k--", lw=1.5, label="true 10 sin(x)")
         ax_g.plot(grid, dh, "k--", lw=1.5, label="true 10 cos(x)")
@@ -43,7 +50,8 @@ def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
             ax_v.plot([x - half, x + half], [y - d * half, y + d * half], "r-", lw=1.5)
         ax_v.plot([], [], "r-", label="noisy slopes")
         ax_g.plot(sample.x, sample.d, "r.", ms=8, label="noisy slopes")
-        ax_v.set_title(titles.get(case, case))
+        ax_v.set_title(f"{titles.get(case, case)}\nreading {reading}: gamma = {gammas[reading]:.3g}",
+                       fontsize=10)
         ax_v.set_ylabel("h(x)")
         ax_g.set_ylabel("dh/dx")
         ax_g.set_xlabel("x")
@@ -53,10 +61,62 @@ def plot_sine(examples: dict[str, Any], grid: np.ndarray, path: Path) -> None:
         ax_g.set_ylim(-lim, lim)
         for ax in (ax_v, ax_g):
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8, loc="best", framealpha=0.85)
-    fig.suptitle("Gradient-constrained SVM on 10 sin(x) (thesis Sec. 4.4.1, first draw)")
+            ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    fig.suptitle("Gradient-constrained SVM on 10 sin(x) (thesis Sec. 4.4.1, Fig. 4.2; "
+                 "first draw, both readings of sigma = 0.3)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_table41(errors: dict[tuple[str, str, str], dict[bool, np.ndarray]],
+                 thesis: dict[tuple[str, bool], tuple[float, float]], path: Path) -> None:
+    """Table 4.1a under both readings: per-draw test RMSEs as box plots, thesis values as stars.
+
+    ``errors[(reading, case, placement)][with_gradient]``: array (n_draws, 2) of
+    (value, slope) RMSEs; ``thesis[(case, with_gradient)]``: the thesis' (value, slope).
+    """
+    readings = list(dict.fromkeys(k[0] for k in errors))
+    cells = list(dict.fromkeys(k[1:] for k in errors))
+    fig, axes = plt.subplots(2, len(readings), figsize=(6.5 * len(readings), 8.0),
+                             sharey="row", squeeze=False)
+    colors = {True: "tab:blue", False: "tab:orange"}
+    for col, reading in enumerate(readings):
+        for row, quantity in enumerate(("value", "slope")):
+            ax = axes[row, col]
+            for c, (case, placement) in enumerate(cells):
+                for with_gradient, offset in ((True, -0.18), (False, 0.18)):
+                    e = errors[(reading, case, placement)][with_gradient][:, row]
+                    box = ax.boxplot([e], positions=[c + offset], widths=0.3, patch_artist=True,
+                                     showmeans=True, meanprops={"marker": "D", "markersize": 5,
+                                                                "markerfacecolor": "white",
+                                                                "markeredgecolor": "k"})
+                    for patch in box["boxes"]:
+                        patch.set_facecolor(colors[with_gradient])
+                        patch.set_alpha(0.6)
+                    ax.plot(c + offset, thesis[(case, with_gradient)][row], "*", color="red",
+                            ms=13, mec="k", zorder=5)
+            ax.set_xticks(range(len(cells)))
+            ax.set_xticklabels([f"{case}\n({placement})" for case, placement in cells])
+            ax.set_yscale("log")
+            plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+            ax.yaxis.set_major_formatter(plain)
+            ax.yaxis.set_minor_formatter(plain)
+            ax.grid(True, which="both", axis="y", alpha=0.3)
+            n = len(next(iter(errors.values()))[True])
+            ax.set_title(f"reading {reading}: {quantity} test RMSE ({n} draws)", fontsize=10)
+            ax.set_ylabel(f"{quantity} RMSE")
+    handles = [matplotlib.patches.Patch(color=colors[True], alpha=0.6, label="with gradients"),
+               matplotlib.patches.Patch(color=colors[False], alpha=0.6, label="values only"),
+               matplotlib.lines.Line2D([], [], marker="*", color="red", mec="k", ls="", ms=13,
+                                       label="thesis Table 4.1a"),
+               matplotlib.lines.Line2D([], [], marker="D", color="white", mec="k", ls="",
+                                       label="mean over draws")]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=9)
+    fig.suptitle("Table 4.1a under both readings of sigma = 0.3 "
+                 "(rbf_d: exp(-0.3 |x - z|^2); scaled: Gaussian width 0.3 on [0, 1])")
+    fig.tight_layout(rect=(0.0, 0.05, 1.0, 0.95))
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
@@ -148,31 +208,41 @@ def plot_two_basin(xx: np.ndarray, yy: np.ndarray, h: np.ndarray, gx: np.ndarray
 
 
 def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> None:
-    """Log-log training time against the number of constraints, one panel per family."""
+    """Log-log training time against the number of constraints, one panel per family.
+
+    One line per solver and tolerance; the label gives the largest objective gap
+    (relative to the best feasible objective of each size) over the sizes it solved.
+    """
     families = list(dict.fromkeys(r["family"] for r in rows))
-    fig, axes = plt.subplots(1, len(families), figsize=(7.0 * len(families), 5.5),
+    fig, axes = plt.subplots(1, len(families), figsize=(7.5 * len(families), 6.0),
                              squeeze=False, sharey=True)
-    styles = {"smo": ("tab:blue", "o-", "SMO, value + gradient"),
-              "qp": ("tab:red", "s-", "QP (Clarabel), value + gradient"),
-              "smo_value_only": ("tab:cyan", "o--", "SMO, value only"),
-              "libsvm_value_only": ("k", "^--", "libsvm (sklearn SVC), value only")}
+    styles = {("smo", 1e-3): ("tab:blue", "o:", "SMO tol 1e-3, value + gradient"),
+              ("smo", 1e-6): ("tab:blue", "o-", "SMO tol 1e-6, value + gradient"),
+              ("clarabel", 1e-3): ("tab:red", "s:", "Clarabel qp_tol 1e-3, value + gradient"),
+              ("clarabel", 1e-6): ("tab:red", "s-", "Clarabel qp_tol 1e-6, value + gradient"),
+              ("osqp", 1e-6): ("tab:purple", "D-", "OSQP qp_tol 1e-6, value + gradient"),
+              ("smo_value_only", 1e-3): ("tab:cyan", "o:", "SMO tol 1e-3, value only"),
+              ("smo_value_only", 1e-6): ("tab:cyan", "o--", "SMO tol 1e-6, value only"),
+              ("libsvm_value_only", 1e-3): ("k", "^:", "libsvm tol 1e-3, value only"),
+              ("libsvm_value_only", 1e-6): ("k", "^--", "libsvm tol 1e-6, value only")}
     notes = {"clean": "position noise 0.15 (demonstrations as recorded)",
              "noisy": "position noise 1.0 (stress case: overlapping classes)"}
     for ax, family in zip(axes[0], families):
         fam = [r for r in rows if r["family"] == family]
-        for k, (method, (color, style, label)) in enumerate(styles.items()):
-            pts = [(r["n_constraints"], r["fit_s"]) for r in fam
-                   if r["method"] == method and r["fit_s"] is not None]
+        for k, (run, (color, style, label)) in enumerate(styles.items()):
+            mine = [r for r in fam if (r["method"], r["tol"]) == run]
+            pts = [(r["n_constraints"], r["fit_s"]) for r in mine if r["fit_s"] is not None]
             if pts:
                 n, t = np.array(pts).T
-                ax.loglog(n, t, style, color=color, label=label)
-            skipped = [r["n_constraints"] for r in fam
-                       if r["method"] == method and r["fit_s"] is None]
+                gaps = [abs(r["objective_rel_gap"]) for r in mine if "objective_rel_gap" in r]
+                gap = f" (|obj. gap| <= {max(gaps):.0e})" if gaps else ""
+                ax.loglog(n, t, style, color=color, label=label + gap)
+            skipped = [r["n_constraints"] for r in mine if r["fit_s"] is None]
             if skipped:
-                # staggered below the budget line so markers of several methods stay visible
-                ax.plot(skipped, [budget_s * 0.8**k] * len(skipped), "x", color=color, ms=10,
+                # staggered below the budget line so markers of several runs stay visible
+                ax.plot(skipped, [budget_s * 0.85**k] * len(skipped), "x", color=color, ms=9,
                         mew=2)
-        ax.plot([], [], "x", color="gray", ms=10, mew=2, label="skipped: over the time budget")
+        ax.plot([], [], "x", color="gray", ms=9, mew=2, label="skipped: over the time budget")
         ax.axhline(budget_s, color="gray", lw=0.8, ls=":", label=f"time budget {budget_s:g} s")
         sizes = sorted({r["n_constraints"] for r in fam})
         ax.set_xticks(sizes)
@@ -181,9 +251,10 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
         ax.set_xlabel("number of constraints")
         ax.set_title(f"{family}: {notes.get(family, '')}", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
-    axes[0, 0].set_ylabel("training time [s] (median)")
-    fig.suptitle("Training time vs problem size (two-basin trajectories, 2-D, rbf, C = 10)")
+        ax.legend(fontsize=7, loc="upper left")
+    axes[0, 0].set_ylabel("training time [s] (median, warm)")
+    fig.suptitle("Training time vs problem size (two-basin trajectories, 2-D, rbf, C = 10); "
+                 "obj. gap: relative to the best feasible objective of the size")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -6,23 +6,44 @@ rbf ``sigma = 0.8``, ``C = 10`` on every set, learned bias, in two families:
 * ``clean`` (the summary's headline figures; 500 ... 8,000 constraints): position
   noise 0.15, demonstrations as recorded, the regime of the ASVM/energy-map uses;
 * ``noisy`` (a stress case; 500 ... 2,000 constraints): position noise 1.0, as large
-  as the basins and the kernel width, so the classes overlap (~7 % training error),
-  the directions are nearly random at the kernel scale and many multipliers sit at
-  ``C``. Its figures carry a ``_noisy`` suffix.
+  as the basins and the kernel width, so the classes overlap, the directions are
+  nearly random at the kernel scale and many multipliers sit at ``C``. Its figures
+  carry a ``_noisy`` suffix.
 
-* value + gradient variant with ``M`` constraints: ``M / 2`` points, each with a
-  value inequality and a gradient inequality; solved by SMO (``tol = 1e-6``: at
-  libsvm's 1e-3 its objective stays up to ~1e-2 relative above the optimum on these
-  problems) and by the QP backend (Clarabel at 1e-9) on the same data, their dual
-  objectives compared (relative difference);
-* value-only variant with ``M`` constraints: ``M`` value inequalities, solved by SMO
-  and by libsvm (scikit-learn ``SVC``, same ``C``, ``gamma`` and ``tol = 1e-3``,
-  libsvm's default) as the speed anchor, objectives compared too.
+Solvers and tolerances (every run of one size sees the same data):
+
+* value + gradient variant with ``M`` constraints: ``M / 2`` points, each with a value
+  inequality and a gradient inequality; solved by SMO at ``tol`` in :data:`TOLS`
+  (its bound on the largest KKT violation), by the Clarabel interior-point backend at
+  ``qp_tol`` in :data:`TOLS` (its relative duality-gap / feasibility tolerance), and by
+  OSQP at ``qp_tol = 1e-6`` (ADMM residual tolerance, with polish);
+* value-only variant with ``M`` constraints: ``M`` value inequalities, solved by SMO and
+  by libsvm (scikit-learn ``SVC``, same ``C`` and ``gamma``) at both tolerances of
+  :data:`TOLS` (libsvm's ``tol`` bounds the same maximal-violating-pair gap as SMO's).
+
+The tolerances of different solvers mean different things, so every run reports the
+same accuracy figures of what it returned: ``kkt_gap`` (largest KKT violation,
+:func:`graspds.svm.dual.kkt_violations`, SMO's stopping measure; not for libsvm),
+``equality_residual`` (:func:`bias_equality_residual`) and ``objective_rel_gap``,
+``(f - f_best) / max(1, |f_best|)`` with ``f`` the minimised dual objective. The QP
+solvers meet the bias equality only to their tolerance, and a slightly infeasible
+result can sit below the optimum, so ``f_best`` is the lowest objective among the runs
+of that problem with ``equality_residual <= FEASIBLE_RESIDUAL``, and the gap is
+signed. A speed-up is given at the same nominal tolerance (``..._tol1e-6``) with the
+gaps beside it, and at matched accuracy (``..._matched``: each solver's fastest run
+with ``|objective_rel_gap| <= MATCHED_GAP``; KKT gaps and residuals still differ: the
+interior-point results carry KKT gaps of ~1e-4 where SMO's polish leaves ~1e-15).
+
+In-run references: every fit time has ``fit_s_vs_libsvm``, its ratio to libsvm's
+value-only fit of the same size at ``tol = 1e-3`` (libsvm's default) measured in the
+same run, so the figures read as ratios on any machine. Cold costs (numba cache
+load, first Clarabel/OSQP call) are measured once on a small problem before the
+timings and reported as ``scaling_cold_s_<solver>``; the timed fits are warm.
 
 Timings are medians of 3 fits when one fit is predicted under ``REPEAT_BELOW_S``,
-else of 1. Time budget: before each size, every method's last time is extrapolated
-by ``(M / M_prev)^3`` (dense interior-point cost; SMO usually grows slower); a method
-whose prediction exceeds ``BUDGET_S`` is skipped from that size on, recorded with
+else of 1. Time budget: before each size, every run's last time is extrapolated by
+``(M / M_prev)^3`` (dense interior-point cost; SMO usually grows slower); a run whose
+prediction exceeds ``BUDGET_S`` is skipped from that size on, recorded with
 ``fit_s = None`` and the prediction (a running fit cannot be interrupted from here,
 so one fit may still overrun the budget by the prediction's error).
 """
@@ -33,7 +54,7 @@ import time
 from typing import Any
 
 import numpy as np
-from sklearn.svm import SVC
+from sklearn.svm import SVC, SVR
 
 from ...svm import (
     GradientEquality,
@@ -41,18 +62,37 @@ from ...svm import (
     GradientSVM,
     ValueEquality,
     ValueInequality,
+    make_kernel,
 )
-from .problems import two_basin_trajectories
+from ...svm import expansion
 from ..timing import per_call_us
+from .problems import two_basin_trajectories
 
 SIGMA = 0.8
 C = 10.0
-TOL = 1e-3
-TOL_GRADIENT = 1e-6
+TOLS = (1e-3, 1e-6)
+OSQP_TOL = 1e-6
+MATCHED_GAP = 1e-6
+"""Objective accuracy (relative to the best feasible objective of the size) of the matched
+comparison."""
+FEASIBLE_RESIDUAL = 1e-9
+"""Bias-equality residual under which a run's objective may serve as the best objective."""
 BUDGET_S = 120.0
 REPEAT_BELOW_S = 5.0
+REFERENCE_N = 4000
 FAMILIES = {"clean": (0.15, (500, 1000, 2000, 4000, 8000)), "noisy": (1.0, (500, 1000, 2000))}
 QUICK_FAMILIES = {"clean": (0.15, (200, 400)), "noisy": (1.0, (200,))}
+GRADIENT_RUNS = (("smo", 1e-3), ("smo", 1e-6), ("clarabel", 1e-3), ("clarabel", 1e-6),
+                 ("osqp", OSQP_TOL))
+VALUE_RUNS = (("smo_value_only", 1e-3), ("smo_value_only", 1e-6),
+              ("libsvm_value_only", 1e-3), ("libsvm_value_only", 1e-6))
+LIBSVM_REFERENCE = ("libsvm_value_only", 1e-3)
+"""The in-run timing reference of each size."""
+
+
+def tol_tag(tol: float) -> str:
+    """``1e-06 -> "tol1e-6"`` (key suffix)."""
+    return f"tol1e{int(round(np.log10(tol)))}"
 
 
 def scaling_points(n_points: int, noise: float, rng: np.random.Generator):
@@ -64,9 +104,21 @@ def scaling_points(n_points: int, noise: float, rng: np.random.Generator):
     return data.X[pick], data.Xdot[pick], data.label[pick]
 
 
-def _model(solver: str, tol: float = TOL) -> GradientSVM:
-    return GradientSVM(kernel="rbf", gamma=1.0 / (2.0 * SIGMA**2), fit_bias=True,
-                       solver=solver, tol=tol, max_iter=10_000_000)
+def _gamma() -> float:
+    return 1.0 / (2.0 * SIGMA**2)
+
+
+def _fit_gradient_svm(solver: str, tol: float, sets) -> GradientSVM:
+    """One GradientSVM fit; ``solver`` in {"smo", "clarabel", "osqp"} (value-only SMO: "smo")."""
+    kw = {"tol": tol} if solver == "smo" else {"qp_tol": tol}
+    name = {"smo": "smo", "clarabel": "qp", "osqp": "osqp"}[solver]
+    max_iter = 10_000_000 if solver == "smo" else (200_000 if solver == "osqp" else None)
+    return GradientSVM(kernel="rbf", gamma=_gamma(), fit_bias=True, solver=name,
+                       max_iter=max_iter, **kw).fit(sets)
+
+
+def _fit_libsvm(tol: float, X: np.ndarray, y: np.ndarray) -> SVC:
+    return SVC(C=C, kernel="rbf", gamma=_gamma(), tol=tol, cache_size=1000).fit(X, y)
 
 
 def _timed(fit, repeats: int):
@@ -87,102 +139,203 @@ def svc_dual_objective(svc: SVC, X: np.ndarray, y: np.ndarray) -> float:
 
 
 class _Budget:
-    """Per-method extrapolated time budget (see the module docstring)."""
+    """Per-run extrapolated time budget (see the module docstring)."""
 
     def __init__(self, budget_s: float) -> None:
         self.budget_s = budget_s
-        self.last: dict[str, tuple[int, float]] = {}
+        self.last: dict[tuple[str, float], tuple[int, float]] = {}
 
-    def run(self, method: str, m: int, fit, rows: list, **extra):
-        """Time ``fit`` for ``method`` at size ``m`` unless over budget; (row, result)."""
-        prev = self.last.get(method)
+    def run(self, method: str, tol: float, m: int, fit, rows: list, **extra):
+        """Time ``fit`` for ``(method, tol)`` at size ``m`` unless over budget; (row, result)."""
+        key = (method, tol)
+        base = {"app": "scaling", "method": method, "tol": tol, "n_constraints": m, **extra}
+        prev = self.last.get(key)
         predicted = None if prev is None else prev[1] * (m / prev[0]) ** 3
         if prev is not None and (prev[0] < 0 or predicted > self.budget_s):
-            row = {"app": "scaling", "method": method, "n_constraints": m, "fit_s": None,
-                   "predicted_s": predicted, "skipped": "over time budget", **extra}
-            self.last[method] = (-1, np.inf)
+            row = {**base, "fit_s": None, "predicted_s": predicted, "skipped": "over time budget"}
+            self.last[key] = (-1, np.inf)
             rows.append(row)
             return row, None
         repeats = 3 if (0.0 if predicted is None else predicted) < REPEAT_BELOW_S else 1
         fit_s, result = _timed(fit, repeats)
-        self.last[method] = (m, fit_s)
-        row = {"app": "scaling", "method": method, "n_constraints": m, "fit_s": fit_s,
-               "repeats": repeats, **extra}
+        self.last[key] = (m, fit_s)
+        row = {**base, "fit_s": fit_s, "repeats": repeats}
         rows.append(row)
         return row, result
 
 
+def bias_equality_residual(alpha: np.ndarray, y: np.ndarray) -> float:
+    """``|sum_i y_i alpha_i| / max(1, sum_i alpha_i)``: how far value multipliers are from
+    the bias equality of Eq. (3.9) (0 for SMO and libsvm, whose pair steps keep it)."""
+    return float(abs(alpha @ y) / max(1.0, float(np.sum(alpha))))
+
+
+def _accuracy(rows: list[dict[str, Any]]) -> None:
+    """Signed ``objective_rel_gap`` of each solved row against the best feasible objective.
+
+    Feasible: ``equality_residual <= FEASIBLE_RESIDUAL``; a QP result that meets the
+    bias equality only to its tolerance can sit below the optimum (negative gap).
+    """
+    solved = [r for r in rows if r.get("objective") is not None]
+    feasible = [r["objective"] for r in solved if r["equality_residual"] <= FEASIBLE_RESIDUAL]
+    if not feasible:
+        return
+    best = min(feasible)
+    for r in solved:
+        r["objective_rel_gap"] = (r["objective"] - best) / max(1.0, abs(best))
+
+
 def run_family(family: str, noise: float, sizes, rng: np.random.Generator) -> list:
-    """Time SMO, QP and libsvm on one problem family; rows."""
+    """Time every run of :data:`GRADIENT_RUNS` and :data:`VALUE_RUNS` on one family; rows."""
     rows: list[dict[str, Any]] = []
     budget = _Budget(BUDGET_S)
-    gamma = 1.0 / (2.0 * SIGMA**2)
     tag = {"family": family}
     for m in sizes:
         X, Xdot, y = scaling_points(m // 2, noise, rng)
         sets = [ValueInequality(X, y, C=C), GradientInequality(X, y[:, None] * Xdot, C=C)]
-        smo_row, smo = budget.run("smo", m, lambda: _model("smo", TOL_GRADIENT).fit(sets), rows,
-                                  **tag)
-        qp_row, qp = budget.run("qp", m, lambda: _model("qp").fit(sets), rows, **tag)
-        for row, model in ((smo_row, smo), (qp_row, qp)):
-            if model is not None:
-                row.update(n_iter=int(model.n_iter_), objective=float(model.dual_objective_))
-        if smo is not None and qp is not None:
-            gap = abs(smo.dual_objective_ - qp.dual_objective_)
-            qp_row["objective_rel_diff_smo"] = gap / max(1.0, abs(qp.dual_objective_))
-            qp_row["speedup_smo"] = qp_row["fit_s"] / smo_row["fit_s"]
         Xv, _, yv = scaling_points(m, noise, rng)
         value_sets = [ValueInequality(Xv, yv, C=C)]
-        smo_v_row, smo_v = budget.run("smo_value_only", m,
-                                      lambda: _model("smo").fit(value_sets), rows, **tag)
-        svc_row, svc = budget.run("libsvm_value_only", m,
-                                  lambda: SVC(C=C, kernel="rbf", gamma=gamma, tol=TOL,
-                                              cache_size=1000).fit(Xv, yv), rows, **tag)
-        if smo_v is not None:
-            smo_v_row.update(n_iter=int(smo_v.n_iter_), objective=float(smo_v.dual_objective_))
-        if svc is not None:
-            svc_row["objective"] = svc_dual_objective(svc, Xv, yv)
-            svc_row["n_support"] = int(len(svc.support_))
-            if smo_v is not None:
-                gap = abs(svc_row["objective"] - smo_v.dual_objective_)
-                svc_row["objective_rel_diff_smo"] = gap / max(1.0, abs(svc_row["objective"]))
-                svc_row["slowdown_smo"] = smo_v_row["fit_s"] / svc_row["fit_s"]
+
+        size_value_rows = []
+        for method, tol in VALUE_RUNS:
+            if method == "libsvm_value_only":
+                row, svc = budget.run(method, tol, m, lambda tol=tol: _fit_libsvm(tol, Xv, yv),
+                                      rows, problem="value_only", **tag)
+                if svc is not None:
+                    row.update(objective=svc_dual_objective(svc, Xv, yv),
+                               n_support=int(len(svc.support_)),
+                               equality_residual=float(abs(svc.dual_coef_[0].sum())
+                                                       / max(1.0, np.abs(svc.dual_coef_[0]).sum())))
+            else:
+                row, model = budget.run(method, tol, m,
+                                        lambda tol=tol: _fit_gradient_svm("smo", tol, value_sets),
+                                        rows, problem="value_only", **tag)
+                if model is not None:
+                    row.update(objective=float(model.dual_objective_),
+                               kkt_gap=float(model.kkt_gap_), n_iter=int(model.n_iter_),
+                               equality_residual=bias_equality_residual(model.dual_coef_[0], yv))
+            size_value_rows.append(row)
+        _accuracy(size_value_rows)
+
+        size_rows = []
+        for solver, tol in GRADIENT_RUNS:
+            row, model = budget.run(solver, tol, m,
+                                    lambda solver=solver, tol=tol: _fit_gradient_svm(solver, tol, sets),
+                                    rows, problem="value_gradient", **tag)
+            if model is not None:
+                row.update(objective=float(model.dual_objective_), kkt_gap=float(model.kkt_gap_),
+                           n_iter=int(model.n_iter_),
+                           equality_residual=bias_equality_residual(model.dual_coef_[0], y))
+            size_rows.append(row)
+        _accuracy(size_rows)
+
+        reference = next(r for r in size_value_rows
+                         if (r["method"], r["tol"]) == LIBSVM_REFERENCE)["fit_s"]
+        for r in size_value_rows + size_rows:
+            r["reference"] = "libsvm_value_only_tol1e-3"
+            r["reference_s"] = reference
+            r["fit_s_vs_libsvm"] = (None if r["fit_s"] is None or reference is None
+                                    else r["fit_s"] / reference)
     return rows
+
+
+def cold_costs() -> dict[str, float]:
+    """First-call cost of each solver on a 100-constraint problem (numba cache load, imports)."""
+    X, Xdot, y = scaling_points(50, 0.15, np.random.default_rng(0))
+    sets = [ValueInequality(X, y, C=C), GradientInequality(X, y[:, None] * Xdot, C=C)]
+    out = {}
+    for solver in ("smo", "clarabel", "osqp"):
+        t0 = time.perf_counter()
+        _fit_gradient_svm(solver, 1e-6, sets)
+        out[f"scaling_cold_s_{solver}"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _fit_libsvm(1e-3, X, y)
+    out["scaling_cold_s_libsvm"] = time.perf_counter() - t0
+    return out
 
 
 def run_scaling(quick: bool, rng: np.random.Generator) -> tuple[list, dict[str, Any]]:
     """Both problem families; rows and summary (headline keys from ``clean``)."""
     rows: list[dict[str, Any]] = []
-    summary: dict[str, Any] = {"scaling_budget_s": BUDGET_S}
+    summary: dict[str, Any] = {"scaling_budget_s": BUDGET_S, "scaling_matched_gap": MATCHED_GAP}
+    summary.update(cold_costs())
     for family, (noise, sizes) in (QUICK_FAMILIES if quick else FAMILIES).items():
         family_rows = run_family(family, noise, sizes, rng)
         rows.extend(family_rows)
-        part = _scaling_summary(family_rows, sizes)
-        if family != "clean":  # figures at its reference size, not at 4,000
-            part = {f"{k.replace('at_4000', 'at_ref')}_{family}": v for k, v in part.items()}
+        part = scaling_summary(family_rows, sizes)
+        if family != "clean":
+            part = {f"{k}_{family}": v for k, v in part.items()}
         summary.update(part)
     return rows, summary
 
 
-def _scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
-    """Speed-up and slow-down at 4,000 constraints (else the largest size: ``reference_n``)."""
-    ref = 4000 if 4000 in sizes else max(sizes)
-    get = {(r["method"], r["n_constraints"]): r for r in rows}
-    rel = {method: [r["objective_rel_diff_smo"] for r in rows
-                    if r["method"] == method and "objective_rel_diff_smo" in r]
-           for method in ("qp", "libsvm_value_only")}
-    out: dict[str, Any] = {
-        "scaling_reference_n": ref,
-        "smo_vs_qp_speedup_at_4000": get[("qp", ref)].get("speedup_smo"),
-        "smo_vs_libsvm_slowdown_value_only": get[("libsvm_value_only", ref)].get("slowdown_smo"),
-        "smo_qp_objective_rel_diff_max": max(rel["qp"]) if rel["qp"] else None,
-        "smo_libsvm_objective_rel_diff_max": (max(rel["libsvm_value_only"])
-                                              if rel["libsvm_value_only"] else None),
-    }
-    for method in ("smo", "qp", "smo_value_only", "libsvm_value_only"):
-        out[f"{method}_fit_s_at_4000"] = get[(method, ref)]["fit_s"]
-        out[f"{method}_skipped_sizes"] = ",".join(
-            str(r["n_constraints"]) for r in rows if r["method"] == method and r["fit_s"] is None)
+def _ratio(num: float | None, den: float | None) -> float | None:
+    return None if num is None or den is None else num / den
+
+
+def scaling_summary(rows: list[dict[str, Any]], sizes) -> dict[str, Any]:
+    """Speed-ups at ``REFERENCE_N`` constraints (else the largest size, ``scaling_reference_n``).
+
+    Keys (``T`` a tolerance tag such as ``tol1e-6``):
+
+    * ``<run>_<T>_fit_s_at_ref``, ``..._fit_s_vs_libsvm_at_ref``, ``..._kkt_gap_at_ref``,
+      ``..._objective_rel_gap_at_ref``, ``..._equality_residual_at_ref`` for every run;
+    * ``smo_vs_clarabel_speedup_at_ref_<T>``: Clarabel's time over SMO's at the same
+      nominal tolerance; ``smo_vs_osqp_speedup_at_<n>_tol1e-6`` at the largest size
+      OSQP solved (``osqp_largest_n``);
+    * ``smo_vs_clarabel_speedup_at_ref_matched``: fastest run of each whose
+      ``|objective_rel_gap| <= MATCHED_GAP``;
+    * ``smo_value_only_vs_libsvm_slowdown_at_ref_<T>``: SMO's value-only time over libsvm's;
+    * ``<a>_<b>_objective_rel_diff_max``: the largest objective difference of two runs
+      at 1e-6 over the sizes both solved.
+    """
+    ref = REFERENCE_N if REFERENCE_N in sizes else max(sizes)
+    get = {(r["method"], r["tol"], r["n_constraints"]): r for r in rows}
+    out: dict[str, Any] = {"scaling_reference_n": ref}
+    for method, tol in GRADIENT_RUNS + VALUE_RUNS:
+        r = get[(method, tol, ref)]
+        key = f"{method}_{tol_tag(tol)}"
+        out[f"{key}_fit_s_at_ref"] = r["fit_s"]
+        out[f"{key}_fit_s_vs_libsvm_at_ref"] = r.get("fit_s_vs_libsvm")
+        out[f"{key}_kkt_gap_at_ref"] = r.get("kkt_gap")
+        out[f"{key}_objective_rel_gap_at_ref"] = r.get("objective_rel_gap")
+        out[f"{key}_equality_residual_at_ref"] = r.get("equality_residual")
+        out[f"{key}_skipped_sizes"] = ",".join(
+            str(rr["n_constraints"]) for rr in rows
+            if (rr["method"], rr["tol"]) == (method, tol) and rr["fit_s"] is None)
+    for tol in TOLS:
+        t = tol_tag(tol)
+        out[f"smo_vs_clarabel_speedup_at_ref_{t}"] = _ratio(
+            get[("clarabel", tol, ref)]["fit_s"], get[("smo", tol, ref)]["fit_s"])
+        out[f"smo_value_only_vs_libsvm_slowdown_at_ref_{t}"] = _ratio(
+            get[("smo_value_only", tol, ref)]["fit_s"], get[("libsvm_value_only", tol, ref)]["fit_s"])
+    osqp_sizes = [n for n in sizes if get[("osqp", OSQP_TOL, n)]["fit_s"] is not None]
+    out["osqp_largest_n"] = max(osqp_sizes) if osqp_sizes else None
+    if osqp_sizes:
+        n = max(osqp_sizes)
+        osqp_row, smo_row = get[("osqp", OSQP_TOL, n)], get[("smo", OSQP_TOL, n)]
+        out["smo_vs_osqp_speedup_at_osqp_largest_n_tol1e-6"] = _ratio(osqp_row["fit_s"], smo_row["fit_s"])
+        out["osqp_objective_rel_gap_at_osqp_largest_n"] = osqp_row.get("objective_rel_gap")
+        out["smo_tol1e-6_objective_rel_gap_at_osqp_largest_n"] = smo_row.get("objective_rel_gap")
+        out["osqp_kkt_gap_at_osqp_largest_n"] = osqp_row.get("kkt_gap")
+
+    def fastest_matched(method: str, n: int) -> float | None:
+        times = [r["fit_s"] for r in rows if r["method"] == method and r["n_constraints"] == n
+                 and r["fit_s"] is not None
+                 and abs(r.get("objective_rel_gap", np.inf)) <= MATCHED_GAP]
+        return min(times) if times else None
+
+    out["smo_vs_clarabel_speedup_at_ref_matched"] = _ratio(fastest_matched("clarabel", ref),
+                                                           fastest_matched("smo", ref))
+    out["smo_value_only_vs_libsvm_slowdown_at_ref_matched"] = _ratio(
+        fastest_matched("smo_value_only", ref), fastest_matched("libsvm_value_only", ref))
+    for a, b in (("smo", "clarabel"), ("smo", "osqp"), ("smo_value_only", "libsvm_value_only")):
+        diffs = []
+        for n in sizes:
+            ra, rb = get[(a, 1e-6, n)], get[(b, 1e-6, n)]
+            if ra.get("objective") is not None and rb.get("objective") is not None:
+                diffs.append(abs(ra["objective"] - rb["objective"]) / max(1.0, abs(rb["objective"])))
+        out[f"{a}_{b}_objective_rel_diff_max_tol1e-6"] = max(diffs) if diffs else None
     return out
 
 
@@ -195,19 +348,29 @@ def run_query_timing() -> dict[str, Any]:
     expansion terms: 10 values + 10 x 3 gradient components). Median over 7 rounds of
     the mean over 2,000 calls (:func:`graspds.bench.timing.per_call_us`); ``_fused``
     keys time the one-pass ``value_and_gradient`` instead of the two calls.
+
+    In-run references (``_vs_<reference>`` ratio keys): ``numpy``, the same expansion's
+    value and gradient by the NumPy reference :mod:`graspds.svm.expansion`; and
+    ``libsvm_predict``, one-point ``SVR.predict`` (value only) of scikit-learn's SVR
+    fitted on the same 20 points (``C = 1e3``, ``epsilon = 0``), the cost a value-only
+    libsvm model pays per state.
     """
     rng = np.random.default_rng(12345)
     D = rng.normal(size=(10, 3))
     D /= np.linalg.norm(D, axis=1, keepdims=True)
+    Z20, y20 = rng.uniform(-1, 1, (20, 3)), rng.normal(size=20)
     problems = {
-        "20sv": [ValueEquality(rng.uniform(-1, 1, (20, 3)), rng.normal(size=20), epsilon=0.0,
-                               C=None)],
+        "20sv": [ValueEquality(Z20, y20, epsilon=0.0, C=None)],
         "mixed": [ValueEquality(rng.uniform(-1, 1, (10, 3)), rng.normal(size=10), epsilon=0.0,
                                 C=None),
                   GradientEquality(rng.uniform(-1, 1, (10, 3)), D, epsilon=0.0, C=None)],
     }
     x = np.array([0.1, -0.2, 0.3])
-    out: dict[str, Any] = {}
+    kernel = make_kernel("rbf", 0.5, 3, 1.0)
+    svr = SVR(kernel="rbf", gamma=0.5, C=1e3, epsilon=0.0).fit(Z20, y20)
+    svr_us = per_call_us(lambda: svr.predict(x[None]), calls=500, rounds=7)
+    out: dict[str, Any] = {"query_us_p50_libsvm_predict_20sv": svr_us,
+                           "query_libsvm_n_support_20sv": int(len(svr.support_))}
     for name, sets in problems.items():
         model = GradientSVM(kernel="rbf", gamma=0.5, fit_bias=True, solver="smo", tol=1e-8,
                             max_iter=1_000_000).fit(sets)
@@ -216,9 +379,20 @@ def run_query_timing() -> dict[str, Any]:
             model.decision_function(x)
             model.gradient(x)
 
-        out[f"query_us_p50_{name}"] = per_call_us(query, calls=2000, rounds=7)
-        if hasattr(model, "value_and_gradient"):
-            out[f"query_us_p50_{name}_fused"] = per_call_us(
-                lambda model=model: model.value_and_gradient(x), calls=2000, rounds=7)
+        X1 = x[None]
+        args = (model.sv_points_, model.sv_directions_, model.sv_is_value_, model.sv_coef_)
+
+        def numpy_query():
+            expansion.value(kernel, X1, *args, model.bias_)
+            expansion.gradient(kernel, X1, *args)
+
+        key = f"query_us_p50_{name}"
+        out[key] = per_call_us(query, calls=2000, rounds=7)
+        out[f"{key}_fused"] = per_call_us(lambda model=model: model.value_and_gradient(x),
+                                          calls=2000, rounds=7)
+        out[f"query_us_p50_numpy_{name}"] = per_call_us(numpy_query, calls=500, rounds=7)
+        for k in (key, f"{key}_fused"):
+            out[f"{k}_vs_numpy"] = out[k] / out[f"query_us_p50_numpy_{name}"]
+            out[f"{k}_vs_libsvm_predict"] = out[k] / svr_us
         out[f"query_terms_{name}"] = int(len(model.sv_coef_))
     return out

@@ -13,13 +13,22 @@ from graspds.bench.gsvm.problems import (
     sine_truth,
     two_basin_trajectories,
 )
+from graspds.bench.gsvm.scaling import _accuracy, bias_equality_residual, scaling_summary
+from graspds.bench.gsvm.sine import READINGS, cell_summary
 from graspds.cli import main
 
-REQUIRED_KEYS = (
-    "sine_few_value_rmse_grad", "sine_few_value_rmse_nograd", "sine_few_grad_rmse_grad",
-    "sine_few_grad_rmse_nograd", "sine_large_value_rmse_grad", "sine_large_value_rmse_nograd",
-    "surface_value_err", "surface_grad_err", "smo_vs_qp_speedup_at_4000",
-    "smo_vs_libsvm_slowdown_value_only", "query_us_p50_20sv",
+REQUIRED_KEYS = tuple(
+    f"t41_{reading}_{cell}_{tag}_{q}_rmse_{stat}"
+    for reading in ("rbf_d", "scaled")
+    for cell in ("few_random", "few_stratified", "large_noise_random")
+    for tag in ("with", "without") for q in ("value", "slope") for stat in ("mean", "std", "median")
+) + (
+    "surface_value_err", "surface_grad_err", "smo_vs_clarabel_speedup_at_ref_tol1e-6",
+    "smo_vs_clarabel_speedup_at_ref_tol1e-3", "smo_vs_clarabel_speedup_at_ref_matched",
+    "smo_vs_osqp_speedup_at_osqp_largest_n_tol1e-6", "osqp_objective_rel_gap_at_osqp_largest_n",
+    "smo_value_only_vs_libsvm_slowdown_at_ref_matched", "query_us_p50_20sv",
+    "query_us_p50_20sv_vs_numpy", "query_us_p50_20sv_vs_libsvm_predict", "reference_libsvm_2000_s",
+    "sine_wall_s_vs_libsvm_2000", "scaling_wall_s_vs_libsvm_2000",
 )
 
 
@@ -55,7 +64,7 @@ def test_quick_run_writes_wellformed_report(tmp_path):
     from graspds.bench.gsvm import run
 
     path = tmp_path / "gsvm.json"
-    report = run(path, plots_dir=tmp_path / "plots", quick=True)
+    report = run(path, plots_dir=tmp_path / "plots", quick=True, seed=0)
     on_disk = json.loads(path.read_text())
     assert on_disk["suite"] == "gsvm" and on_disk["summary"] == report["summary"]
     summary = on_disk["summary"]
@@ -63,11 +72,16 @@ def test_quick_run_writes_wellformed_report(tmp_path):
         assert isinstance(summary[key], (int, float)) and math.isfinite(summary[key]), key
     apps = {r["app"] for r in on_disk["rows"]}
     assert apps == {"sine", "sine_nu", "sine_sigma", "surface", "energy", "scaling"}
-    for name in ("gsvm_sine.png", "gsvm_cup.png", "gsvm_two_basin.png", "gsvm_scaling.png"):
+    for name in ("gsvm_sine.png", "gsvm_table41.png", "gsvm_cup.png", "gsvm_two_basin.png",
+                 "gsvm_scaling.png"):
         assert (tmp_path / "plots" / name).stat().st_size > 10_000
-    # SMO and the QP backend agree on every problem they both solved
-    compared = [r for r in on_disk["rows"] if "objective_rel_diff_smo" in r]
-    assert compared and all(r["objective_rel_diff_smo"] < 1e-3 for r in compared)
+    assert summary["seed"] == 0 and summary["seed_is_report_seed"] is False
+    # 2 readings x 3 cells x 4 draws x 2 fits
+    assert sum(r["app"] == "sine" for r in on_disk["rows"]) == 48
+    # every solver at 1e-6 reaches the best objective of its problem; every timing has its reference
+    scaling = [r for r in on_disk["rows"] if r["app"] == "scaling"]
+    assert all(abs(r["objective_rel_gap"]) < 1e-5 for r in scaling if r["tol"] == 1e-6)
+    assert all(r["fit_s_vs_libsvm"] == pytest.approx(r["fit_s"] / r["reference_s"]) for r in scaling)
 
 
 def test_without_scikit_image_the_cli_names_the_extra(tmp_path, capsys, monkeypatch):
@@ -83,3 +97,67 @@ def test_without_scikit_image_the_cli_names_the_extra(tmp_path, capsys, monkeypa
     err = capsys.readouterr().err.strip()
     assert 'pip install "graspds[bench]"' in err and len(err.splitlines()) == 1
     assert not (tmp_path / "gsvm.json").exists()
+
+
+def test_both_readings_of_the_thesis_width():
+    assert READINGS["rbf_d"] == 0.3  # App. A.3.1: exp(-d |x - z|^2), d = 0.3
+    sigma_x = 0.3 * (SINE_DOMAIN[1] - SINE_DOMAIN[0])
+    assert READINGS["scaled"] == pytest.approx(1.0 / (2.0 * sigma_x**2))
+
+
+def test_cell_summary_statistics_and_paired_fraction():
+    errors = {True: np.array([[1.0, 2.0], [3.0, 2.0], [2.0, 5.0]]),
+              False: np.array([[2.0, 1.0], [6.0, 3.0], [4.0, 6.0]])}
+    s = cell_summary("c", errors)
+    assert s["c_with_value_rmse_mean"] == 2.0 and s["c_with_value_rmse_median"] == 2.0
+    assert s["c_with_value_rmse_std"] == pytest.approx(1.0)
+    assert s["c_value_ratio_without_over_with"] == pytest.approx(2.0)
+    assert s["c_value_with_better_frac"] == 1.0
+    assert s["c_slope_with_better_frac"] == pytest.approx(2 / 3)
+
+
+def _row(method, tol, n, fit_s, objective, residual=0.0):
+    return {"method": method, "tol": tol, "n_constraints": n, "fit_s": fit_s,
+            "objective": objective, "equality_residual": residual}
+
+
+def test_an_infeasible_objective_below_the_optimum_is_not_the_reference():
+    rows = [_row("smo", 1e-6, 10, 1.0, -10.0), _row("clarabel", 1e-3, 10, 1.0, -10.001, 1e-4)]
+    _accuracy(rows)
+    assert rows[0]["objective_rel_gap"] == 0.0
+    assert rows[1]["objective_rel_gap"] == pytest.approx(-1e-4)
+    assert bias_equality_residual(np.array([1.0, 1.0, 2.0]), np.array([1.0, 1.0, -1.0])) == 0.0
+
+
+def test_matched_speedup_takes_each_solvers_fastest_accurate_run():
+    n = 4000
+    rows = [_row("smo", 1e-3, n, 0.5, -9.99), _row("smo", 1e-6, n, 2.0, -10.0),
+            _row("clarabel", 1e-3, n, 30.0, -9.999), _row("clarabel", 1e-6, n, 40.0, -10.0),
+            _row("osqp", 1e-6, n, None, None),
+            _row("smo_value_only", 1e-3, n, 1.0, -5.0), _row("smo_value_only", 1e-6, n, 1.5, -5.0),
+            _row("libsvm_value_only", 1e-3, n, 0.5, -5.0),
+            _row("libsvm_value_only", 1e-6, n, 0.6, -5.0)]
+    _accuracy(rows[:5])
+    _accuracy(rows[5:])
+    s = scaling_summary(rows, (n,))
+    assert s["smo_vs_clarabel_speedup_at_ref_matched"] == pytest.approx(40.0 / 2.0)
+    assert s["smo_vs_clarabel_speedup_at_ref_tol1e-3"] == pytest.approx(60.0)
+    assert s["smo_value_only_vs_libsvm_slowdown_at_ref_matched"] == pytest.approx(2.0)
+    assert s["osqp_largest_n"] is None and s["osqp_tol1e-6_fit_s_at_ref"] is None
+
+
+def test_cli_default_is_the_report_seed(tmp_path, monkeypatch):
+    from graspds.bench import gsvm
+
+    seen = {}
+
+    def fake_run(json_path, plots, quick, seed):
+        seen["seed"] = seed
+        return {"suite": "gsvm", "summary": {"seed": seed}}
+
+    monkeypatch.setattr(gsvm, "run", fake_run)
+    monkeypatch.setattr(sys, "argv", ["graspds", "bench", "gsvm", "--json", str(tmp_path / "g.json")])
+    with pytest.raises(SystemExit) as exc:
+        main()
+    assert exc.value.code == 0
+    assert seen["seed"] == gsvm.REPORT_SEED and gsvm.REPORT_SEED not in gsvm.DEVELOPMENT_SEEDS

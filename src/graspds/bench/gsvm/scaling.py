@@ -77,7 +77,7 @@ MATCHED_GAP = 1e-6
 comparison."""
 FEASIBLE_RESIDUAL = 1e-9
 """Bias-equality residual under which a run's objective may serve as the best objective."""
-BUDGET_S = 120.0
+BUDGET_S = 240.0
 REPEAT_BELOW_S = 5.0
 REFERENCE_N = 4000
 FAMILIES = {"clean": (0.15, (500, 1000, 2000, 4000, 8000)), "noisy": (1.0, (500, 1000, 2000))}

@@ -41,7 +41,7 @@ Notes for users of this API (where it differs from a plain reading of the thesis
   naming the set; an iteration limit gives a :class:`~graspds.errors.ConvergenceWarning`
   naming the set with the largest remaining KKT violation.
 
-Choosing a solver (``graspds bench gsvm`` measures both against Clarabel and libsvm):
+Choosing a solver (``graspds bench gsvm`` times SMO, Clarabel, OSQP and libsvm at matched accuracy):
 
 * SMO is the default: on ASVM-type problems (value and gradient inequalities on
   trajectories) it is much faster than the QP backend and its memory stays at the

@@ -40,6 +40,10 @@ chose each and where the run without it is reported:
 * scaling, SMO ``tol = 1e-6``: at 1e-3 the SMO objective stayed up to ~1e-2 relative
   above the optimum. Both tolerances are now run and reported with their objective
   and KKT gaps (``*_tol1e-3_*``, ``*_tol1e-6_*``).
+* scaling, ``FEASIBLE_RESIDUAL = 1e-6`` (which runs may define the best objective of a
+  size): first 1e-9, which on the report seed (17) left the noisy family without a
+  reference objective, because SMO's exact polish and the QP solvers meet the bias
+  equality only to ~1e-8..1e-5. A measurement fix chosen from a report-seed outcome.
 * scaling, position noise 0.15 of the ``clean`` family (problems that are not
   trivially separable) and 1.0 of the ``noisy`` stress family (the regime where SMO
   is slow): both families are reported, the noisy one with ``_noisy`` keys.

@@ -99,9 +99,9 @@ def plot_table41(errors: dict[tuple[str, str, str], dict[bool, np.ndarray]],
             ax.set_xticks(range(len(cells)))
             ax.set_xticklabels([f"{case}\n({placement})" for case, placement in cells])
             ax.set_yscale("log")
-            plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
-            ax.yaxis.set_major_formatter(plain)
-            ax.yaxis.set_minor_formatter(plain)
+            ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.yaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(
+                lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else ""))
             ax.grid(True, which="both", axis="y", alpha=0.3)
             n = len(next(iter(errors.values()))[True])
             ax.set_title(f"reading {reading}: {quantity} test RMSE ({n} draws)", fontsize=10)
@@ -214,7 +214,7 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
     (relative to the best feasible objective of each size) over the sizes it solved.
     """
     families = list(dict.fromkeys(r["family"] for r in rows))
-    fig, axes = plt.subplots(1, len(families), figsize=(7.5 * len(families), 6.0),
+    fig, axes = plt.subplots(1, len(families), figsize=(7.5 * len(families), 7.6),
                              squeeze=False, sharey=True)
     styles = {("smo", 1e-3): ("tab:blue", "o:", "SMO tol 1e-3, value + gradient"),
               ("smo", 1e-6): ("tab:blue", "o-", "SMO tol 1e-6, value + gradient"),
@@ -251,7 +251,7 @@ def plot_scaling(rows: list[dict[str, Any]], budget_s: float, path: Path) -> Non
         ax.set_xlabel("number of constraints")
         ax.set_title(f"{family}: {notes.get(family, '')}", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=2)
     axes[0, 0].set_ylabel("training time [s] (median, warm)")
     fig.suptitle("Training time vs problem size (two-basin trajectories, 2-D, rbf, C = 10); "
                  "obj. gap: relative to the best feasible objective of the size")

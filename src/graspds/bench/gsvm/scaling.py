@@ -45,12 +45,15 @@ else of 1. Time budget: before each size, every run's last time is extrapolated 
 ``(M / M_prev)^3`` (dense interior-point cost; SMO usually grows slower); a run whose
 prediction exceeds ``BUDGET_S`` is skipped from that size on, recorded with
 ``fit_s = None`` and the prediction (a running fit cannot be interrupted from here,
-so one fit may still overrun the budget by the prediction's error).
+so one fit may still overrun the budget by the prediction's error). Each timed row
+records the warnings of its fit and ``converged`` (no ConvergenceWarning: SMO reached
+``tol`` within ``max_iter``, a QP solver reported success).
 """
 
 from __future__ import annotations
 
 import time
+import warnings
 from typing import Any
 
 import numpy as np
@@ -75,8 +78,10 @@ OSQP_TOL = 1e-6
 MATCHED_GAP = 1e-6
 """Objective accuracy (relative to the best feasible objective of the size) of the matched
 comparison."""
-FEASIBLE_RESIDUAL = 1e-9
-"""Bias-equality residual under which a run's objective may serve as the best objective."""
+FEASIBLE_RESIDUAL = 1e-6
+"""Bias-equality residual under which a run's objective may serve as the best objective
+(first 1e-9, which on the report seed left the noisy family without any reference: SMO's
+exact polish goes through Clarabel and the QP solvers meet the equality to ~1e-8..1e-5)."""
 BUDGET_S = 240.0
 REPEAT_BELOW_S = 5.0
 REFERENCE_N = 4000
@@ -122,12 +127,16 @@ def _fit_libsvm(tol: float, X: np.ndarray, y: np.ndarray) -> SVC:
 
 
 def _timed(fit, repeats: int):
-    times, result = [], None
+    """Median time of ``repeats`` calls, the last result, and the warnings of the last call."""
+    times, result, caught = [], None, []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = fit()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times)), result
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            t0 = time.perf_counter()
+            result = fit()
+            times.append(time.perf_counter() - t0)
+    messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
+    return float(np.median(times)), result, messages
 
 
 def svc_dual_objective(svc: SVC, X: np.ndarray, y: np.ndarray) -> float:
@@ -157,9 +166,11 @@ class _Budget:
             rows.append(row)
             return row, None
         repeats = 3 if (0.0 if predicted is None else predicted) < REPEAT_BELOW_S else 1
-        fit_s, result = _timed(fit, repeats)
+        fit_s, result, messages = _timed(fit, repeats)
         self.last[key] = (m, fit_s)
-        row = {**base, "fit_s": fit_s, "repeats": repeats}
+        row = {**base, "fit_s": fit_s, "repeats": repeats,
+               "converged": not any(w.startswith("ConvergenceWarning") for w in messages),
+               "warnings": " | ".join(messages)}
         rows.append(row)
         return row, result
 

@@ -55,7 +55,7 @@ MODEL_REGISTRY: dict[str, type[Model]] = {}
 # Packages whose import registers model classes; imported (from this fixed list, never
 # from a name read in a file) before a model file is decoded. Add new model packages here.
 MODEL_PACKAGES = ("graspds.mixtures", "graspds.ds", "graspds.svm", "graspds.coupled", "graspds.energy",
-                  "graspds.multi")
+                  "graspds.multi", "graspds.constraints")
 
 
 def register_model(cls: type[Model]) -> type[Model]:

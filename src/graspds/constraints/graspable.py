@@ -1,0 +1,125 @@
+"""Graspable configurations (GC): where the robot holds the tool stably (Eq. (1)).
+
+Constraint paper (seed 001, Sec. II-A). The robot pose seen from the tracked tool,
+
+    r_rel_tool = R_tool^T (r_tool - r),     R_rel_tool = R_tool^T R,
+    p_rel_tool = [r_rel_tool, log(R_rel_tool)]                      (6,) m and rad,
+
+stays almost constant while the tool is held. Over a window of ``N`` samples, with
+``K_j = {1, ..., min(N, T - 1 - j)}`` (0-based ``j``),
+
+    D_j = max_k |p_{j+k} - p_j| - min_k |p_{j+k} - p_j|                 (1a, 1b)
+
+and sample ``j`` is a graspable configuration when ``D_j <= epsilon`` (1c). The last
+sample has an empty window and is never a GC. The norm mixes metres and radians as
+the paper's does. The orientation part of ``p_{j+k} - p_j`` is taken as the relative
+rotation vector ``log(R_j^T R_{j+k})`` (tool-relative rotations): it equals the
+difference of rotation vectors to first order, and stays right where they wrap at pi
+(a gripper pointing down at a tool lying flat is a half turn about a horizontal axis,
+where ``log`` jumps between ``xi`` and ``-xi``).
+
+Reading of "the first element of {GC}_i" (Eq. (5)): footnote 3 assumes the grasp is
+held until the task is completed, so a demonstration's grasp is its **longest run of
+consecutive GC samples**, and its first element is where that run starts (a pause of
+the free robot before the grasp also has a small spread, but a shorter run).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..data.tool_use_demos import ToolUseDemo
+from ..errors import DemoError
+from ..geometry import log_so3, relative_rotation
+
+
+def tool_relative_poses(demo: ToolUseDemo) -> tuple[np.ndarray, np.ndarray]:
+    """The robot pose in the tracked tool's frame (Sec. II-A): positions
+    ``R_tool^T (r_tool - r)`` (T, 3) m and rotations ``R_tool^T R`` (T, 3, 3)."""
+    Rt = demo.tool_rotation
+    r_rel = np.einsum("nji,nj->ni", Rt, demo.tool_position - demo.robot_position)
+    return r_rel, relative_rotation(Rt, demo.robot_rotation)
+
+
+def tool_relative_states(demo: ToolUseDemo) -> np.ndarray:
+    """``p_rel_tool = [r_rel_tool, log(R_rel_tool)]`` (T, 6) of a demonstration (m, rad)."""
+    r_rel, R_rel = tool_relative_poses(demo)
+    return np.concatenate([r_rel, log_so3(R_rel)], axis=1)
+
+
+def windowed_spread(r: np.ndarray, R: np.ndarray, window: int) -> np.ndarray:
+    """``D_j`` of Eq. (1b) (T,) for tool-relative positions ``r`` (T, 3) and rotations
+    ``R`` (T, 3, 3) (module docstring); ``inf`` for the last sample.
+
+    Memory and time grow as ``T * window``.
+    """
+    T = len(r)
+    spread = np.full(T, np.inf)
+    if T < 2:
+        return spread
+    lags = np.arange(1, window + 1)
+    idx = np.minimum(np.arange(T)[:, None] + lags[None, :], T - 1)
+    valid = np.arange(T)[:, None] + lags[None, :] < T
+    dr = r[idx] - r[:, None, :]
+    dxi = log_so3(relative_rotation(R[:, None], R[idx]))
+    steps = np.sqrt((dr ** 2).sum(axis=2) + (dxi ** 2).sum(axis=2))
+    hi = np.where(valid, steps, -np.inf).max(axis=1)
+    lo = np.where(valid, steps, np.inf).min(axis=1)
+    spread[:-1] = (hi - lo)[:-1]
+    return spread
+
+
+def graspable_mask(demo: ToolUseDemo, window: int, epsilon: float) -> np.ndarray:
+    """Eq. (1c): ``D_j <= epsilon`` (T,) bool for a demonstration."""
+    return windowed_spread(*tool_relative_poses(demo), window) <= epsilon
+
+
+def longest_run(mask: np.ndarray) -> tuple[int, int] | None:
+    """``(start, stop)`` of the longest run of True in ``mask`` (the first of equal
+    runs), or None when ``mask`` has no True."""
+    padded = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(padded))
+    if len(edges) == 0:
+        return None
+    starts, stops = edges[::2], edges[1::2]
+    k = int(np.argmax(stops - starts))
+    return int(starts[k]), int(stops[k])
+
+
+def grasp_interval(demo: ToolUseDemo, window: int, epsilon: float) -> tuple[int, int] | None:
+    """Samples ``[start, stop)`` of a demonstration's sustained grasp (module docstring),
+    or None when it has no GC sample."""
+    return longest_run(graspable_mask(demo, window, epsilon))
+
+
+def graspable_configurations(demo: ToolUseDemo, window: int, epsilon: float) -> tuple[np.ndarray, int]:
+    """The GC set of a success demonstration and the sample its grasp starts at.
+
+    Returns
+    -------
+    gc : (m, 6) ndarray
+        Tool-relative states ``p_rel_tool`` of the sustained grasp's samples.
+    start : int
+        Index of its first sample in the demonstration.
+
+    Raises
+    ------
+    DemoError
+        No sample satisfies Eq. (1c): no stable grasp found.
+    """
+    r_rel, R_rel = tool_relative_poses(demo)
+    spread = windowed_spread(r_rel, R_rel, window)
+    run = longest_run(spread <= epsilon)
+    if run is None:
+        finite = spread[np.isfinite(spread)]
+        lowest = f"{finite.min():.3g}" if len(finite) else "undefined"
+        raise DemoError(
+            f"demo {demo.name!r}: no stable grasp found (no graspable configuration: the "
+            f"windowed spread D of Eq. (1) never falls to epsilon={epsilon:g}, its lowest "
+            f"value is {lowest}); raise epsilon, shorten the window, or check the tool track")
+    p = np.concatenate([r_rel[run[0]:run[1]], log_so3(R_rel[run[0]:run[1]])], axis=1)
+    return p, run[0]
+
+
+__all__ = ["grasp_interval", "graspable_configurations", "graspable_mask", "longest_run",
+           "tool_relative_poses", "tool_relative_states", "windowed_spread"]

@@ -1,0 +1,114 @@
+"""Choice of ``d_thrd`` and ``c_act`` by leave-one-success-out cross-validation.
+
+The paper tunes both by hand and names their automation as future work (Sec. IV). Here,
+for every held-out success demonstration ``h`` and candidate ``d_thrd``, the constraints
+are learned from the other success demonstrations (:func:`.learning.learn_constraints`;
+``d_bound`` and the fail demonstrations enter only through the candidates, which are
+fractions of the full data's ``d_bound``); for every candidate ``c_act`` the law is
+rolled out kinematically from the fold's via point for ``h``'s target (its last
+sample), the way the paper's trials start (Sec. III-B), and scored by
+
+    score = mean_s min_n (|r_s - r_h,n| + |log(R_s^T R_h,n)|) + |r_S - r_tar| + |log(R_S^T R_tar)|,
+
+the mean distance (m + rad) of the rollout's samples to ``h``'s demonstrated path after
+its grasp, plus the distance of the rollout's end to the target (a rollout that stays
+at the via point is close to the path but far from the target). The pair with the
+lowest mean score over the folds wins; ties go to the first in grid order (smaller
+``d_thrd``, then smaller ``c_act``). The via-point branch is not modulated around the
+critical regions during the cross-validation. Only training data are used.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import DemoError
+from ..geometry import exp_so3, matrix_to_quat
+from .activation import ActivationLaw, activation_rollout_into
+from .learning import learn_constraints
+
+MAX_SCORED_SAMPLES = 300
+"""Rollout samples scored (evenly spaced) per rollout."""
+
+
+def _angles(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+    """Geodesic angles (n, m) between unit quaternions (n, 4) and (m, 4)."""
+    return 2.0 * np.arccos(np.clip(np.abs(qa @ qb.T), 0.0, 1.0))
+
+
+def tracking_score(positions: np.ndarray, rotations: np.ndarray, path_r: np.ndarray, path_R: np.ndarray) -> float:
+    """The score of the module docstring for a rollout ``(positions (S, 3), rotations
+    (S, 3, 3))`` against a demonstrated path ``(path_r (m, 3), path_R (m, 3, 3))`` whose
+    last sample is the target."""
+    idx = np.unique(np.linspace(0, len(positions) - 1, min(len(positions), MAX_SCORED_SAMPLES)).astype(int))
+    P, Q = positions[idx], matrix_to_quat(rotations[idx])
+    Qp = matrix_to_quat(path_R)
+    dist = np.linalg.norm(P[:, None] - path_r[None], axis=2) + _angles(Q, Qp)
+    final = np.linalg.norm(positions[-1] - path_r[-1]) + _angles(Q[-1:], Qp[-1:])[0, 0]
+    return float(dist.min(axis=1).mean() + final)
+
+
+def rollout_law(law: ActivationLaw, r0, R0, r_tar, R_tar, dt: float, max_steps: int
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and rotations of a kinematic rollout of ``law`` (forward task)."""
+    S = max_steps + 1
+    pos, rot, act = np.empty((S, 3)), np.empty((S, 3, 3)), np.zeros(S, dtype=np.bool_)
+    n = activation_rollout_into(np.ascontiguousarray(r0), np.ascontiguousarray(R0), np.ascontiguousarray(r_tar),
+                                np.ascontiguousarray(R_tar), 1.0, *law.packed(), dt, 1e-3, 1e-2, pos, rot, act)
+    return pos[:n], rot[:n]
+
+
+def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tuple[np.ndarray, np.ndarray]],
+                      d_candidates: Sequence[float], c_candidates: Sequence[float], gp_options: dict[str, Any],
+                      law_options: dict[str, float], dt: float, max_steps: int
+                      ) -> tuple[float, float, np.ndarray]:
+    """Leave-one-success-out choice of ``(d_thrd, c_act)`` (module docstring).
+
+    Parameters
+    ----------
+    success_rel : sequence of (T_i, 6) ndarray
+        Relative states of the success demonstrations from their grasp on.
+    held_out : sequence of ((T_i, 3), (T_i, 3, 3)) ndarray pairs
+        The same samples as world poses.
+    d_candidates, c_candidates : sequence of float
+    gp_options : dict
+        Keyword arguments of :func:`.learning.learn_constraints` after ``d_thrd``.
+    law_options : dict
+        ``dr_max``, ``dxi_max``, ``gain`` of the law.
+    dt, max_steps :
+        Rollout time step (s) and step limit.
+
+    Returns
+    -------
+    d_thrd, c_act : float
+    table : (len(d) * len(c), 3) ndarray
+        Rows ``(d_thrd, c_act, mean score)``; ``inf`` when learning failed on a fold.
+    """
+    scores = np.zeros((len(d_candidates), len(c_candidates)))
+    for h, (path_r, path_R) in enumerate(held_out):
+        train = [p for i, p in enumerate(success_rel) if i != h]
+        r_tar, R_tar = path_r[-1], path_R[-1]
+        for a, d_thrd in enumerate(d_candidates):
+            try:
+                learned = learn_constraints(train, d_thrd, **gp_options)
+            except DemoError:
+                scores[a] = np.inf
+                continue
+            r0 = r_tar - learned.via_rel[:3]
+            R0 = R_tar @ exp_so3(learned.via_rel[3:]).T
+            for b, c_act in enumerate(c_candidates):
+                law = ActivationLaw(learned.gp, learned.via_rel, learned.r_act, learned.xi_act, learned.r_thrd,
+                                    float(c_act), law_options["dr_max"], law_options["dxi_max"],
+                                    law_options["gain"], np.zeros((0, 7)))
+                pos, rot = rollout_law(law, r0, R0, r_tar, R_tar, dt, max_steps)
+                scores[a, b] += tracking_score(pos, rot, path_r, path_R) / len(held_out)
+    table = np.array([(d, c, scores[a, b]) for a, d in enumerate(d_candidates)
+                      for b, c in enumerate(c_candidates)], dtype=np.float64)
+    best = int(np.argmin(table[:, 2]))
+    return float(table[best, 0]), float(table[best, 1]), table
+
+
+__all__ = ["rollout_law", "select_thresholds", "tracking_score"]

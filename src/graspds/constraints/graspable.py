@@ -10,8 +10,10 @@ stays almost constant while the tool is held. Over a window of ``N`` samples, wi
 
     D_j = max_k |p_{j+k} - p_j| - min_k |p_{j+k} - p_j|                 (1a, 1b)
 
-and sample ``j`` is a graspable configuration when ``D_j <= epsilon`` (1c). The last
-sample has an empty window and is never a GC. The norm mixes metres and radians as
+and sample ``j`` is a graspable configuration when ``D_j <= epsilon`` (1c). Only
+samples with a full window (``j + N <= T - 1``) are candidates: near the end the
+window of Eq. (1a) is truncated, and with a single lag ``D = 0`` for any motion, so
+read literally every demonstration would have a GC at its second-to-last sample. The norm mixes metres and radians as
 the paper's does. The orientation part of ``p_{j+k} - p_j`` is taken as the relative
 rotation vector ``log(R_j^T R_{j+k})`` (tool-relative rotations): it equals the
 difference of rotation vectors to first order, and stays right where they wrap at pi
@@ -49,23 +51,21 @@ def tool_relative_states(demo: ToolUseDemo) -> np.ndarray:
 
 def windowed_spread(r: np.ndarray, R: np.ndarray, window: int) -> np.ndarray:
     """``D_j`` of Eq. (1b) (T,) for tool-relative positions ``r`` (T, 3) and rotations
-    ``R`` (T, 3, 3) (module docstring); ``inf`` for the last sample.
+    ``R`` (T, 3, 3) (module docstring); ``inf`` for the last ``window`` samples (their
+    window is truncated).
 
     Memory and time grow as ``T * window``.
     """
     T = len(r)
     spread = np.full(T, np.inf)
-    if T < 2:
+    m = T - window  # samples with a full window
+    if m <= 0:
         return spread
-    lags = np.arange(1, window + 1)
-    idx = np.minimum(np.arange(T)[:, None] + lags[None, :], T - 1)
-    valid = np.arange(T)[:, None] + lags[None, :] < T
-    dr = r[idx] - r[:, None, :]
-    dxi = log_so3(relative_rotation(R[:, None], R[idx]))
+    idx = np.arange(m)[:, None] + np.arange(1, window + 1)[None, :]
+    dr = r[idx] - r[:m, None, :]
+    dxi = log_so3(relative_rotation(R[:m, None], R[idx]))
     steps = np.sqrt((dr ** 2).sum(axis=2) + (dxi ** 2).sum(axis=2))
-    hi = np.where(valid, steps, -np.inf).max(axis=1)
-    lo = np.where(valid, steps, np.inf).min(axis=1)
-    spread[:-1] = (hi - lo)[:-1]
+    spread[:m] = steps.max(axis=1) - steps.min(axis=1)
     return spread
 
 

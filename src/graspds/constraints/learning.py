@@ -19,8 +19,8 @@ from .routes import critical_routes
 
 TRACE_MAX_STEPS = 5000
 """Most GP steps :func:`trace_cct` takes."""
-TRACE_MIN_DECREASE = 1e-7
-"""The trace stops when ``|x|`` (m + rad) decreases by less than this in a step."""
+TRACE_TOL = 1e-4
+"""The trace stops when ``|x|`` (m + rad) falls below this, or a step moves less than it."""
 
 
 @dataclass(frozen=True)
@@ -93,8 +93,10 @@ def learn_constraints(success_rel: Sequence[np.ndarray], d_thrd: float, length_s
 
 def trace_cct(gp: MotionGP, start_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The CCT from a relative state: ``p_{k+1} = GPR(|r_k|, |xi_k|)`` iterated from
-    ``p_0 = start_rel`` until the distance to the target stops decreasing (by
-    :data:`TRACE_MIN_DECREASE`) or after :data:`TRACE_MAX_STEPS` steps.
+    ``p_0 = start_rel`` until the distance to the target ``|x_k|`` or the step
+    ``|p_{k+1} - p_k|`` falls below :data:`TRACE_TOL` (the GP's zero prior mean and the
+    anchor at the target make the origin its fixed point) or after
+    :data:`TRACE_MAX_STEPS` steps.
 
     Returns
     -------
@@ -104,15 +106,15 @@ def trace_cct(gp: MotionGP, start_rel: np.ndarray) -> tuple[np.ndarray, np.ndarr
         Relative CCT states ``p_1 .. p_m`` (the GP means at those inputs).
     """
     inputs, states = [], []
-    x = gp_inputs(start_rel)
+    p = np.asarray(start_rel, dtype=np.float64)
     for _ in range(TRACE_MAX_STEPS):
-        p, _ = gp_predict(gp, x[None])
-        x_next = gp_inputs(p[0])
+        x = gp_inputs(p)
+        p_next = gp_predict(gp, x[None])[0][0]
         inputs.append(x)
-        states.append(p[0])
-        if x.sum() - x_next.sum() < TRACE_MIN_DECREASE:
+        states.append(p_next)
+        if x.sum() < TRACE_TOL or np.linalg.norm(p_next - p) < TRACE_TOL:
             break
-        x = x_next
+        p = p_next
     return np.array(inputs), np.array(states)
 
 

@@ -25,8 +25,10 @@ from hypothesis import strategies as st
 
 import graspds
 from graspds.base import Model
+from graspds.constraints import ConstraintAwareDS
 from graspds.coupled import CDS, CouplingFromHandSpeed, ImplicitCouplingDS
 from graspds.data import Demo, DemoSet, ReachGraspDemoSet
+from graspds.data.synthetic_tool_use import synthetic_tool_use
 from graspds.energy import DemonstrationCostMap, EnergyMap
 from graspds.ds import GMRDS, LPVDS, SEDS, DynamicalSystem, LinearDS, MeanTrajectoryDS
 from graspds.errors import GraspdsError, ModelFileError
@@ -41,7 +43,7 @@ SMALL_SEDS = dict(n_init=1, max_iter=30)
 CLASSES = ["LinearDS", "GaussianMixture", "AnchoredGaussianMixture", "GMRDS", "SEDS", "CouplingFromHandSpeed",
            "CDS", "ImplicitCouplingDS", "GradientSVM", "EnergyMap",
            "DemonstrationCostMap", "LPVDS", "MeanTrajectoryDS", "MultiAttractorDS", "SVMSwitchingDS",
-           "ClassifierModulatedDS"]
+           "ClassifierModulatedDS", "ConstraintAwareDS"]
 
 
 def _spiral(n=60):
@@ -109,6 +111,8 @@ def _models():
         "LPVDS": LPVDS(2, random_state=0).fit(X - X[-1], V),
         **{cls.__name__: cls(gamma=1.0, base_ds=_two_classes()[1]).fit(_two_classes()[0])
            for cls in (MultiAttractorDS, SVMSwitchingDS, ClassifierModulatedDS)},
+        "ConstraintAwareDS": ConstraintAwareDS(d_thrd=0.02, c_act=1.5, max_gp_points=40).fit(
+            synthetic_tool_use(np.random.default_rng(0), 3, 1, n_approach=30, n_transit=30, n_path=40)),
         "MeanTrajectoryDS": MeanTrajectoryDS(n_phases=20).fit(DemoSet.from_arrays([(np.linspace(0, 2, 60), X)],
                                                                                  attractor=X[-1])),
     }
@@ -165,6 +169,9 @@ def _load_checked(path):
                 model.value_and_gradient(np.zeros(model.n_features_in_))
             elif isinstance(model, CouplingFromHandSpeed):
                 model.predict(0.2)
+            elif isinstance(model, ConstraintAwareDS):
+                model.step_pose(np.zeros(3), np.eye(3), np.zeros(3), np.eye(3))
+                model.critical_region(np.zeros(3), np.eye(3))
         except GraspdsError:
             pass
     return model

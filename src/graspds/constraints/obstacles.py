@@ -13,19 +13,23 @@ is at ``r_tar - a_rel`` in the world frame (Eq. (2): the relative position is in
 {s}, so a target's rotation does not turn the capsules; reversal, Eq. (7), mirrors
 them: ``r_tar + a_rel``).
 
-Modulation (Khansari-Zadeh and Billard 2012, ref. [11] of the paper): for capsule
-``k`` with closest segment point ``c_k``, distance ``d_k`` and radius ``rho_k``,
+Modulation (Khansari-Zadeh and Billard 2012, ref. [11] of the paper): the chain is one
+obstacle, the union of its capsules. For capsule ``k`` with closest segment point
+``c_k``, distance ``d_k`` and radius ``rho_k``, ``Gamma_k = (d_k / rho_k)^2``; the union's
+``Gamma`` is the smallest ``Gamma_k`` and its normal ``n = (x - c_k) / d_k`` that
+capsule's (the union of overlapping capsules is one tube; the multi-obstacle weights of
+[11], which share the modulation between obstacles, would weaken it wherever two
+capsules overlap). With ``E = [n, t_1, t_2]`` orthonormal,
 
-    Gamma_k = (d_k / rho_k)^2,      n_k = (x - c_k) / d_k,
-    omega_k = prod_{i != k} (Gamma_i - 1) / ((Gamma_k - 1) + (Gamma_i - 1)),
-    M_k = E_k D_k E_k^-1,  D_k = diag(1 - omega_k / Gamma_k, 1 + omega_k / Gamma_k, 1 + omega_k / Gamma_k),
+    M = E diag(1 - 1/Gamma, 1 + 1/Gamma, 1 + 1/Gamma) E^-1,
+    M f = lam_2 f + (lam_1 - lam_2)(n . f) n,
 
-with ``E_k = [n_k, t_1, t_2]`` orthonormal (the gradient of ``Gamma_k`` is along
-``n_k``), so ``M_k f = lam_2 f + (lam_1 - lam_2)(n_k . f) n_k``. The modulated velocity
-is ``M_K ... M_1 f``. Two choices of this implementation: a capsule the velocity points
-away from (``n_k . f >= 0``) does not modulate it (no tail effect behind the region),
-and inside a region (``Gamma_k <= 1``) the field is left as it is (the robot is in
-the constrained region, where the activation law takes over).
+so the velocity's normal component vanishes on the surface and its tangential part is
+amplified. Two choices of this implementation: a velocity pointing away from the
+region (``n . f >= 0``) is not modulated (no tail effect behind it), and inside the
+region (``Gamma <= 1``) the field is left as it is (the robot is in the constrained
+region, where the activation law takes over). The field is continuous; a discrete
+integration should take steps well below the capsule radius near the surface.
 """
 
 from __future__ import annotations
@@ -84,6 +88,19 @@ def world_capsules(caps_rel: np.ndarray, r_tar: np.ndarray, sign: float = 1.0) -
     return [Capsule(r_tar - sign * c[:3], r_tar - sign * c[3:6], float(c[6])) for c in caps_rel]
 
 
+def _nearest(x: np.ndarray, caps_rel: np.ndarray, r_tar: np.ndarray, sign: float) -> tuple[float, np.ndarray]:
+    """``(Gamma, n)`` of the union of the capsules at ``x`` (module docstring)."""
+    a = r_tar - sign * caps_rel[:, :3]
+    ab = (r_tar - sign * caps_rel[:, 3:6]) - a
+    den = (ab * ab).sum(axis=1)
+    t = np.where(den > 0, np.clip(((x - a) * ab).sum(axis=1) / np.where(den > 0, den, 1.0), 0.0, 1.0), 0.0)
+    gap = x - (a + t[:, None] * ab)
+    d = np.linalg.norm(gap, axis=1)
+    gamma = (d / caps_rel[:, 6]) ** 2
+    k = int(np.argmin(gamma))
+    return float(gamma[k]), gap[k] / d[k] if d[k] > 0 else np.zeros(3)
+
+
 def modulate(x: np.ndarray, f: np.ndarray, caps_rel: np.ndarray, r_tar: np.ndarray, sign: float = 1.0
              ) -> np.ndarray:
     """NumPy reference of the modulation (module docstring): ``M(x) f`` (3,) at the
@@ -91,32 +108,12 @@ def modulate(x: np.ndarray, f: np.ndarray, caps_rel: np.ndarray, r_tar: np.ndarr
     x, f = np.asarray(x, dtype=np.float64), np.asarray(f, dtype=np.float64)
     if len(caps_rel) == 0:
         return f.copy()
-    a = r_tar - sign * caps_rel[:, :3]
-    b = r_tar - sign * caps_rel[:, 3:6]
-    ab = b - a
-    den = (ab * ab).sum(axis=1)
-    t = np.where(den > 0, np.clip(((x - a) * ab).sum(axis=1) / np.where(den > 0, den, 1.0), 0.0, 1.0), 0.0)
-    gap = x - (a + t[:, None] * ab)
-    d = np.linalg.norm(gap, axis=1)
-    gamma = (d / caps_rel[:, 6]) ** 2
-    if np.any(gamma <= 1.0):
+    gamma, n = _nearest(x, caps_rel, np.asarray(r_tar, dtype=np.float64), sign)
+    nf = n @ f
+    if gamma <= 1.0 or nf >= 0.0:
         return f.copy()
-    g1 = gamma - 1.0
-    K = len(gamma)
-    w = np.ones(K)
-    for k in range(K):
-        for i in range(K):
-            if i != k:
-                w[k] *= g1[i] / (g1[k] + g1[i])
-    n = gap / d[:, None]
-    out = f.copy()
-    for k in range(K):
-        nf = n[k] @ out
-        if nf >= 0.0:
-            continue
-        lam1, lam2 = 1.0 - w[k] / gamma[k], 1.0 + w[k] / gamma[k]
-        out = lam2 * out + (lam1 - lam2) * nf * n[k]
-    return out
+    lam1, lam2 = 1.0 - 1.0 / gamma, 1.0 + 1.0 / gamma
+    return lam2 * f + (lam1 - lam2) * nf * n
 
 
 @njit(cache=True)
@@ -124,48 +121,41 @@ def modulate_into(x, f, caps_rel, r_tar, sign, out):
     """Compiled :func:`modulate`: write ``M(x) f`` (3,) into ``out``."""
     K = caps_rel.shape[0]
     out[0], out[1], out[2] = f[0], f[1], f[2]
-    if K == 0:
-        return
-    gamma = np.empty(K)
-    normal = np.empty((K, 3))
+    best = np.inf
+    n0 = n1 = n2 = 0.0
     for k in range(K):
-        a = np.empty(3)
-        ab = np.empty(3)
-        den = 0.0
-        num = 0.0
-        for j in range(3):
-            a[j] = r_tar[j] - sign * caps_rel[k, j]
-            ab[j] = (r_tar[j] - sign * caps_rel[k, 3 + j]) - a[j]
-            den += ab[j] * ab[j]
-            num += (x[j] - a[j]) * ab[j]
+        a0 = r_tar[0] - sign * caps_rel[k, 0]
+        a1 = r_tar[1] - sign * caps_rel[k, 1]
+        a2 = r_tar[2] - sign * caps_rel[k, 2]
+        b0 = r_tar[0] - sign * caps_rel[k, 3] - a0
+        b1 = r_tar[1] - sign * caps_rel[k, 4] - a1
+        b2 = r_tar[2] - sign * caps_rel[k, 5] - a2
+        den = b0 * b0 + b1 * b1 + b2 * b2
         t = 0.0
         if den > 0.0:
-            t = min(max(num / den, 0.0), 1.0)
-        d2 = 0.0
-        for j in range(3):
-            normal[k, j] = x[j] - (a[j] + t * ab[j])
-            d2 += normal[k, j] * normal[k, j]
-        d = math.sqrt(d2)
-        rho = caps_rel[k, 6]
-        gamma[k] = d2 / (rho * rho)
-        if gamma[k] <= 1.0:
-            return
-        for j in range(3):
-            normal[k, j] /= d
-    for k in range(K):
-        w = 1.0
-        gk = gamma[k] - 1.0
-        for i in range(K):
-            if i != k:
-                gi = gamma[i] - 1.0
-                w *= gi / (gk + gi)
-        nf = normal[k, 0] * out[0] + normal[k, 1] * out[1] + normal[k, 2] * out[2]
-        if nf >= 0.0:
-            continue
-        lam1 = 1.0 - w / gamma[k]
-        lam2 = 1.0 + w / gamma[k]
-        for j in range(3):
-            out[j] = lam2 * out[j] + (lam1 - lam2) * nf * normal[k, j]
+            t = min(max(((x[0] - a0) * b0 + (x[1] - a1) * b1 + (x[2] - a2) * b2) / den, 0.0), 1.0)
+        g0 = x[0] - (a0 + t * b0)
+        g1 = x[1] - (a1 + t * b1)
+        g2 = x[2] - (a2 + t * b2)
+        d2 = g0 * g0 + g1 * g1 + g2 * g2
+        gamma = d2 / (caps_rel[k, 6] * caps_rel[k, 6])
+        if gamma < best:
+            best = gamma
+            d = math.sqrt(d2)
+            if d > 0.0:
+                n0, n1, n2 = g0 / d, g1 / d, g2 / d
+            else:
+                n0 = n1 = n2 = 0.0
+    if K == 0 or best <= 1.0:
+        return
+    nf = n0 * f[0] + n1 * f[1] + n2 * f[2]
+    if nf >= 0.0:
+        return
+    lam1 = 1.0 - 1.0 / best
+    lam2 = 1.0 + 1.0 / best
+    out[0] = lam2 * f[0] + (lam1 - lam2) * nf * n0
+    out[1] = lam2 * f[1] + (lam1 - lam2) * nf * n1
+    out[2] = lam2 * f[2] + (lam1 - lam2) * nf * n2
 
 
 __all__ = ["Capsule", "capsule_chain", "modulate", "modulate_into", "world_capsules"]

@@ -139,3 +139,19 @@ def test_region_obstacles_are_plain_world_capsules_along_the_cct(model):
     via, _ = model.via_pose(r_tar, R_tar)
     assert all(np.linalg.norm(via - c.start) > c.radius for c in base)  # the via point is reachable
     assert np.all(region.half_widths > 0) and region.rotations.shape == (len(region.positions), 3, 3)
+
+
+def test_reversed_task_retraces_a_straight_path():
+    # Eq. (7) mirrors the CCT through the midpoint of entrance and target, which is the
+    # path itself when it is straight (curved paths are not retraced, see activation.py)
+    demos = synthetic_tool_use(np.random.default_rng(0), path_turn=0.0, path_straight=0.2)
+    model = ConstraintAwareDS(d_thrd=0.02, c_act=1.5).fit(demos)
+    r_tar, R_tar = model.target_from_demos_
+    r_via, R_via = model.via_pose(r_tar, R_tar)
+    forward = model.rollout_pose(r_via, R_via, r_tar, R_tar, 0.005, 4000)
+    back = model.rollout_pose(r_tar, R_tar, r_via, R_via, 0.005, 4000, reverse=True)  # exit to the via point
+    assert forward.converged and back.converged and back.active.mean() > 0.9
+    np.testing.assert_allclose(model.via_pose(r_via, R_via, reverse=True)[0], r_tar, atol=1e-12)
+    dist = np.linalg.norm(back.positions[:, None] - forward.positions[None], axis=2)
+    assert dist.min(axis=1).max() < 0.015
+    assert rotation_distance(back.rotations, forward.rotations[dist.argmin(axis=1)]).max() < 0.02

@@ -21,7 +21,13 @@ T of Eq. (2) with this target):
 
 ``rdot`` and ``xidot`` are displacements per update (m, rad): the gain ``k`` (1/s) sets
 the speed. Reversal (Eq. (7)): every GPR output and the relative via point are negated
-(``sign = -1``), the inputs (norms) are unchanged.
+(``sign = -1``), the inputs (norms) are unchanged. The reversed task runs to its own
+target (the exit pose, e.g. the forward via point, whose reversed via point
+``T(-p_via_rel)`` is then the forward target): its CCT is the forward CCT mirrored
+through the midpoint of entrance and target (``r = r_tar + r_rel``,
+``R = R_tar exp(xi_rel)``), which retraces the forward path when that is point
+symmetric (a straight line, a screw motion about a fixed axis) and not otherwise (a
+curved path is mirrored onto its other side).
 
 The compiled step uses that the bounded step moves straight towards the target, so the
 inputs of Eq. (12) are exactly ``(max(|r~| - dr_max, 0), max(|xi~| - dxi_max, 0))``

@@ -22,7 +22,9 @@ recomputed from them (:func:`gp_cholesky`). Predictions match scikit-learn's
 ``predict(return_std=True)`` reports it).
 
 Memory grows as ``6 n`` for the mean and ``n^2`` per distinct kernel for the
-variance; a prediction of the mean costs ``O(n)`` (one exponential per training
+variance; the factorisations run on one BLAS thread (at these sizes, up to a few
+thousand points, threads cost more than they save, and on a loaded machine OpenBLAS'
+spinning threads slow a small Cholesky down by orders of magnitude); a prediction of the mean costs ``O(n)`` (one exponential per training
 point when the six kernels share their parameters), the variance ``O(n^2)``.
 """
 
@@ -34,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from threadpoolctl import threadpool_limits
 
 JITTER = 1e-10
 """Added to the kernel diagonal at fit (scikit-learn's ``alpha`` default)."""
@@ -97,8 +100,12 @@ def fit_motion_gp(X: np.ndarray, Y: np.ndarray, length_scale: float = 1.0, signa
     optimised (L-BFGS-B on the log marginal likelihood, scikit-learn's default, one
     start); scikit-learn's own ``ConvergenceWarning`` is passed on.
     """
-    X = np.ascontiguousarray(X, dtype=np.float64)
-    Y = np.ascontiguousarray(Y, dtype=np.float64)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _fit(np.ascontiguousarray(X, dtype=np.float64), np.ascontiguousarray(Y, dtype=np.float64),
+                    length_scale, signal_variance, noise, learn, random_state)
+
+
+def _fit(X, Y, length_scale, signal_variance, noise, learn, random_state) -> MotionGP:
     ls, sv, nz = np.empty(N_DOF), np.empty(N_DOF), np.empty(N_DOF)
     alpha = np.empty((len(X), N_DOF))
     if not learn:  # the same fixed kernel for every DoF: one factorisation
@@ -128,7 +135,8 @@ def gp_cholesky(gp: MotionGP) -> np.ndarray:
             continue
         K = gp.signal_variance[d] * np.exp(-0.5 * d2 / gp.length_scale[d] ** 2)
         K[np.diag_indices_from(K)] += gp.noise[d] + JITTER
-        out[d] = np.linalg.cholesky(K)
+        with threadpool_limits(limits=1, user_api="blas"):
+            out[d] = np.linalg.cholesky(K)
         done[key] = d
     return out
 

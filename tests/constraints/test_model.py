@@ -8,7 +8,7 @@ from graspds.constraints import ConstraintAwareDS
 from graspds.data import ToolUseDemo, ToolUseDemoSet
 from graspds.data.synthetic_tool_use import synthetic_tool_use
 from graspds.errors import DemoError, NotFittedError, ParameterError
-from graspds.geometry import exp_so3, pose_from_relative_state, relative_state, rotation_about_z, rotation_distance
+from graspds.geometry import pose_from_relative_state, relative_state, rotation_about_z, rotation_distance
 
 
 def _transformed_paths(demos, r_tar, R_tar):
@@ -155,3 +155,16 @@ def test_reversed_task_retraces_a_straight_path():
     dist = np.linalg.norm(back.positions[:, None] - forward.positions[None], axis=2)
     assert dist.min(axis=1).max() < 0.015
     assert rotation_distance(back.rotations, forward.rotations[dist.argmin(axis=1)]).max() < 0.02
+
+
+def test_learned_hyperparameters_differ_per_dof_and_still_reach_the_target():
+    demos = _small(1, seed=2)
+    model = ConstraintAwareDS(d_thrd=0.02, c_act=1.5, learn_hyperparameters=True, max_gp_points=80,
+                              random_state=np.random.default_rng(0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # scikit-learn's bound warnings on this tiny set
+        model.fit(demos)
+    assert len(set(model.gp_length_scale_.round(6))) > 1
+    r_tar, R_tar = model.target_from_demos_
+    ro = model.rollout_pose(*model.via_pose(r_tar, R_tar), r_tar, R_tar, 0.005, 4000)
+    assert ro.converged

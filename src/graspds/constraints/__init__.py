@@ -8,12 +8,17 @@ activation law (:mod:`.activation`, Algorithm 1 and Eqs. (11)-(14)), critical re
 obstacles (:mod:`.obstacles`), the cross-validated choice of ``d_thrd`` and ``c_act``
 (:mod:`.selection`) and the estimator :class:`ConstraintAwareDS` (:mod:`.model`).
 
->>> import numpy as np
->>> from graspds.data.synthetic_tool_use import synthetic_tool_use
->>> demos = synthetic_tool_use(np.random.default_rng(0))
->>> model = ConstraintAwareDS(d_thrd=0.05, c_act=1.5).fit(demos)   # doctest: +SKIP
->>> r_tar, R_tar = model.target_from_demos_                         # doctest: +SKIP
->>> v, omega, active = model.step_pose(*model.via_pose(r_tar, R_tar), r_tar, R_tar)  # doctest: +SKIP
+Example::
+
+    import numpy as np
+    from graspds.constraints import ConstraintAwareDS
+    from graspds.data import synthetic_tool_use
+
+    demos = synthetic_tool_use(np.random.default_rng(0))      # 6 success + 3 fail demos
+    model = ConstraintAwareDS().fit(demos)                     # d_thrd, c_act by cross-validation
+    r_tar, R_tar = model.target_from_demos_                    # or any target pose
+    r, R = model.via_pose(r_tar, R_tar)
+    v, omega, active = model.step_pose(r, R, r_tar, R_tar)    # m/s and rad/s, world frame
 """
 
 from .model import ConstraintAwareDS, CriticalRegion, PoseRollout

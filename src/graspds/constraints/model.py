@@ -264,9 +264,12 @@ class ConstraintAwareDS(Model):
 
     # ------------------------------------------------------------------ fitting
     def _gp_options(self) -> dict[str, Any]:
+        seed = self.random_state
+        if isinstance(seed, np.random.Generator):  # scikit-learn takes integer seeds
+            seed = int(seed.integers(2**31 - 1))
         return dict(length_scale=float(self.length_scale), signal_variance=float(self.signal_variance),
                     noise=float(self.noise), learn=bool(self.learn_hyperparameters),
-                    max_points=int(self.max_gp_points), random_state=self.random_state)
+                    max_points=int(self.max_gp_points), random_state=seed)
 
     def fit(self, demos: ToolUseDemoSet, y: Any = None) -> ConstraintAwareDS:
         """Learn the constraints from success and fail demonstrations; returns ``self``.

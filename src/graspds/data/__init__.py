@@ -35,6 +35,7 @@ from .preprocessing import (
 from .reach_grasp_demos import FINGERS, ORIENTATION, ReachGraspDemoSet, ReopeningStats, reopening_stats
 from .reach_grasp_files import load_reach_grasp, save_reach_grasp
 from .synthetic_reach_to_grasp import synthetic_reach_to_grasp
+from .synthetic_tool_use import synthetic_tool_use
 from .tool_use_demos import ToolUseDemo, ToolUseDemoSet
 from .tool_use_files import load_tool_use_demos, save_tool_use_demos
 
@@ -70,6 +71,7 @@ __all__ = [
     "shift_to_attractor",
     "subsample",
     "synthetic_reach_to_grasp",
+    "synthetic_tool_use",
     "ToolUseDemo",
     "ToolUseDemoSet",
     "load_tool_use_demos",

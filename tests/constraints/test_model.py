@@ -157,14 +157,13 @@ def test_reversed_task_retraces_a_straight_path():
     assert rotation_distance(back.rotations, forward.rotations[dist.argmin(axis=1)]).max() < 0.02
 
 
-def test_learned_hyperparameters_differ_per_dof_and_still_reach_the_target():
-    demos = _small(1, seed=2)
-    model = ConstraintAwareDS(d_thrd=0.02, c_act=1.5, learn_hyperparameters=True, max_gp_points=80,
-                              random_state=np.random.default_rng(0))
+def test_learned_hyperparameters_differ_per_dof_and_still_reach_the_target(demos, model):
+    learned = ConstraintAwareDS(**{**model.get_params(), "learn_hyperparameters": True, "max_gp_points": 120,
+                                   "random_state": np.random.default_rng(0)})
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # scikit-learn's bound warnings on this tiny set
-        model.fit(demos)
-    assert len(set(model.gp_length_scale_.round(6))) > 1
-    r_tar, R_tar = model.target_from_demos_
-    ro = model.rollout_pose(*model.via_pose(r_tar, R_tar), r_tar, R_tar, 0.005, 4000)
+        warnings.simplefilter("ignore")  # scikit-learn's warnings on kernel parameters at their bounds
+        learned.fit(demos)
+    assert len(set(learned.gp_length_scale_.round(6))) > 1
+    r_tar, R_tar = learned.target_from_demos_
+    ro = learned.rollout_pose(*learned.via_pose(r_tar, R_tar), r_tar, R_tar, 0.005, 4000)
     assert ro.converged

@@ -296,8 +296,7 @@ class ConstraintAwareDS(Model):
         window, eps = int(self.window), float(self.epsilon)
         gcs = [graspable_configurations(d, window, eps) for d in successes]
         grasp_rel = weighted_state_centroid(np.stack([gc[0] for gc, _ in gcs]))
-        success_rel = [relative_state(d.robot_position[s:], d.robot_rotation[s:], d.robot_position[-1],
-                                      d.robot_rotation[-1]) for d, (_, s) in zip(successes, gcs)]
+        success_rel = [d.relative_states()[s:] for d, (_, s) in zip(successes, gcs)]
         r_tar, R_tar = mean_pose(np.stack([d.robot_position[-1] for d in successes]),
                                  np.stack([d.robot_rotation[-1] for d in successes]))
         fail_rel = []

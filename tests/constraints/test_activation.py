@@ -85,7 +85,8 @@ def test_reversal_negates_the_gp_outputs_and_the_via_point(model, demos):
         np.testing.assert_allclose(x, y, atol=1e-12)
     fwd = model.critical_region(r_tar, R_tar)
     back = model.critical_region(r_tar, R_tar, reverse=True)
-    np.testing.assert_allclose(fwd.positions + back.positions, np.broadcast_to(2 * r_tar, fwd.positions.shape), atol=1e-12)
+    mirror = np.broadcast_to(2 * r_tar, fwd.positions.shape)
+    np.testing.assert_allclose(fwd.positions + back.positions, mirror, atol=1e-12)
     np.testing.assert_allclose(back.half_widths, fwd.half_widths)
 
 

@@ -53,8 +53,8 @@ def test_longest_run():
 
 def test_synthetic_grasp_starts_near_the_end_of_the_approach(demos):
     for demo in demos:
-        start, stop = grasp_interval(demo, 10, 0.01)
-        assert 55 <= start <= 80 and stop == demo.n_samples - 10, demo.name
+        start, stop = grasp_interval(demo, 20, 0.015, 21)
+        assert 55 <= start <= 80 and stop == demo.n_samples - 20, demo.name
 
 
 def test_no_stable_grasp_raises_naming_the_demo():

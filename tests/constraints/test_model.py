@@ -94,7 +94,7 @@ def test_bad_demonstrations_raise_demo_errors():
     good = list(_small(1))
     d = good[0]
     rng = np.random.default_rng(0)
-    loose = ToolUseDemo(d.t, d.robot_position, d.robot_rotation, d.tool_position + rng.normal(0, 0.05, (d.n_samples, 3)),
+    loose = ToolUseDemo(d.t, d.robot_position, d.robot_rotation, d.tool_position + rng.normal(0, 0.3, (d.n_samples, 3)),
                         d.tool_rotation, name="slipping")
     with pytest.raises(DemoError, match="'slipping'.*no stable grasp"):
         ConstraintAwareDS(d_thrd=0.03, c_act=1.5).fit(ToolUseDemoSet([loose, *good[1:]]))
@@ -108,10 +108,11 @@ def test_without_fail_demonstrations_a_given_d_thrd_is_used_unbounded():
     assert any("without the bound d_bound" in str(w.message) for w in caught)
 
 
-def test_d_thrd_above_d_bound_and_bad_parameters_raise():
+def test_d_thrd_above_d_bound_warns_and_bad_parameters_raise():
     demos = _small()
-    with pytest.raises(ParameterError, match="exceeds d_bound"):
-        ConstraintAwareDS(d_thrd=10.0, c_act=1.5).fit(demos)
+    with pytest.warns(UserWarning, match="exceeds d_bound"):
+        model = ConstraintAwareDS(d_thrd=10.0, c_act=1.5).fit(demos)
+    assert model.d_thrd_ == 10.0 > model.d_bound_
     with pytest.raises(ParameterError, match="window"):
         ConstraintAwareDS(window=0).fit(demos)
     with pytest.raises(ParameterError, match="c_act"):

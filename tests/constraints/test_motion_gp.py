@@ -11,7 +11,8 @@ def _data(n=60, seed=0):
     rng = np.random.default_rng(seed)
     s = np.sort(rng.uniform(0, 1, n))
     X = np.column_stack([0.3 * s, 1.2 * s ** 2])
-    Y = np.column_stack([0.3 * s * np.cos(s), 0.1 * s, 0 * s, 0.2 * s, -s, 0.5 * s ** 2]) + 1e-3 * rng.normal(size=(n, 6))
+    Y = np.column_stack([0.3 * s * np.cos(s), 0.1 * s, 0 * s, 0.2 * s, -s, 0.5 * s ** 2])
+    Y += 1e-3 * rng.normal(size=(n, 6))
     return X, Y
 
 

@@ -47,7 +47,7 @@ def test_synthetic_routes_cover_the_path_phase(demos, model):
     # the CC of every demo contains its whole path phase (the last 140 samples)
     rel = []
     for d in demos.successes:
-        _, s = graspable_configurations(d, 10, 0.01)
+        _, s = graspable_configurations(d, 20, 0.015, 21)
         rel.append(relative_state(d.robot_position[s:], d.robot_rotation[s:], d.robot_position[-1],
                                   d.robot_rotation[-1]))
     for p, s in zip(rel, critical_routes(rel, model.d_thrd_)):

@@ -20,6 +20,13 @@ difference of rotation vectors to first order, and stays right where they wrap a
 (a gripper pointing down at a tool lying flat is a half turn about a horizontal axis,
 where ``log`` jumps between ``xi`` and ``-xi``).
 
+Tracker noise: the tool pose comes from a vision tracker, and with millimetre noise at
+100 Hz the sample-to-sample differences of Eq. (1a) are dominated by it (the spread of
+a held tool is then as large as that of an approaching robot). The tool-relative poses
+can therefore be smoothed first (:func:`smooth_poses`, a centred moving average over
+``smoothing`` samples; 1 keeps the data as recorded); the GC set is then made of the
+smoothed poses.
+
 Reading of "the first element of {GC}_i" (Eq. (5)): footnote 3 assumes the grasp is
 held until the task is completed, so a demonstration's grasp is its **longest run of
 consecutive GC samples**, and its first element is where that run starts (a pause of
@@ -32,7 +39,7 @@ import numpy as np
 
 from ..data.tool_use_demos import ToolUseDemo
 from ..errors import DemoError
-from ..geometry import log_so3, relative_rotation
+from ..geometry import exp_so3, log_so3, relative_rotation
 
 
 def tool_relative_poses(demo: ToolUseDemo) -> tuple[np.ndarray, np.ndarray]:
@@ -41,6 +48,24 @@ def tool_relative_poses(demo: ToolUseDemo) -> tuple[np.ndarray, np.ndarray]:
     Rt = demo.tool_rotation
     r_rel = np.einsum("nji,nj->ni", Rt, demo.tool_position - demo.robot_position)
     return r_rel, relative_rotation(Rt, demo.robot_rotation)
+
+
+def smooth_poses(r: np.ndarray, R: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Centred moving averages over ``width`` samples (odd; 1: unchanged) of positions
+    (T, 3) and rotations (T, 3, 3): the mean position, and for rotations one Karcher
+    step ``R_j exp(mean_l log(R_j^T R_{j+l}))`` (windows shrink at the ends)."""
+    if width <= 1:
+        return r, R
+    h = width // 2
+    T = len(r)
+    lags = np.arange(-h, h + 1)
+    idx = np.arange(T)[:, None] + lags[None, :]
+    valid = (idx >= 0) & (idx < T)
+    idx = np.clip(idx, 0, T - 1)
+    count = valid.sum(axis=1, keepdims=True)
+    r_s = (r[idx] * valid[:, :, None]).sum(axis=1) / count
+    xi = log_so3(relative_rotation(R[:, None], R[idx])) * valid[:, :, None]
+    return r_s, R @ exp_so3(xi.sum(axis=1) / count)
 
 
 def tool_relative_states(demo: ToolUseDemo) -> np.ndarray:
@@ -69,9 +94,9 @@ def windowed_spread(r: np.ndarray, R: np.ndarray, window: int) -> np.ndarray:
     return spread
 
 
-def graspable_mask(demo: ToolUseDemo, window: int, epsilon: float) -> np.ndarray:
-    """Eq. (1c): ``D_j <= epsilon`` (T,) bool for a demonstration."""
-    return windowed_spread(*tool_relative_poses(demo), window) <= epsilon
+def graspable_mask(demo: ToolUseDemo, window: int, epsilon: float, smoothing: int = 1) -> np.ndarray:
+    """Eq. (1c): ``D_j <= epsilon`` (T,) bool for a demonstration (module docstring)."""
+    return windowed_spread(*smooth_poses(*tool_relative_poses(demo), smoothing), window) <= epsilon
 
 
 def longest_run(mask: np.ndarray) -> tuple[int, int] | None:
@@ -86,19 +111,20 @@ def longest_run(mask: np.ndarray) -> tuple[int, int] | None:
     return int(starts[k]), int(stops[k])
 
 
-def grasp_interval(demo: ToolUseDemo, window: int, epsilon: float) -> tuple[int, int] | None:
+def grasp_interval(demo: ToolUseDemo, window: int, epsilon: float, smoothing: int = 1) -> tuple[int, int] | None:
     """Samples ``[start, stop)`` of a demonstration's sustained grasp (module docstring),
     or None when it has no GC sample."""
-    return longest_run(graspable_mask(demo, window, epsilon))
+    return longest_run(graspable_mask(demo, window, epsilon, smoothing))
 
 
-def graspable_configurations(demo: ToolUseDemo, window: int, epsilon: float) -> tuple[np.ndarray, int]:
+def graspable_configurations(demo: ToolUseDemo, window: int, epsilon: float, smoothing: int = 1
+                             ) -> tuple[np.ndarray, int]:
     """The GC set of a success demonstration and the sample its grasp starts at.
 
     Returns
     -------
     gc : (m, 6) ndarray
-        Tool-relative states ``p_rel_tool`` of the sustained grasp's samples.
+        Tool-relative states ``p_rel_tool`` (smoothed) of the sustained grasp's samples.
     start : int
         Index of its first sample in the demonstration.
 
@@ -107,7 +133,7 @@ def graspable_configurations(demo: ToolUseDemo, window: int, epsilon: float) -> 
     DemoError
         No sample satisfies Eq. (1c): no stable grasp found.
     """
-    r_rel, R_rel = tool_relative_poses(demo)
+    r_rel, R_rel = smooth_poses(*tool_relative_poses(demo), smoothing)
     spread = windowed_spread(r_rel, R_rel, window)
     run = longest_run(spread <= epsilon)
     if run is None:
@@ -116,10 +142,11 @@ def graspable_configurations(demo: ToolUseDemo, window: int, epsilon: float) -> 
         raise DemoError(
             f"demo {demo.name!r}: no stable grasp found (no graspable configuration: the "
             f"windowed spread D of Eq. (1) never falls to epsilon={epsilon:g}, its lowest "
-            f"value is {lowest}); raise epsilon, shorten the window, or check the tool track")
+            f"value is {lowest}); raise epsilon, shorten the window, smooth the track more, or "
+            "check the tool track")
     p = np.concatenate([r_rel[run[0]:run[1]], log_so3(R_rel[run[0]:run[1]])], axis=1)
     return p, run[0]
 
 
 __all__ = ["grasp_interval", "graspable_configurations", "graspable_mask", "longest_run",
-           "tool_relative_poses", "tool_relative_states", "windowed_spread"]
+           "smooth_poses", "tool_relative_poses", "tool_relative_states", "windowed_spread"]

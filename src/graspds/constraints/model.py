@@ -110,19 +110,23 @@ class ConstraintAwareDS(Model):
     ----------
     window : int
         ``N`` of Eq. (1), samples (choose it from the sampling rate so that it spans a
-        sustained grasp, footnote 3).
+        sustained grasp, footnote 3; the defaults suit 50-100 Hz).
     epsilon : float
-        GC threshold of Eq. (1c) (m + rad, the norm of ``Delta p_rel_tool``).
+        GC threshold of Eq. (1c) (m + rad, the norm of ``Delta p_rel_tool``); above the
+        noise floor of the (smoothed) tracked tool pose.
     d_thrd : float or None
         CC threshold of Eq. (4) (m + rad); None: chosen by cross-validation among
-        ``d_thrd_fractions`` of ``d_bound``. Given with fail demonstrations it must
-        not exceed ``d_bound``; without any it is used unbounded (``d_bound_`` is None
-        and a ``UserWarning`` says so).
+        ``d_thrd_fractions`` of ``d_bound``. Given, it is used as it is: above
+        ``d_bound`` (Eq. (4b) asks for ``d_thrd <= d_bound``) or without fail
+        demonstrations (``d_bound_`` is None) a ``UserWarning`` says so.
     c_act : float or None
         Activation constant of Algorithm 1; None: chosen by cross-validation among
         ``c_act_grid``. The paper keeps it in (0, 1]; larger values are allowed here
         because at the via point itself ``e_cct = r_act + xi_act`` exactly, so with
         ``c_act <= 1`` a robot converging onto the via point never activates.
+    smoothing : int
+        Samples of the moving average applied to the tool-relative poses before Eq. (1)
+        (:mod:`.graspable`; 1: none).
     z_score : float
         Width of the critical configuration region, mean +- z sigma.
     dr_max, dxi_max : float
@@ -180,6 +184,7 @@ class ConstraintAwareDS(Model):
         "epsilon": POSITIVE_REAL,
         "d_thrd": [NONE, *POSITIVE_REAL],
         "c_act": [NONE, *POSITIVE_REAL],
+        "smoothing": [Interval(Integral, 1, 1000)],
         "z_score": POSITIVE_REAL,
         "dr_max": POSITIVE_REAL,
         "dxi_max": POSITIVE_REAL,
@@ -232,8 +237,8 @@ class ConstraintAwareDS(Model):
         except DemoError as exc:
             raise ParameterError(str(exc)) from None
 
-    def __init__(self, window: int = 10, epsilon: float = 0.01, d_thrd: float | None = None,
-                 c_act: float | None = None, *, z_score: float = 2.0, dr_max: float = 0.01,
+    def __init__(self, window: int = 20, epsilon: float = 0.015, d_thrd: float | None = None,
+                 c_act: float | None = None, *, smoothing: int = 21, z_score: float = 2.0, dr_max: float = 0.01,
                  dxi_max: float = 0.05, gain: float = 10.0, length_scale: float = 1.0,
                  signal_variance: float = 1.0, noise: float = 1e-5, learn_hyperparameters: bool = False,
                  max_gp_points: int = 300,
@@ -245,6 +250,7 @@ class ConstraintAwareDS(Model):
         self.epsilon = epsilon
         self.d_thrd = d_thrd
         self.c_act = c_act
+        self.smoothing = smoothing
         self.z_score = z_score
         self.dr_max = dr_max
         self.dxi_max = dxi_max
@@ -281,7 +287,7 @@ class ConstraintAwareDS(Model):
             demonstration without a stable grasp (no GC sample, Eq. (1)); no fail
             demonstration while ``d_thrd`` is None (Eq. (3) needs one).
         ParameterError
-            A bad hyper-parameter, or ``d_thrd`` above ``d_bound``.
+            A bad hyper-parameter.
         """
         self._validate_params()
         if not isinstance(demos, ToolUseDemoSet):
@@ -293,15 +299,15 @@ class ConstraintAwareDS(Model):
         if len(successes) < 2:
             raise DemoError(f"demo set {demos.name!r} has {len(successes)} success demonstration(s); the "
                             "critical routes (Eq. (4)) need at least 2")
-        window, eps = int(self.window), float(self.epsilon)
-        gcs = [graspable_configurations(d, window, eps) for d in successes]
+        window, eps, smoothing = int(self.window), float(self.epsilon), int(self.smoothing)
+        gcs = [graspable_configurations(d, window, eps, smoothing) for d in successes]
         grasp_rel = weighted_state_centroid(np.stack([gc[0] for gc, _ in gcs]))
         success_rel = [d.relative_states()[s:] for d, (_, s) in zip(successes, gcs)]
         r_tar, R_tar = mean_pose(np.stack([d.robot_position[-1] for d in successes]),
                                  np.stack([d.robot_rotation[-1] for d in successes]))
         fail_rel = []
         for d in failures:
-            run = grasp_interval(d, window, eps)
+            run = grasp_interval(d, window, eps, smoothing)
             s = 0 if run is None else run[0]
             fail_rel.append(relative_state(d.robot_position[s:], d.robot_rotation[s:], r_tar, R_tar))
         if failures:
@@ -314,8 +320,10 @@ class ConstraintAwareDS(Model):
             warnings.warn(f"no fail demonstrations: d_thrd={self.d_thrd:g} is used without the bound d_bound "
                           "of Eq. (3) (d_bound_ is None)", UserWarning, stacklevel=2)
         if self.d_thrd is not None and d_bound is not None and self.d_thrd > d_bound:
-            raise ParameterError(f"ConstraintAwareDS: d_thrd={self.d_thrd:g} exceeds d_bound={d_bound:.4g} "
-                                 "(Eq. (4b) needs d_thrd <= d_bound); lower it or pass None to choose it")
+            warnings.warn(f"d_thrd={self.d_thrd:g} exceeds d_bound={d_bound:.4g} (Eq. (4b) asks for d_thrd <= "
+                          "d_bound); it is used as given. Fail demonstrations that share their non-critical "
+                          "part with the successes make d_bound small (Eq. (3) takes their closest approach)",
+                          UserWarning, stacklevel=2)
         gp_options = self._gp_options()
         d_candidates = ([float(self.d_thrd)] if self.d_thrd is not None
                         else [f * d_bound for f in self.d_thrd_fractions])

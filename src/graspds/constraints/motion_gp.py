@@ -24,8 +24,9 @@ recomputed from them (:func:`gp_cholesky`). Predictions match scikit-learn's
 Memory grows as ``6 n`` for the mean and ``n^2`` per distinct kernel for the
 variance; the factorisations run on one BLAS thread (at these sizes, up to a few
 thousand points, threads cost more than they save, and on a loaded machine OpenBLAS'
-spinning threads slow a small Cholesky down by orders of magnitude); a prediction of the mean costs ``O(n)`` (one exponential per training
-point when the six kernels share their parameters), the variance ``O(n^2)``.
+spinning threads slow a small Cholesky down by orders of magnitude); a prediction of
+the mean costs ``O(n)`` (one exponential per training point when the six kernels share
+their parameters), the variance ``O(n^2)``.
 """
 
 from __future__ import annotations

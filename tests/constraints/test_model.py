@@ -52,7 +52,7 @@ def test_grasp_pose_grasps_the_tool_where_the_demonstrations_did(model, demos):
 
 def test_fitted_attributes(model):
     assert model.d_bound_ is not None and model.d_thrd_ == model.d_thrd <= model.d_bound_
-    assert model.c_act_ == model.c_act and model.cv_table_.shape == (0, 3)
+    assert model.c_act_ == model.c_act and model.cv_table_.shape == (0, 4)
     assert 0 < model.r_act_ < model.r_thrd_ and model.xi_act_ > 0
     assert len(model.capsules_) > 3 and np.all(model.capsules_[:, 6] > 0)
 

@@ -19,14 +19,16 @@ def test_cross_validation_picks_the_best_pair_of_its_table():
     model = ConstraintAwareDS(c_act_grid=(0.5, 1.5), d_thrd_fractions=(0.5, 1.0), cv_max_steps=1500,
                               max_gp_points=150).fit(demos)
     table = model.cv_table_
-    assert table.shape == (4, 3)
+    assert table.shape == (4, 4)
     np.testing.assert_allclose(table[:, 0], np.repeat([0.5, 1.0], 2) * model.d_bound_)
-    best = table[np.argmin(table[:, 2])]
-    assert (model.d_thrd_, model.c_act_) == (best[0], best[1])
+    chosen = table[(table[:, 0] == model.d_thrd_) & (table[:, 1] == model.c_act_)][0]
+    assert chosen[3] == 1.0  # its law, learned from all demos, reaches the target
+    better = table[table[:, 2] < chosen[2]]
+    assert np.all(better[:, 3] == 0.0)  # every better-scored pair was tried and stalled
     # c_act = 0.5 never activates from the via point (e_cct there is r_act + xi_act)
     assert np.all(table[table[:, 1] == 0.5, 2] > table[table[:, 1] == 1.5, 2])
     assert model.c_act_ == 1.5
 
 
 def test_given_thresholds_skip_the_cross_validation(model):
-    assert model.cv_table_.shape == (0, 3)
+    assert model.cv_table_.shape == (0, 4)

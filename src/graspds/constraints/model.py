@@ -171,9 +171,9 @@ class ConstraintAwareDS(Model):
         The thresholds used (given or chosen).
     capsules_ : (K, 7) ndarray
         Relative critical-region capsules ``[a, b, radius]`` (:mod:`.obstacles`).
-    cv_table_ : (m, 3) ndarray
-        Rows ``(d_thrd, c_act, mean score)`` of the cross-validation (m = 0 when both
-        thresholds were given); ``inf`` where learning failed on a fold.
+    cv_table_ : (m, 4) ndarray
+        Rows ``(d_thrd, c_act, mean score, full-data check)`` of the cross-validation
+        (:func:`.selection.select_thresholds`; m = 0 when both thresholds were given).
     """
 
     _fitted_attributes = ("grasp_rel_", "via_rel_", "target_position_", "target_rotation_", "gp_X_", "gp_Y_",
@@ -220,7 +220,7 @@ class ConstraintAwareDS(Model):
         "d_thrd_": RealSpec(),
         "c_act_": RealSpec(),
         "capsules_": Array(("K", 7)),
-        "cv_table_": Array(("m", 3), finite=False),
+        "cv_table_": Array(("m", 4), finite=False),
     }
 
     @classmethod
@@ -329,12 +329,12 @@ class ConstraintAwareDS(Model):
                         else [f * d_bound for f in self.d_thrd_fractions])
         c_candidates = [float(self.c_act)] if self.c_act is not None else [float(c) for c in self.c_act_grid]
         if len(d_candidates) == 1 and len(c_candidates) == 1:
-            d_thrd, c_act, table = d_candidates[0], c_candidates[0], np.zeros((0, 3))
+            d_thrd, c_act, table = d_candidates[0], c_candidates[0], np.zeros((0, 4))
         else:
             held_out = [(d.robot_position[s:], d.robot_rotation[s:]) for d, (_, s) in zip(successes, gcs)]
             d_thrd, c_act, table = select_thresholds(
-                success_rel, held_out, d_candidates, c_candidates, gp_options, self._law_options(),
-                float(self.cv_dt), int(self.cv_max_steps))
+                success_rel, held_out, (r_tar, R_tar), d_candidates, c_candidates, gp_options,
+                self._law_options(), float(self.cv_dt), int(self.cv_max_steps))
         learned = learn_constraints(success_rel, d_thrd, **gp_options)
         self.grasp_rel_ = grasp_rel
         self.via_rel_ = learned.via_rel

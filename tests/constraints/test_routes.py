@@ -28,7 +28,9 @@ def test_route_distance_maxes_over_the_other_success_demos_only():
     np.testing.assert_allclose(d[2][:3], [0.5, 0.5, 0.5])
     np.testing.assert_allclose(d[0][:3], [0.5, 0.5, 0.25])  # the third demo is far from it there
     np.testing.assert_allclose(d[0][3:], 0.0)
-    assert critical_routes([line, line.copy(), far], 0.1) == [3, 3, 3]
+    assert critical_routes(d, 0.1) == [3, 3, 3]
+    # a subset reuses the table of nearest distances
+    np.testing.assert_allclose(route_distances([line, line.copy(), far], members=[0, 2])[0][:3], [0.5, 0.5, 0.25])
 
 
 def test_the_route_is_the_last_run_of_critical_samples():
@@ -50,5 +52,5 @@ def test_synthetic_routes_cover_the_path_phase(demos, model):
         _, s = graspable_configurations(d, 20, 0.015, 21)
         rel.append(relative_state(d.robot_position[s:], d.robot_rotation[s:], d.robot_position[-1],
                                   d.robot_rotation[-1]))
-    for p, s in zip(rel, critical_routes(rel, model.d_thrd_)):
+    for p, s in zip(rel, critical_routes(route_distances(rel), model.d_thrd_)):
         assert len(p) - s >= 140

@@ -77,12 +77,13 @@ def activation_thresholds(gp: MotionGP, via_rel: np.ndarray, first_cc: np.ndarra
     return r_act, xi_act, r_thrd
 
 
-def learn_constraints(success_rel: Sequence[np.ndarray], d_thrd: float, length_scale: float,
-                      signal_variance: float, noise: float, learn: bool, max_points: int, random_state=None
-                      ) -> LearnedConstraints:
+def learn_constraints(success_rel: Sequence[np.ndarray], distances: Sequence[np.ndarray], d_thrd: float,
+                      length_scale: float, signal_variance: float, noise: float, learn: bool, max_points: int,
+                      random_state=None) -> LearnedConstraints:
     """CC selection (Eq. (4)), GP fit (Eq. (6)), via point (Eq. (5)) and thresholds
-    (Eq. (10)) from the relative states of success demonstrations (each (T_i, 6))."""
-    starts = critical_routes(success_rel, d_thrd)
+    (Eq. (10)) from the relative states of success demonstrations (each (T_i, 6)) and
+    their ``d_{i_k,max}`` (:func:`.routes.route_distances`)."""
+    starts = critical_routes(distances, d_thrd)
     routes = [p[s:] for p, s in zip(success_rel, starts)]
     X, Y = gp_training_set(routes, max_points)
     gp = fit_motion_gp(X, Y, length_scale, signal_variance, noise, learn, random_state)

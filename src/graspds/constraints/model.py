@@ -38,7 +38,7 @@ from .graspable import grasp_interval, graspable_configurations
 from .learning import learn_constraints, trace_cct
 from .motion_gp import MotionGP, gp_cholesky, gp_predict
 from .obstacles import Capsule, capsule_chain, world_capsules
-from .routes import threshold_bound
+from .routes import route_distances, threshold_bound
 from .selection import select_thresholds
 
 
@@ -335,7 +335,7 @@ class ConstraintAwareDS(Model):
             d_thrd, c_act, table = select_thresholds(
                 success_rel, held_out, (r_tar, R_tar), d_candidates, c_candidates, gp_options,
                 self._law_options(), float(self.cv_dt), int(self.cv_max_steps))
-        learned = learn_constraints(success_rel, d_thrd, **gp_options)
+        learned = learn_constraints(success_rel, route_distances(success_rel), d_thrd, **gp_options)
         self.grasp_rel_ = grasp_rel
         self.via_rel_ = learned.via_rel
         self.target_position_, self.target_rotation_ = r_tar, R_tar

@@ -49,22 +49,32 @@ def threshold_bound(success: Sequence[np.ndarray], fail: Sequence[np.ndarray]) -
     return float(max(cdist(p_i, p_j).min() for p_i in success for p_j in fail))
 
 
-def route_distances(success: Sequence[np.ndarray]) -> list[np.ndarray]:
-    """``d_{i_k,max}`` of Eq. (4a), one (T_i,) array per success demonstration.
+def nearest_table(success: Sequence[np.ndarray]) -> list[list[np.ndarray | None]]:
+    """``table[i][j] = min_n |p_ik - p_jn|`` (T_i,) for every ordered pair of success
+    demonstrations (None on the diagonal): the terms of Eq. (4a), computed once so
+    that subsets of the demonstrations (cross-validation folds) reuse them. Memory and
+    time grow as the sum of ``T_i T_j`` over the pairs."""
+    return [[None if i == j else cdist(p_i, p_j).min(axis=1) for j, p_j in enumerate(success)]
+            for i, p_i in enumerate(success)]
+
+
+def route_distances(success: Sequence[np.ndarray], table: list[list[np.ndarray | None]] | None = None,
+                    members: Sequence[int] | None = None) -> list[np.ndarray]:
+    """``d_{i_k,max}`` of Eq. (4a), one (T_i,) array per success demonstration ``i`` in
+    ``members`` (all by default), the max running over the other members; ``table``
+    from :func:`nearest_table` (computed if None).
 
     Raises
     ------
     DemoError
-        Fewer than two success demonstrations.
+        Fewer than two members.
     """
-    if len(success) < 2:
+    members = list(range(len(success))) if members is None else list(members)
+    if len(members) < 2:
         raise DemoError(f"critical routes (Eq. (4)) compare success demonstrations with each other; "
-                        f"got {len(success)}, at least 2 are needed")
-    out = []
-    for i, p_i in enumerate(success):
-        nearest = np.stack([cdist(p_i, p_j).min(axis=1) for j, p_j in enumerate(success) if j != i])
-        out.append(nearest.max(axis=0))
-    return out
+                        f"got {len(members)}, at least 2 are needed")
+    table = nearest_table(success) if table is None else table
+    return [np.max([table[i][j] for j in members if j != i], axis=0) for i in members]
 
 
 def last_run_start(mask: np.ndarray) -> int:
@@ -74,10 +84,11 @@ def last_run_start(mask: np.ndarray) -> int:
     return int(false[-1]) + 1 if len(false) else 0
 
 
-def critical_routes(success: Sequence[np.ndarray], d_thrd: float) -> list[int]:
-    """Start index of each success demonstration's CC (Eq. (4b), module docstring): the
-    CC of demo ``i`` is ``success[i][start_i:]``."""
-    return [last_run_start(d <= d_thrd) for d in route_distances(success)]
+def critical_routes(distances: Sequence[np.ndarray], d_thrd: float) -> list[int]:
+    """Start index of each success demonstration's CC (Eq. (4b), module docstring) from
+    its ``d_{i_k,max}`` (:func:`route_distances`): the CC of demo ``i`` is its relative
+    states from ``start_i`` on."""
+    return [last_run_start(d <= d_thrd) for d in distances]
 
 
-__all__ = ["critical_routes", "last_run_start", "route_distances", "threshold_bound"]
+__all__ = ["critical_routes", "last_run_start", "nearest_table", "route_distances", "threshold_bound"]

@@ -36,7 +36,7 @@ from ..errors import DemoError
 from ..geometry import exp_so3, matrix_to_quat, rotation_distance
 from .activation import ActivationLaw, activation_rollout_into
 from .learning import learn_constraints
-from .routes import last_run_start, route_distances
+from .routes import last_run_start, nearest_table, route_distances
 
 MAX_SCORED_SAMPLES = 300
 """Rollout samples scored (evenly spaced) per rollout."""
@@ -74,9 +74,9 @@ def _law(learned, c_act: float, law_options: dict[str, float]) -> ActivationLaw:
                          law_options["dr_max"], law_options["dxi_max"], law_options["gain"], np.zeros((0, 7)))
 
 
-def _reaches_target(success_rel, target, d_thrd, c_act, gp_options, law_options, dt, max_steps) -> bool:
+def _reaches_target(success_rel, distances, target, d_thrd, c_act, gp_options, law_options, dt, max_steps) -> bool:
     """Whether the law learned from all demos goes from its via point to ``target``."""
-    learned = learn_constraints(success_rel, d_thrd, **gp_options)
+    learned = learn_constraints(success_rel, distances, d_thrd, **gp_options)
     r_tar, R_tar = target
     r0 = r_tar - learned.via_rel[:3]
     R0 = R_tar @ exp_so3(learned.via_rel[3:]).T
@@ -106,6 +106,11 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
     dt, max_steps :
         Rollout time step (s) and step limit.
 
+    Raises
+    ------
+    DemoError
+        Fewer than three success demonstrations.
+
     Returns
     -------
     d_thrd, c_act : float
@@ -114,16 +119,23 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
         learning failed on a fold; the check is 1 (reaches the target), 0 (stalls) or
         NaN (not tried).
     """
+    if len(success_rel) < 3:
+        raise DemoError(f"the cross-validation of d_thrd and c_act leaves one of {len(success_rel)} success "
+                        "demonstrations out and needs 2 to learn from; record at least 3, or pass both")
     scores = np.zeros((len(d_candidates), len(c_candidates)))
     widest = max(d_candidates)
+    table_all = nearest_table(success_rel)
+    everyone = list(range(len(success_rel)))
     for h, (path_r, path_R) in enumerate(held_out):
-        train = [p for i, p in enumerate(success_rel) if i != h]
-        start = last_run_start(route_distances([success_rel[h], *train])[0] <= widest)
+        members = [i for i in everyone if i != h]
+        train = [success_rel[i] for i in members]
+        distances = route_distances(success_rel, table_all, members)
+        start = last_run_start(route_distances(success_rel, table_all, [h, *members])[0] <= widest)
         path_r, path_R = path_r[start:], path_R[start:]
         r_tar, R_tar = path_r[-1], path_R[-1]
         for a, d_thrd in enumerate(d_candidates):
             try:
-                learned = learn_constraints(train, d_thrd, **gp_options)
+                learned = learn_constraints(train, distances, d_thrd, **gp_options)
             except DemoError:
                 scores[a] = np.inf
                 continue
@@ -139,8 +151,8 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
         if not np.isfinite(table[k, 2]):
             break
         try:
-            table[k, 3] = float(_reaches_target(success_rel, target, table[k, 0], table[k, 1], gp_options,
-                                                law_options, dt, max_steps))
+            table[k, 3] = float(_reaches_target(success_rel, route_distances(success_rel, table_all), target,
+                                                table[k, 0], table[k, 1], gp_options, law_options, dt, max_steps))
         except DemoError:
             table[k, 3] = 0.0
         if table[k, 3] == 1.0:

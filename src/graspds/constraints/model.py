@@ -220,7 +220,7 @@ class ConstraintAwareDS(Model):
         "d_thrd_": RealSpec(),
         "c_act_": RealSpec(),
         "capsules_": Array(("K", 7)),
-        "cv_table_": Array(("m", 4), finite=False),
+        "cv_table_": Array(("m", 4), finite=False),  # NaN: full-data check not tried
     }
 
     @classmethod

@@ -115,9 +115,8 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
     -------
     d_thrd, c_act : float
     table : (len(d) * len(c), 4) ndarray
-        Rows ``(d_thrd, c_act, mean score, full-data check)``: the score is ``inf`` when
-        learning failed on a fold; the check is 1 (reaches the target), 0 (stalls) or
-        NaN (not tried).
+        Rows ``(d_thrd, c_act, mean score, full-data check)``; the check is 1 (reaches
+        the target), 0 (stalls) or NaN (not tried).
     """
     if len(success_rel) < 3:
         raise DemoError(f"the cross-validation of d_thrd and c_act leaves one of {len(success_rel)} success "
@@ -134,11 +133,7 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
         path_r, path_R = path_r[start:], path_R[start:]
         r_tar, R_tar = path_r[-1], path_R[-1]
         for a, d_thrd in enumerate(d_candidates):
-            try:
-                learned = learn_constraints(train, distances, d_thrd, **gp_options)
-            except DemoError:
-                scores[a] = np.inf
-                continue
+            learned = learn_constraints(train, distances, d_thrd, **gp_options)
             for b, c_act in enumerate(c_candidates):
                 pos, rot = rollout_law(_law(learned, c_act, law_options), path_r[0], path_R[0], r_tar, R_tar,
                                        dt, max_steps)
@@ -148,13 +143,8 @@ def select_thresholds(success_rel: Sequence[np.ndarray], held_out: Sequence[tupl
     order = np.argsort(table[:, 2], kind="stable")
     best = int(order[0])
     for k in order:
-        if not np.isfinite(table[k, 2]):
-            break
-        try:
-            table[k, 3] = float(_reaches_target(success_rel, route_distances(success_rel, table_all), target,
-                                                table[k, 0], table[k, 1], gp_options, law_options, dt, max_steps))
-        except DemoError:
-            table[k, 3] = 0.0
+        table[k, 3] = float(_reaches_target(success_rel, route_distances(success_rel, table_all), target,
+                                            table[k, 0], table[k, 1], gp_options, law_options, dt, max_steps))
         if table[k, 3] == 1.0:
             best = int(k)
             break

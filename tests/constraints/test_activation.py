@@ -99,3 +99,28 @@ def test_via_point_round_trips_through_any_target(model, shift, turn):
     p = relative_state(r_via, R_via, r_tar, R_tar)
     np.testing.assert_allclose(p[:3], model.via_rel_[:3], atol=1e-12)
     assert rotation_distance(exp_so3(p[3:]), exp_so3(model.via_rel_[3:])) < 1e-9
+
+
+def test_position_only_inputs_compiled_matches_numpy_and_ignore_the_orientation(demos):
+    """With orientation_input_weight = 0 the GP inputs are (|r - r_tar|, 0): the compiled
+    step still equals the NumPy reference, and turning the tool about the target does not
+    change the constraint state the GP predicts (only the position distance does)."""
+    from graspds.constraints import ConstraintAwareDS
+    from graspds.constraints.motion_gp import gp_inputs, gp_predict
+
+    model = ConstraintAwareDS(d_thrd=0.03, c_act=1.5, orientation_input_weight=0.0).fit(demos)
+    assert model._gp.input_weight == 0.0 and np.all(model.gp_X_[:, 1] == 0.0)
+    rng = np.random.default_rng(1)
+    r_tar, R_tar = model.target_from_demos_
+    r, R = _poses_near_path(demos, rng)
+    v, w, a = model.desired_velocity(r, R, r_tar, R_tar)
+    vc, wc, ac = _compiled(model, r, R, r_tar, R_tar)
+    np.testing.assert_array_equal(a, ac)
+    np.testing.assert_allclose(vc, v, atol=1e-10)
+    np.testing.assert_allclose(wc, w, atol=1e-10)
+    p = relative_state(r[0], R[0], r_tar, R_tar)
+    turned = p.copy()
+    turned[3:] *= 0.5
+    np.testing.assert_array_equal(gp_predict(model._gp, gp_inputs(p, 0.0)[None])[0],
+                                  gp_predict(model._gp, gp_inputs(turned, 0.0)[None])[0])
+    assert not np.array_equal(gp_inputs(p), gp_inputs(turned))

@@ -49,7 +49,7 @@ from .motion_gp import MotionGP, gp_inputs, gp_mean_into, gp_predict, pack_gp
 from .obstacles import modulate, modulate_into
 
 # layout of the law's parameter vector
-R_ACT, XI_ACT, R_THRD, C_ACT, DR_MAX, DXI_MAX, GAIN = range(7)
+R_ACT, XI_ACT, R_THRD, C_ACT, DR_MAX, DXI_MAX, GAIN, XI_WEIGHT = range(8)
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ class ActivationLaw:
     def vector(self) -> np.ndarray:
         """The scalars in the compiled kernel's layout."""
         return np.array([self.r_act, self.xi_act, self.r_thrd, self.c_act, self.dr_max, self.dxi_max,
-                         self.gain])
+                         self.gain, self.gp.input_weight])
 
     def packed(self) -> tuple:
         """Arguments of :func:`activation_step_into` after the poses."""
@@ -140,7 +140,7 @@ def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, share
     r_c = np.empty(3)
     R_c = np.empty((3, 3))
     tmp = np.empty(3)
-    gp_mean_into(nr, nx, X, alpha, kern, shared, p)
+    gp_mean_into(nr, law[XI_WEIGHT] * nx, X, alpha, kern, shared, p)
     _cct_pose(p, sign, r_tar, R_tar, r_c, R_c)
     e_r = 0.0
     for j in range(3):
@@ -150,7 +150,8 @@ def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, share
     active = e < law[C_ACT] * (law[R_ACT] + law[XI_ACT]) and nr < law[R_THRD]
     k = law[GAIN]
     if active:
-        gp_mean_into(max(nr - law[DR_MAX], 0.0), max(nx - law[DXI_MAX], 0.0), X, alpha, kern, shared, p)
+        gp_mean_into(max(nr - law[DR_MAX], 0.0), law[XI_WEIGHT] * max(nx - law[DXI_MAX], 0.0), X, alpha,
+                     kern, shared, p)
         _cct_pose(p, sign, r_tar, R_tar, r_c, R_c)
         for j in range(3):
             v_out[j] = k * (r_c[j] - r_cur[j])
@@ -190,14 +191,15 @@ def desired_velocity_reference(law: ActivationLaw, r_cur, R_cur, r_tar, R_tar, r
 
     r_err = r_tar - r_cur
     xi_err = log_so3(relative_rotation(R_cur, R_tar))
-    p_now, _ = gp_predict(law.gp, gp_inputs(np.concatenate([r_err, xi_err], axis=1)))
+    p_now, _ = gp_predict(law.gp, gp_inputs(np.concatenate([r_err, xi_err], axis=1), law.gp.input_weight))
     r_c, R_c = cct(p_now)
     e = np.linalg.norm(r_c - r_cur, axis=1) + np.linalg.norm(log_so3(relative_rotation(R_cur, R_c)), axis=1)
     active = (e < law.c_act * (law.r_act + law.xi_act)) & (np.linalg.norm(r_err, axis=1) < law.r_thrd)
     r_plus = r_cur + _unit_step(r_err, law.dr_max)
     R_plus = R_cur @ exp_so3(_unit_step(xi_err, law.dxi_max))
     x_plus = np.stack([np.linalg.norm(r_plus - r_tar, axis=1),
-                       np.linalg.norm(log_so3(relative_rotation(R_plus, R_tar)), axis=1)], axis=1)
+                       law.gp.input_weight * np.linalg.norm(log_so3(relative_rotation(R_plus, R_tar)), axis=1)],
+                      axis=1)
     p_plus, _ = gp_predict(law.gp, x_plus)
     r_cp, R_cp = cct(p_plus)
     r_via, R_via = cct(law.via_rel)

@@ -8,7 +8,7 @@ Shared by :class:`.model.ConstraintAwareDS` and the cross-validation of
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -46,13 +46,14 @@ class LearnedConstraints:
     r_thrd: float
 
 
-def gp_training_set(routes: Sequence[np.ndarray], max_points: int) -> tuple[np.ndarray, np.ndarray]:
+def gp_training_set(routes: Sequence[np.ndarray], max_points: int, input_weight: float = 1.0
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """Inputs (n, 2) and outputs (n, 6) of Eq. (6) from CC states (each (m_i, 6)): each
     sample's distances to the target against the next sample's relative state, thinned
     to evenly spaced pairs when there are more than ``max_points - 1`` of them (the cost
     of the exact GP grows as ``n^3``, and consecutive samples of slow demonstrations are
     nearly repeated), plus one anchor ``(0, 0) -> 0`` at the target (where every CC ends)."""
-    X = np.concatenate([gp_inputs(p[:-1]) for p in routes if len(p) > 1] + [np.zeros((0, 2))])
+    X = np.concatenate([gp_inputs(p[:-1], input_weight) for p in routes if len(p) > 1] + [np.zeros((0, 2))])
     Y = np.concatenate([p[1:] for p in routes if len(p) > 1] + [np.zeros((0, 6))])
     if len(X) > max_points - 1:
         keep = np.unique(np.linspace(0, len(X) - 1, max_points - 1).round().astype(int))
@@ -69,7 +70,7 @@ def activation_thresholds(gp: MotionGP, via_rel: np.ndarray, first_cc: np.ndarra
     the target. ``r_thrd`` is the largest ``|r_rel|`` of the first CC samples ``first_cc``
     (N, 6).
     """
-    p, _ = gp_predict(gp, gp_inputs(via_rel)[None])
+    p, _ = gp_predict(gp, gp_inputs(via_rel, gp.input_weight)[None])
     p = p[0]
     r_act = float(np.linalg.norm(via_rel[:3] - p[:3]))
     xi_act = float(np.linalg.norm(log_so3(exp_so3(via_rel[3:]) @ exp_so3(p[3:]).T)))
@@ -79,14 +80,15 @@ def activation_thresholds(gp: MotionGP, via_rel: np.ndarray, first_cc: np.ndarra
 
 def learn_constraints(success_rel: Sequence[np.ndarray], distances: Sequence[np.ndarray], d_thrd: float,
                       length_scale: float, signal_variance: float, noise: float, learn: bool, max_points: int,
-                      random_state=None) -> LearnedConstraints:
+                      random_state=None, input_weight: float = 1.0) -> LearnedConstraints:
     """CC selection (Eq. (4)), GP fit (Eq. (6)), via point (Eq. (5)) and thresholds
     (Eq. (10)) from the relative states of success demonstrations (each (T_i, 6)) and
     their ``d_{i_k,max}`` (:func:`.routes.route_distances`)."""
     starts = critical_routes(distances, d_thrd)
     routes = [p[s:] for p, s in zip(success_rel, starts)]
-    X, Y = gp_training_set(routes, max_points)
-    gp = fit_motion_gp(X, Y, length_scale, signal_variance, noise, learn, random_state)
+    X, Y = gp_training_set(routes, max_points, input_weight)
+    gp = replace(fit_motion_gp(X, Y, length_scale, signal_variance, noise, learn, random_state),
+                 input_weight=float(input_weight))
     first = np.stack([p[0] for p in routes])
     via_rel = weighted_state_centroid(first)
     return LearnedConstraints(gp, via_rel, starts, *activation_thresholds(gp, via_rel, first))
@@ -109,7 +111,7 @@ def trace_cct(gp: MotionGP, start_rel: np.ndarray) -> tuple[np.ndarray, np.ndarr
     inputs, states = [], []
     p = np.asarray(start_rel, dtype=np.float64)
     for _ in range(TRACE_MAX_STEPS):
-        x = gp_inputs(p)
+        x = gp_inputs(p, gp.input_weight)
         p_next = gp_predict(gp, x[None])[0][0]
         inputs.append(x)
         states.append(p_next)

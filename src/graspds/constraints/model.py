@@ -137,6 +137,11 @@ class ConstraintAwareDS(Model):
         GP kernel (Sec. IV: length scale and variance 1.0), noise variance.
     learn_hyperparameters : bool
         Optimise the kernel parameters per DoF (starting from the given ones).
+    orientation_input_weight : float
+        Scale ``w`` >= 0 of the orientation distance among the GP inputs,
+        ``(|r - r_tar|, w |log(R^T R_tar)|)``: 1 is Eq. (6) as written, 0 makes the motion
+        constraints a function of the distance to the target position alone
+        (:func:`.motion_gp.gp_inputs` says when that matters).
     max_gp_points : int
         Most GP training points (evenly thinned CC pairs, :func:`.learning.gp_training_set`).
     avoid_regions : bool
@@ -193,6 +198,7 @@ class ConstraintAwareDS(Model):
         "signal_variance": POSITIVE_REAL,
         "noise": POSITIVE_REAL,
         "learn_hyperparameters": FLAG,
+        "orientation_input_weight": [Interval(Real, 0, None, closed="left")],
         "max_gp_points": [Interval(Integral, 2, 20_000)],
         "avoid_regions": FLAG,
         "region_margin": [Interval(Real, 0, None)],
@@ -241,6 +247,7 @@ class ConstraintAwareDS(Model):
                  c_act: float | None = None, *, smoothing: int = 21, z_score: float = 2.0, dr_max: float = 0.01,
                  dxi_max: float = 0.05, gain: float = 10.0, length_scale: float = 1.0,
                  signal_variance: float = 1.0, noise: float = 1e-5, learn_hyperparameters: bool = False,
+                 orientation_input_weight: float = 1.0,
                  max_gp_points: int = 300,
                  avoid_regions: bool = False, region_margin: float = 0.0,
                  c_act_grid: tuple[float, ...] = (0.8, 1.0, 1.25, 1.5, 2.0, 3.0),
@@ -259,6 +266,7 @@ class ConstraintAwareDS(Model):
         self.signal_variance = signal_variance
         self.noise = noise
         self.learn_hyperparameters = learn_hyperparameters
+        self.orientation_input_weight = orientation_input_weight
         self.max_gp_points = max_gp_points
         self.avoid_regions = avoid_regions
         self.region_margin = region_margin
@@ -275,7 +283,8 @@ class ConstraintAwareDS(Model):
             seed = int(seed.integers(2**31 - 1))
         return dict(length_scale=float(self.length_scale), signal_variance=float(self.signal_variance),
                     noise=float(self.noise), learn=bool(self.learn_hyperparameters),
-                    max_points=int(self.max_gp_points), random_state=seed)
+                    max_points=int(self.max_gp_points), random_state=seed,
+                    input_weight=float(self.orientation_input_weight))
 
     def fit(self, demos: ToolUseDemoSet, y: Any = None) -> ConstraintAwareDS:
         """Learn the constraints from success and fail demonstrations; returns ``self``.
@@ -361,7 +370,8 @@ class ConstraintAwareDS(Model):
 
     def _on_loaded(self) -> None:
         self._gp = MotionGP(*(np.ascontiguousarray(getattr(self, f"gp_{k}_"), dtype=np.float64)
-                              for k in ("X", "Y", "alpha", "length_scale", "signal_variance", "noise")))
+                              for k in ("X", "Y", "alpha", "length_scale", "signal_variance", "noise")),
+                           input_weight=float(self.orientation_input_weight))
         if self._gp.Y.shape != self._gp.X.shape[:1] + (6,) or self._gp.alpha.shape != self._gp.Y.shape:
             raise ValueError(f"GP arrays disagree: X {self._gp.X.shape}, Y {self._gp.Y.shape}, "
                              f"alpha {self._gp.alpha.shape}")

@@ -58,6 +58,9 @@ class MotionGP:
         ``(K_d + (n_d + JITTER) I)^-1 Y[:, d]`` per DoF.
     length_scale, signal_variance, noise : (6,) ndarray
         Kernel parameters per DoF.
+    input_weight : float
+        Scale ``w`` of the orientation input (:func:`gp_inputs`); ``X`` holds the
+        scaled inputs.
     """
 
     X: np.ndarray
@@ -66,6 +69,7 @@ class MotionGP:
     length_scale: np.ndarray
     signal_variance: np.ndarray
     noise: np.ndarray
+    input_weight: float = 1.0
 
     @property
     def shared(self) -> bool:
@@ -74,10 +78,19 @@ class MotionGP:
                     and np.all(self.signal_variance == self.signal_variance[0]))
 
 
-def gp_inputs(p_rel: np.ndarray) -> np.ndarray:
-    """GP inputs ``(|r_rel|, |xi_rel|)`` (..., 2) of relative states (..., 6)."""
+def gp_inputs(p_rel: np.ndarray, input_weight: float = 1.0) -> np.ndarray:
+    """GP inputs ``(|r_rel|, w |xi_rel|)`` (..., 2) of relative states (..., 6).
+
+    ``w = 1`` is Eq. (6) as written (m and rad on one length scale). ``w = 0`` makes the
+    constraints a function of the distance to the target position alone: where the
+    demonstrations translate without turning, the orientation output of Eq. (6) equals
+    its own input, so the step of Eq. (13c) fed back through Eq. (12) turns the tool
+    towards the target orientation by ``dxi_max`` per update regardless of the path
+    (measured on the simulated bolt channel: 15 deg off the demonstrations); with
+    ``w = 0`` the orientation follows the position along the route."""
     p_rel = np.asarray(p_rel, dtype=np.float64)
-    return np.stack([np.linalg.norm(p_rel[..., :3], axis=-1), np.linalg.norm(p_rel[..., 3:], axis=-1)], -1)
+    return np.stack([np.linalg.norm(p_rel[..., :3], axis=-1),
+                     input_weight * np.linalg.norm(p_rel[..., 3:], axis=-1)], -1)
 
 
 def _sklearn_gp(length_scale: float, signal_variance: float, noise: float, learn: bool, random_state):

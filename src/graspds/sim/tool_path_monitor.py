@@ -12,7 +12,9 @@ Checked once per control period while the policy drives the held tool:
 * ``tool_lost``: the tool moved in the gripper by more than ``hold_drift`` m or
   ``hold_rotation`` rad since the monitor started;
 * ``success``: the tip is within ``exit_tolerance`` m of the channel's exit (and none of
-  the above happened first).
+  the above happened first); with ``goal="entry"`` (the reversed task, leaving the
+  channel the way it came) the tip is back within ``exit_tolerance`` m of the entry, or
+  past it (centreline arc length <= 0), and the distance to go is measured to the entry.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from ..errors import ParameterError
 from .tool_path_scene import ToolPathScene, tool_rotation_error
 
 REASONS = ("success", "jam_force", "jam_penetration", "stalled", "tool_lost")
+GOALS = ("exit", "entry")
 
 
 @dataclass(frozen=True)
@@ -63,13 +66,16 @@ class ToolPathMonitor:
         Smallest distance to go (m) seen.
     """
 
-    def __init__(self, tps: ToolPathScene, thresholds: JamThresholds = JamThresholds()) -> None:
-        self.tps, self.th = tps, thresholds
+    def __init__(self, tps: ToolPathScene, thresholds: JamThresholds = JamThresholds(),
+                 goal: str = "exit") -> None:
+        if goal not in GOALS:
+            raise ParameterError(f"goal={goal!r} is unknown; choose one of {GOALS}")
+        self.tps, self.th, self.goal = tps, thresholds, goal
         self._is_tool = np.zeros(tps.scene.model.ngeom, dtype=bool)
         self._is_tool[tps.tool_geoms] = True
         self._robot = tps.scene.robot_geom
         self._force = np.zeros(6)
-        self._exit = tps.tip_at(tps.path.length)
+        self._exit = tps.tip_at(tps.path.length if goal == "exit" else 0.0)
         self.reset()
 
     def reset(self) -> None:
@@ -103,9 +109,9 @@ class ToolPathMonitor:
         return total, depth
 
     def distance_to_go(self) -> float:
-        """Remaining centreline arc length plus lateral distance of the tip (m)."""
+        """Remaining centreline arc length (to the goal) plus lateral distance of the tip (m)."""
         s, lateral = self.tps.tip_progress()
-        return self.tps.path.length - s + lateral
+        return (self.tps.path.length - s if self.goal == "exit" else max(s, 0.0)) + lateral
 
     def update(self, t: float) -> str | None:
         """Check at time ``t`` (s); returns a reason of :data:`REASONS` or None."""
@@ -123,6 +129,8 @@ class ToolPathMonitor:
         to_go = self.distance_to_go()
         self.best_to_go = min(self.best_to_go, to_go)
         if np.linalg.norm(self.tps.tip_position() - self._exit) <= self.th.exit_tolerance:
+            return "success"
+        if self.goal == "entry" and self.tps.tip_progress()[0] <= 0.0:
             return "success"
         tip = self.tps.tip_position()
         self._history.append((t, self.best_to_go, tip))

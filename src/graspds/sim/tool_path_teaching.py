@@ -18,11 +18,13 @@ One demonstration:
    the path's chord (:meth:`~graspds.sim.tool_path_scene.ToolPathScene.tool_pose_at`).
 
 Fail demonstrations break the constraint near the constraint region (footnote 4 of the
-paper): ``"wrong_heading"`` turns the tool by 20-30 deg off the path while it approaches
-the entry (it jams on the entry bolts), ``"off_path"`` lifts the fin over the bolts at
+paper): ``"wrong_heading"`` holds the tool 20-30 deg off the path from the via pose on
+(it jams on the entry bolts), ``"off_path"`` lifts the fin over the bolts at
 the entry and cuts straight to above the exit. A demonstration ends at the monitor's
 verdict (:mod:`graspds.sim.tool_path_monitor`) or at the end of the reference; its label
-is that verdict (success only if the tip reached the exit without a jam).
+is that verdict (success only if the tip reached the exit without a jam). A fail
+demonstration is kept from the via pose on, holding the tool: it shows the failure near
+the constraint region, not a second copy of the approach and carry.
 
 Recording as the robot and a vision tracker log it: the grasp-frame pose exactly (the
 robot's kinematics), the tool frame with a constant perception bias (a shift and a small
@@ -104,7 +106,8 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         Tool frame in the grasp frame (as held).
     kind : {"correct", "wrong_heading", "off_path"}
     error : float
-        Heading error (rad) of ``"wrong_heading"``, reached at the entry.
+        Heading error (rad) of ``"wrong_heading"``, held from the via pose on (the carry
+        turns the tool into it).
     path_speed : float
         Mean tip speed along the channel (m/s).
     carry : bool
@@ -113,14 +116,14 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
     if kind not in ("correct",) + FAIL_KINDS:
         raise ParameterError(f"kind={kind!r} is unknown; choose 'correct' or one of {FAIL_KINDS}")
     back = tps.config.via_back
-    s_err = -back / 2 if kind == "wrong_heading" else -back
+    heading = error if kind == "wrong_heading" else 0.0
 
     def ee_at(s: float, heading: float = 0.0, up: float = 0.0) -> Pose:
         p_t, R_t = tps.tool_pose_at(s, heading)
         p, R = tps.ee_from_tool(p_t, R_t, transform)
         return p + np.array([0.0, 0.0, up]), R
 
-    via = ee_at(-back)
+    via = ee_at(-back, heading)
     length = tps.path.length
     if kind == "off_path":  # the fin passes over the bolts: it leaves the channel
         over = tps.config.bolt_height + 0.005 - (tps.config.carry_height
@@ -143,12 +146,8 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
     def along(s0: float, s1: float, h0: float, h1: float):
         return lambda u: ee_at(s0 + u * (s1 - s0), h0 + u * (h1 - h0))
 
-    heading = error if kind == "wrong_heading" else 0.0
-    if kind == "wrong_heading":
-        segments.append((along(-back, s_err, 0.0, heading), back / 2 / path_speed + 0.5,
-                         "turn_wrong"))
-    segments.append((along(s_err, length, heading, heading),
-                     (length - s_err) / path_speed, "path", cruise(0.15)))
+    segments.append((along(-back, length, heading, heading),
+                     (length + back) / path_speed, "path", cruise(0.15)))
     return PoseReference(segments)
 
 
@@ -245,10 +244,25 @@ def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: 
             verdict = found
             break
     rows = runner.recorder.arrays()
+    if kind != "correct":
+        rows = _near_the_region(rows, ref2)
     tool_p, tool_R = tracker.observe(rows["tool_position"], rows["tool_rotation"], rng)
     demo = ToolUseDemo(rows["time"], rows["ee_position"], _orthonormal(rows["ee_rotation"]),
                        tool_p, _orthonormal(tool_R), success=verdict == "success", name=name)
     return demo, verdict
+
+
+def _near_the_region(rows: dict[str, np.ndarray], ref: PoseReference) -> dict[str, np.ndarray]:
+    """The rows of a fail demonstration from the via pose on: the demonstrator shows the
+    failure near the constraint region (footnote 4 of the paper), holding the tool; the
+    approach, grasp and carry, the same as a success's, are not part of it (they would
+    make Eq. (3)'s closest approach of fail to success demonstrations that of two
+    copies of one carry)."""
+    free = sum(d for d, label in zip(ref.durations, ref.labels) if label in ("carry", "lower", "to_via"))
+    active = np.flatnonzero(rows["policy_active"])
+    t0 = rows["time"][active[0]] + free
+    keep = rows["time"] >= t0 - 1e-9
+    return {k: v[keep] for k, v in rows.items()}
 
 
 def _orthonormal(R: np.ndarray) -> np.ndarray:

@@ -153,6 +153,9 @@ class TrialRunner:
         Rate (Hz) of the recording.
     controller : VariableImpedanceController, optional
         Default: the paper's gains.
+    goal : {"exit", "entry"}
+        Where the tip must get: the channel's exit, or back out through its entry (the
+        reversed task; :class:`~graspds.sim.tool_path_monitor.ToolPathMonitor`).
     """
 
     def __init__(self, tps: ToolPathScene, *, control_rate: float = 500.0,
@@ -260,6 +263,7 @@ def run_tool_path_trial(
     settle_time: float = 0.3,
     approach_height: float = 0.08,
     controller: VariableImpedanceController | None = None,
+    goal: str = "exit",
 ) -> ToolPathResult:
     """Run one trial (module docstring) until success, a jam or ``max_time`` s of policy
     time.
@@ -286,6 +290,9 @@ def run_tool_path_trial(
         s and m (see the module docstring).
     controller : VariableImpedanceController, optional
         Default: the paper's gains.
+    goal : {"exit", "entry"}
+        Where the tip must get: the channel's exit, or back out through its entry (the
+        reversed task; :class:`~graspds.sim.tool_path_monitor.ToolPathMonitor`).
 
     Returns
     -------
@@ -318,7 +325,7 @@ def run_tool_path_trial(
     else:
         _scripted_grasp(runner, policy.grasp_pose(), approach_height, settle_time)
     handover = float(tps.scene.data.time)
-    monitor = ToolPathMonitor(tps, thresholds)
+    monitor = ToolPathMonitor(tps, thresholds, goal)
     if not _tool_in_hand(tps):
         return _result(runner, monitor, "grasp_failed", handover, wall0)
     runner.ctrl.reset(posture=runner.ctrl.posture)

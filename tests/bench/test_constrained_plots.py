@@ -15,7 +15,7 @@ if importlib.util.find_spec("robosuite") is None:
 
 @pytest.mark.sim
 def test_tool_path_figure_is_written_with_one_line_pair_per_demo(tmp_path):
-    from graspds.bench.tool_path_plots import save_tool_path_figure, tool_path_figure
+    from graspds.bench.constrained.plots import save_tool_path_figure, tool_path_figure
     from graspds.data.tool_use_demos import ToolUseDemo
     from graspds.sim import ToolPathConfig
 

@@ -13,8 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..data.tool_use_demos import ToolUseDemo  # noqa: E402
-from ..sim.tool_path_scene import ToolPathConfig, ToolPathScene  # noqa: E402
+from ...data.tool_use_demos import ToolUseDemo  # noqa: E402
+from ...sim.tool_path_scene import ToolPathConfig, ToolPathScene  # noqa: E402
 
 
 def draw_tool_path_scene(ax, tps: ToolPathScene) -> None:

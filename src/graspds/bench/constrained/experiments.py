@@ -1,0 +1,138 @@
+"""The trials of ``graspds bench constrained``: Table III, the perturbed trials with
+unseen targets, and the reversed task (constants in the package docstring)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ...geometry import exp_so3
+from ...metrics import acceleration_smoothness
+from ...sim import PushEndEffector, ToolPathConfig, ToolPathScene, run_tool_path_trial
+from .methods import FittedMethod, ProposedPolicy
+
+START_POSITION_SD = 0.02
+"""Standard deviation (m, per axis) of the random initial positions around the via point."""
+START_YAW_SD = float(np.deg2rad(5.0))
+"""Standard deviation (rad) of the random initial heading about world z."""
+TARGET_SHIFT = 0.03
+"""Unseen targets: slot entry moved uniformly within +- this (m) in x and y."""
+TARGET_YAW = 0.2
+"""Unseen targets: slot turned uniformly within +- this (rad) about z."""
+PUSH_FORCE = 10.0
+"""Mid-path push (N, horizontal, random direction) held for :data:`PUSH_DURATION` s."""
+PUSH_DURATION = 0.3
+PUSH_WINDOW = (1.0, 2.5)
+"""Push time range (s after the hand-over), uniform."""
+MAX_TIME = 20.0
+"""Policy time budget of a trial (s)."""
+
+
+def draw_starts(rng: np.random.Generator, via: tuple[np.ndarray, np.ndarray], n: int,
+                include_via: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``n`` initial grasp-frame poses: the via pose itself first (``include_via``), then
+    random ones around it (:data:`START_POSITION_SD`, :data:`START_YAW_SD`)."""
+    r_via, R_via = via
+    starts = [(r_via.copy(), R_via.copy())] if include_via else []
+    while len(starts) < n:
+        yaw = rng.normal(0.0, START_YAW_SD)
+        starts.append((r_via + rng.normal(0.0, START_POSITION_SD, 3),
+                       exp_so3(np.array([0.0, 0.0, yaw])) @ R_via))
+    return starts
+
+
+def draw_unseen_config(rng: np.random.Generator, base: ToolPathConfig) -> ToolPathConfig:
+    """A slot placement not demonstrated (:data:`TARGET_SHIFT`, :data:`TARGET_YAW`)."""
+    dx, dy = rng.uniform(-TARGET_SHIFT, TARGET_SHIFT, 2)
+    x, y = base.slot_position
+    return replace(base, slot_position=(x + dx, y + dy),
+                   slot_yaw=base.slot_yaw + rng.uniform(-TARGET_YAW, TARGET_YAW))
+
+
+def draw_push(rng: np.random.Generator) -> PushEndEffector:
+    """A horizontal push of :data:`PUSH_FORCE` N in a random direction (module constants)."""
+    angle = rng.uniform(0.0, 2 * np.pi)
+    impulse = PUSH_FORCE * PUSH_DURATION * np.array([np.cos(angle), np.sin(angle), 0.0])
+    return PushEndEffector(time=float(rng.uniform(*PUSH_WINDOW)), impulse=tuple(impulse),
+                           duration=PUSH_DURATION)
+
+
+def trial_row(result, **labels: Any) -> dict[str, Any]:
+    """One row of a trial's outcome (plain numbers and strings)."""
+    smooth = (acceleration_smoothness(result.time, result.ee_position)
+              if len(result.time) >= 4 else float("nan"))
+    return {**labels, "success": bool(result.success), "reason": result.reason,
+            "duration_s": float(result.end_time - result.handover_time),
+            "smoothness": float(smooth), "max_contact_force": float(result.max_contact_force),
+            "max_penetration": float(result.max_penetration),
+            "realtime_factor": float(result.realtime_factor)}
+
+
+def run_table3(methods: dict[str, FittedMethod], tps: ToolPathScene,
+               starts: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[list[dict], dict[str, list]]:
+    """Every method from every start towards the demonstrated slot's target; returns the
+    rows and, per method, the results (for the figures)."""
+    target = tps.target_pose()
+    rows, results = [], {}
+    for name, method in methods.items():
+        results[name] = []
+        for i, start in enumerate(starts):
+            result = run_tool_path_trial(tps, method.policy(target), initial_pose=start, max_time=MAX_TIME)
+            rows.append(trial_row(result, experiment="table3", method=name, trial=i))
+            results[name].append(result)
+    return rows, results
+
+
+def run_perturbed(method: FittedMethod, base: ToolPathConfig, rng: np.random.Generator,
+                  n: int) -> tuple[list[dict], list]:
+    """``n`` trials, each with an unseen slot placement, a random start around the via
+    point the method estimates for it, and a mid-path push."""
+    rows, results = [], []
+    for i in range(n):
+        config = draw_unseen_config(rng, base)
+        tps = ToolPathScene(config)
+        target = tps.target_pose()
+        via = method.model.via_pose(*target)
+        start = draw_starts(rng, via, 1, include_via=False)[0]
+        push = draw_push(rng)
+        result = run_tool_path_trial(tps, method.policy(target), initial_pose=start, push=push,
+                                     max_time=MAX_TIME)
+        rows.append(trial_row(result, experiment="perturbed", method=method.name, trial=i,
+                              slot_x=config.slot_position[0], slot_y=config.slot_position[1],
+                              slot_yaw=config.slot_yaw, push_time=push.time))
+        results.append((config, result))
+    return rows, results
+
+
+def run_reversed(method: FittedMethod, base: ToolPathConfig, n: int, rng: np.random.Generator
+                 ) -> tuple[list[dict], list]:
+    """The reversed task (Eq. (7)): holding the tool at the target (fin at the exit),
+    leave along the path through the entry. Trial 0 uses the demonstrated slot, the
+    others unseen placements (:func:`draw_unseen_config`); every trial starts exactly at
+    the target pose, since a start off it would put the fin into the bolts."""
+    rows, results = [], []
+    for i in range(n):
+        config = base if i == 0 else draw_unseen_config(rng, base)
+        tps = ToolPathScene(config)
+        target = tps.target_pose()
+        policy = ProposedPolicy(method.model, target, reverse=True)
+        result = run_tool_path_trial(tps, policy, initial_pose=target, max_time=MAX_TIME, goal="entry")
+        rows.append(trial_row(result, experiment="reversed", method=method.name, trial=i,
+                              slot_x=config.slot_position[0], slot_y=config.slot_position[1],
+                              slot_yaw=config.slot_yaw))
+        results.append((config, result))
+    return rows, results
+
+
+def success_rate(rows: Sequence[dict], **match: Any) -> tuple[int, int]:
+    """(successes, trials) among the rows matching ``match``."""
+    chosen = [r for r in rows if all(r.get(k) == v for k, v in match.items())]
+    return sum(r["success"] for r in chosen), len(chosen)
+
+
+__all__ = ["MAX_TIME", "PUSH_DURATION", "PUSH_FORCE", "PUSH_WINDOW", "START_POSITION_SD", "START_YAW_SD",
+           "TARGET_SHIFT", "TARGET_YAW", "draw_push", "draw_starts", "draw_unseen_config", "run_perturbed",
+           "run_reversed", "run_table3", "success_rate", "trial_row"]

@@ -356,6 +356,30 @@ def bench_errt(
     _print_summary(report, json_path)
 
 
+@bench_app.command("constrained")
+def bench_constrained(
+    json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
+    plots: Annotated[Path | None, typer.Option(help="Folder for PNGs (and the recorded demos).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of every random draw (default: the report seed).")] = 2027,
+    trials: Annotated[int, typer.Option(help="Table III trials per method.")] = 20,
+    perturbed: Annotated[int, typer.Option(help="Perturbed trials with unseen targets (proposed method).")] = 100,
+    reversed_trials: Annotated[int, typer.Option("--reversed", help="Reversed-task trials.")] = 10,
+    quick: Annotated[bool, typer.Option(help="3 + 1 demos, 2 trials per method, 2 perturbed, 1 reversed.")] = False,
+) -> None:
+    """Constraint-aware DS against SEDS, LPV-DS and MT on the simulated bolt channel (Table III)."""
+    from .bench import constrained
+
+    for name, value in (("--trials", trials), ("--perturbed", perturbed + 1), ("--reversed", reversed_trials + 1)):
+        if value < 1:
+            raise typer.BadParameter(f"{name}: give at least {1 if name == '--trials' else 0}")
+    if quick:
+        trials, perturbed, reversed_trials = 2, 2, 1
+    with console.status("constrained bench: demonstrations, fits, simulated trials..."):
+        report = constrained.run(json_path, plots, seed=seed, trials=trials, perturbed=perturbed,
+                                 reversed_trials=reversed_trials, quick=quick)
+    _print_summary(report, json_path)
+
+
 def _print_summary(report: dict, json_path: Path) -> None:
     from rich.table import Table
 

@@ -11,7 +11,8 @@ import numpy as np
 
 from ...geometry import exp_so3
 from ...metrics import acceleration_smoothness
-from ...sim import PushEndEffector, ToolPathConfig, ToolPathScene, run_tool_path_trial
+from ...sim import ToolPathConfig, ToolPathScene, run_tool_path_trial
+from ...sim.perturbations import PushEndEffector
 from .methods import FittedMethod, ProposedPolicy
 
 START_POSITION_SD = 0.02

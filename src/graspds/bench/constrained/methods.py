@@ -29,18 +29,32 @@ from typing import Any
 import numpy as np
 
 from ...constraints import ConstraintAwareDS
-from ...data import ToolUseDemoSet
+from ...data import ToolUseDemoSet, subsample
 from ...data.tool_use_demos import relative_demo_set
 from ...ds import LPVDS, SEDS, MeanTrajectoryDS, RelativePoseField
 from ...ds.demo_cross_validation import LeaveOneDemoOutSearch
 
-PROPOSED: dict[str, Any] = {}
-"""Hyper-parameters of the proposed method beyond its defaults (set in the bench docstring)."""
+PROPOSED: dict[str, Any] = {"orientation_input_weight": 0.0, "length_scale": 0.3,
+                             "d_thrd_fractions": (0.05, 0.1, 0.25)}
+"""Hyper-parameters of ``proposed`` beyond the library defaults, chosen on development
+seed 0 (kinematic rollouts from the via point and 5 simulated trials each):
+
+* ``orientation_input_weight = 0``: with Eq. (6)'s inputs as written the tool turned
+  towards the target orientation along the straight entry (15 deg off the demonstrations
+  in a kinematic rollout, every trial jammed; :func:`graspds.constraints.motion_gp.gp_inputs`);
+* ``length_scale = 0.3``: with the paper's 1.0 the rollout from the via point did not
+  converge to the target (0/5 trials), with 0.3 it did (3/5);
+* ``d_thrd_fractions = (0.05, 0.1, 0.25)`` of ``d_bound``: the default candidates
+  (0.25 .. 1) all put the route start in the carry and the rollout stalled.
+
+``proposed-paper`` runs the library defaults (the paper's settings) beside it."""
 
 SEDS_K_GRID = (2, 3, 4, 5)
 LPVDS_K_GRID = (2, 3, 4, 5)
 MT_GAIN_GRID = (1.0, 3.0, 10.0)
-METHODS = ("proposed", "proposed-obstacles", "seds", "lpvds-2d", "lpvds-3d", "mt")
+METHODS = ("proposed", "proposed-obstacles", "proposed-paper", "seds", "lpvds-2d", "lpvds-3d", "mt")
+BASELINE_SUBSAMPLE = 5
+"""Baselines learn from every 5th sample (20 Hz) of the trimmed demonstrations."""
 
 
 class ProposedPolicy:
@@ -113,6 +127,10 @@ def fit_methods(demos: ToolUseDemoSet, seed: int, methods: tuple[str, ...] = MET
         out["proposed-obstacles"] = FittedMethod(
             "proposed-obstacles", lambda tar: ProposedPolicy(avoiding, tar), s, avoiding,
             {**info, "n_capsules": int(len(avoiding.capsules_))})
+    if "proposed-paper" in methods:
+        paper, s = _timed(lambda: ConstraintAwareDS(random_state=seed).fit(demos))
+        out["proposed-paper"] = FittedMethod("proposed-paper", lambda tar: ProposedPolicy(paper, tar), s, paper,
+                                             {"d_thrd": paper.d_thrd_, "c_act": paper.c_act_})
     masks = baseline_masks(proposed, demos)
     successes = demos.successes
     searches = {
@@ -126,7 +144,7 @@ def fit_methods(demos: ToolUseDemoSet, seed: int, methods: tuple[str, ...] = MET
     for name, (layout, make) in searches.items():
         if name not in methods:
             continue
-        data = relative_demo_set(successes, layout, masks, name=name)
+        data = subsample(relative_demo_set(successes, layout, masks, name=name), BASELINE_SUBSAMPLE)
         search, s = _timed(lambda: make().fit(data))
         field = RelativePoseField(search, layout)
         out[name] = FittedMethod(name, lambda tar, field=field: FieldPolicy(field, tar), s, search,
@@ -135,5 +153,5 @@ def fit_methods(demos: ToolUseDemoSet, seed: int, methods: tuple[str, ...] = MET
     return out
 
 
-__all__ = ["FieldPolicy", "FittedMethod", "METHODS", "PROPOSED", "ProposedPolicy", "baseline_masks",
+__all__ = ["BASELINE_SUBSAMPLE", "FieldPolicy", "FittedMethod", "METHODS", "PROPOSED", "ProposedPolicy", "baseline_masks",
            "fit_methods"]

@@ -76,4 +76,47 @@ def save_tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     return path
 
 
-__all__ = ["draw_tool_path_scene", "save_tool_path_figure", "tool_path_figure"]
+def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path) -> Path:
+    """Fig. 6 analog: one top-view panel per method with every trial's fin-tip path
+    (green: success, red: jam or timeout), its start (dot) and, on the proposed
+    method's panel, the critical region (the CCT's positional band) for the target."""
+    path = Path(path)
+    names = list(results)
+    cols = 4
+    rows = int(np.ceil(len(names) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 5.0 * rows), squeeze=False)
+    r_tar, R_tar = tps.target_pose()
+    region = model.critical_region(r_tar, R_tar)
+    lo = tps.slot.to_world(tps.path.point(np.array([0.0, tps.path.length])))
+    for ax, name in zip(axes.flat, names):
+        draw_tool_path_scene(ax, tps)
+        if name.startswith("proposed"):
+            ax.plot(region.positions[:, 0], region.positions[:, 1], "-", color="tab:purple", lw=0.8,
+                    alpha=0.7, label="CCT (grasp frame)")
+        ok = 0
+        for res in results[name]:
+            if len(res.time) == 0:
+                continue
+            colour = "tab:green" if res.success else "tab:red"
+            ok += res.success
+            ax.plot(res.tip_position[:, 0], res.tip_position[:, 1], "-", color=colour, lw=0.8, alpha=0.8)
+            ax.plot(*res.tip_position[0, :2], ".", color=colour, ms=4)
+        ax.set_title(f"{name}: {ok}/{len(results[name])} succeed")
+        ax.set_aspect("equal")
+        ax.set_xlim(lo[:, 0].min() - 0.12, lo[:, 0].max() + 0.12)
+        ax.set_ylim(lo[:, 1].min() - 0.15, lo[:, 1].max() + 0.08)
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("Table III trials: fin-tip paths from the same initial configurations")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["draw_tool_path_scene", "plot_table3", "save_tool_path_figure", "tool_path_figure"]

@@ -27,6 +27,19 @@ def test_quick_errt_bench_runs_the_bar_robot_alone(tmp_path):
     assert (tmp_path / "plots" / "errt_corridors.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
+def test_quick_errt_bench_runs_the_goal_regions_alone(tmp_path):
+    from graspds.bench.errt.goal_regions import PATCH_PLANNERS
+
+    report = errt.run(tmp_path / "errt.json", tmp_path / "plots", quick=True, seed=7, kinds=("patches",))
+    assert {r["planner"] for r in report["rows"]} == set(PATCH_PLANNERS)
+    assert len(report["rows"]) == 2 * 2 * len(PATCH_PLANNERS)  # two starts, two cap placements
+    s = report["summary"]
+    assert s["patches_free_patch_share_eRRT"] == 1.0
+    assert s["patches_errt_speedup_vs_trrt"] == pytest.approx(s["patches_median_s_T-RRT"] / s["patches_median_s_eRRT"])
+    assert (tmp_path / "plots" / "errt_goal_regions.png").stat().st_size > 10_000
+
+
 def test_stats_skip_rows_without_a_path_cost():
     from graspds.bench.errt.runs import stats
 
@@ -36,3 +49,23 @@ def test_stats_skip_rows_without_a_path_cost():
     assert st["success_rate"] == 2 / 3 and st["path_cost_median"] is None and st["path_length_median"] == 1.0
     rows[0]["path_cost"] = 0.5
     assert stats(rows)["path_cost_median"] == 0.5
+
+
+@pytest.mark.parametrize("capped", ["top", "bottom"])
+def test_planners_reach_the_patch_the_cap_leaves_free(capped):
+    import numpy as np
+
+    from graspds.bench.errt.goal_regions import PATCH_NAMES, patch_goal, patch_world
+    from graspds.bench.errt.problems import LOWER, STEP, UPPER, fit_maps
+    from graspds.planning import ERRT, RRT, PlanningProblem
+
+    maps = fit_maps("two_patches", np.random.default_rng(0))
+    goal, world = patch_goal(), patch_world(capped)
+    assert not any(world.is_free(goal.segments[PATCH_NAMES.index(capped)][j]) for j in (0, 1))
+    start = np.array([0.1, 0.62 if capped == "top" else 0.38])  # on the capped patch's side
+    prob = PlanningProblem(start, goal, LOWER, UPPER, world, step=STEP, time_limit=30.0)
+    for planner in (ERRT(maps.energy), RRT()):
+        res = planner.plan(prob, random_state=1)
+        assert res.success, planner.name
+        assert PATCH_NAMES[goal.which(res.path[-1])] != capped
+        assert all(world.motion_is_free(a, b) for a, b in zip(res.path[:-1], res.path[1:]))

@@ -123,3 +123,18 @@ def test_hybrid_planners_turn_the_bar_through_a_corridor():
         assert np.all(np.abs(np.sin(passing[:, 2])) < 0.5)  # near horizontal inside the wall
     with pytest.raises(ParameterError, match="TaskSpaceGoal"):
         JPlusRRT(body, 0.02).plan(_problem())
+
+
+def test_segment_goal_reaches_either_segment_and_samples_on_them():
+    from graspds.planning import SegmentGoal
+
+    goal = SegmentGoal(np.array([[[0.0, 0.0], [1.0, 0.0]], [[0.0, 1.0], [0.0, 2.0]]]), tol=0.1)
+    assert goal.which(np.array([0.5, 0.05])) == 0 and goal.which(np.array([0.05, 1.5])) == 1
+    assert goal.which(np.array([1.2, 0.0])) == -1  # beyond the end point, outside tol
+    np.testing.assert_allclose(goal.distances(np.array([2.0, 0.0])), [1.0, np.sqrt(5.0)])
+    rng = np.random.default_rng(0)
+    assert all(goal.reached(goal.sample(rng)) for _ in range(20))
+    with pytest.raises(ParameterError, match="segments"):
+        SegmentGoal(np.zeros((2, 2)), 0.1)
+    with pytest.raises(ParameterError, match="tol"):
+        SegmentGoal(np.zeros((1, 2, 2)), 0.0)

@@ -12,7 +12,12 @@ finite differences:
   region (Fig. 5.3);
 * ``"corridors"``: paths from the left to a target on the right through one of two
   horizontal corridors at y = 1/3 and 2/3 (alternating demos) of a wall at x = 0.5
-  (the planar-robot problem of Fig. 5.8; :data:`CORRIDOR_WALLS` are its boxes).
+  (the planar-robot problem of Fig. 5.8; :data:`CORRIDOR_WALLS` are its boxes);
+* ``"two_patches"``: paths from the left that end on one of two graspable patches of an
+  object (:data:`PATCH_OBJECT`), the segments :data:`PATCHES` above its top face and
+  below its bottom face, approached vertically; alternating demos go to the top and
+  the bottom patch and end at evenly spaced points along it (two continuous goal
+  regions, Figs. 5.13-5.14 in the plane).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from ..errors import ParameterError
 from .demo import Demo
 from .demoset import DemoSet
 
-PLANNING_KINDS = ("simple", "wavy", "localmin", "goal_line", "corridors")
+PLANNING_KINDS = ("simple", "wavy", "localmin", "goal_line", "corridors", "two_patches")
 TARGETS = {"simple": (0.9, 0.5), "wavy": (0.9, 0.5), "localmin": (0.15, 0.25), "corridors": (0.9, 0.5)}
 CORRIDOR_Y = (1.0 / 3.0, 2.0 / 3.0)
 CORRIDOR_WALLS = (((0.45, 0.0), (0.55, 0.30)), ((0.45, 0.365), (0.55, 0.635)), ((0.45, 0.70), (0.55, 1.0)))
@@ -33,6 +38,10 @@ CORRIDOR_WALLS = (((0.45, 0.0), (0.55, 0.30)), ((0.45, 0.365), (0.55, 0.635)), (
 """The point target of each kind (``goal_line`` has a goal segment instead)."""
 GOAL_LINE = ((0.85, 0.3), (0.85, 0.7))
 """End points of the goal segment of ``"goal_line"``."""
+PATCH_OBJECT = ((0.6, 0.38), (0.8, 0.62))
+"""The box (lo, hi) of the object of ``"two_patches"``."""
+PATCHES = {"top": ((0.64, 0.66), (0.76, 0.66)), "bottom": ((0.64, 0.34), (0.76, 0.34))}
+"""End points of the two goal segments of ``"two_patches"``, 0.04 off the object's faces."""
 
 
 def _smoothstep(u: np.ndarray) -> np.ndarray:
@@ -40,7 +49,22 @@ def _smoothstep(u: np.ndarray) -> np.ndarray:
     return u * u * (3.0 - 2.0 * u)
 
 
-def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator, index: int = 0) -> np.ndarray:
+def _patch_path(s: np.ndarray, offset: float, index: int, n_demos: int) -> np.ndarray:
+    """Cubic Bezier from (0.1, 0.5 +- |offset|) over (or under) the object down (up) onto
+    a patch; demo ``index`` goes to the top patch when even, ending at its share of it."""
+    (x0, y_patch), (x1, _) = PATCHES["top" if index % 2 == 0 else "bottom"]
+    side = 1.0 if index % 2 == 0 else -1.0
+    per_side = max(1, (n_demos + 1 - index % 2) // 2)
+    u = (index // 2 + 0.5) / per_side
+    x_end = x0 + u * (x1 - x0)
+    y_start = 0.5 + side * abs(offset)
+    P = np.array([[0.1, y_start], [0.4, 0.5 + side * 0.35], [x_end, 0.5 + side * 0.35], [x_end, y_patch]])
+    b = np.column_stack([(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s**2 * (1 - s), s**3])
+    return b @ P
+
+
+def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator, index: int = 0,
+          n_demos: int = 1) -> np.ndarray:
     """Positions (n, 2) at path parameter s in [0, 1] for one demo with lateral offset."""
     fade = (1.0 - s) ** 2
     if kind == "simple":
@@ -64,6 +88,8 @@ def _path(kind: str, s: np.ndarray, offset: float, rng: np.random.Generator, ind
         yc = CORRIDOR_Y[index % 2] + rng.normal(0.0, 0.004)
         inside = _smoothstep((x - 0.1) / 0.25) * _smoothstep((0.9 - x) / 0.25)
         return np.column_stack([x, 0.5 + 0.3 * offset * (1 - inside) * (1 - s) + (yc - 0.5) * inside])
+    if kind == "two_patches":
+        return _patch_path(s, offset, index, n_demos)
     y_end = GOAL_LINE[0][1] + (offset + 0.2) / 0.4 * (GOAL_LINE[1][1] - GOAL_LINE[0][1])
     return np.column_stack([0.1 + 0.75 * s, y_end + 0.1 * np.sin(np.pi * s) * (1 - s)])
 
@@ -74,7 +100,7 @@ def synthetic_planning_demos(kind: str, n_demos: int = 4, n_samples: int = 60, d
 
     Parameters
     ----------
-    kind : {"simple", "wavy", "localmin", "goal_line", "corridors"}
+    kind : {"simple", "wavy", "localmin", "goal_line", "corridors", "two_patches"}
     n_demos : int, default 4
     n_samples : int, default 60
         Samples per demo (minimum-jerk timing along the path).
@@ -86,8 +112,8 @@ def synthetic_planning_demos(kind: str, n_demos: int = 4, n_samples: int = 60, d
     -------
     DemoSet
         Positions (unit square), velocities in units/s; the attractor is the kind's
-        target (for ``"goal_line"`` the mean end point, with ``end_tol`` wide enough
-        for the segment).
+        target (for ``"goal_line"`` and ``"two_patches"`` the mean end point, with
+        ``end_tol`` wide enough for the segments).
     """
     if kind not in PLANNING_KINDS:
         raise ParameterError(f"kind must be one of {PLANNING_KINDS}, got {kind!r}")
@@ -102,7 +128,7 @@ def synthetic_planning_demos(kind: str, n_demos: int = 4, n_samples: int = 60, d
     offsets = np.linspace(-0.2, 0.2, n_demos) if n_demos > 1 else np.zeros(1)
     demos = []
     for k, off in enumerate(offsets):
-        x = _path(kind, s, float(off) + rng.normal(0.0, 0.01), rng, k)
+        x = _path(kind, s, float(off) + rng.normal(0.0, 0.01), rng, k, n_demos)
         if kind in TARGETS:
             x = x + (np.asarray(TARGETS[kind]) - x[-1]) * tau[:, None]  # end exactly on target
         demos.append(Demo.from_positions(t, x))

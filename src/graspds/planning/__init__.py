@@ -2,7 +2,7 @@
 
 Public API::
 
-    from graspds.planning import (PlanningProblem, PointGoal, RegionGoal, BoxWorld,
+    from graspds.planning import (PlanningProblem, PointGoal, RegionGoal, SegmentGoal, BoxWorld,
                                   ERRT, RRT, HRRT, TRRT, GRRT, PlanResult,
                                   HybridERRT, JPlusRRT, TaskSpaceGoal, PlanarBody)
 
@@ -23,7 +23,7 @@ from .errt import ERRT, EnergyPriorityQueue
 from .hybrid import HybridERRT, JPlusRRT
 from .nearest import IncrementalNearest
 from .planar_body import PlanarBody
-from .problem import BoxWorld, PlanningProblem, PointGoal, RegionGoal, ValidityChecker
+from .problem import BoxWorld, PlanningProblem, PointGoal, RegionGoal, SegmentGoal, ValidityChecker
 from .result import PlanResult
 from .rrt import RRT
 from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
@@ -31,6 +31,6 @@ from .tree import Tree, steer
 
 __all__ = [
     "BoxWorld", "ERRT", "EnergyPriorityQueue", "GRRT", "HRRT", "HybridERRT", "IncrementalNearest",
-    "JPlusRRT", "PlanResult", "PlanarBody", "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "TRRT",
+    "JPlusRRT", "PlanResult", "PlanarBody", "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "SegmentGoal", "TRRT",
     "TaskMap", "TaskSpaceGoal", "Tree", "TreePlanner", "ValidityChecker", "pseudo_inverse_step", "steer",
 ]

@@ -59,6 +59,55 @@ class RegionGoal:
 
 
 @dataclass(frozen=True)
+class SegmentGoal:
+    """A goal region made of segments: reached within ``tol`` of one of them.
+
+    The continuous goal regions of thesis Sec. 5.7.3 (graspable patches of an object),
+    e.g. the demonstrations' end segments of
+    :data:`graspds.data.synthetic_planning.PATCHES`.
+
+    Parameters
+    ----------
+    segments : ndarray (k, 2, d)
+        End points (a, b) of each segment.
+    tol : float
+        Distance (state units) within which a state reaches a segment.
+    """
+
+    segments: np.ndarray
+    tol: float
+
+    def __post_init__(self) -> None:
+        seg = np.asarray(self.segments, dtype=float)
+        if seg.ndim != 3 or seg.shape[1] != 2 or len(seg) == 0:
+            raise ParameterError(f"segments must have shape (k, 2, d) with k >= 1, got {seg.shape}")
+        if not self.tol > 0:
+            raise ParameterError(f"tol must be > 0, got {self.tol}")
+        object.__setattr__(self, "segments", seg)
+
+    def distances(self, x: np.ndarray) -> np.ndarray:
+        """Distance from ``x`` (d,) to each segment, shape (k,)."""
+        a, b = self.segments[:, 0], self.segments[:, 1]
+        ab = b - a
+        u = np.clip(np.einsum("kd,kd->k", x - a, ab) / np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(a + u[:, None] * ab - x, axis=1)
+
+    def which(self, x: np.ndarray) -> int:
+        """Index of the segment ``x`` reaches, or -1."""
+        d = self.distances(np.asarray(x, dtype=float))
+        k = int(np.argmin(d))
+        return k if d[k] <= self.tol else -1
+
+    def reached(self, x: np.ndarray) -> bool:
+        return self.which(x) >= 0
+
+    def sample(self, rng: np.random.Generator) -> np.ndarray:
+        """A uniform point of a uniformly chosen segment."""
+        a, b = self.segments[rng.integers(len(self.segments))]
+        return a + rng.uniform() * (b - a)
+
+
+@dataclass(frozen=True)
 class BoxWorld:
     """Axis-aligned box obstacles in a bounded space (validity checker).
 
@@ -107,7 +156,7 @@ class PlanningProblem:
     Parameters
     ----------
     start : ndarray (d,)
-    goal : PointGoal or RegionGoal
+    goal : PointGoal, RegionGoal or SegmentGoal
     lower, upper : ndarray (d,)
         Sampling bounds of the state space.
     checker : ValidityChecker
@@ -120,7 +169,7 @@ class PlanningProblem:
     """
 
     start: np.ndarray
-    goal: PointGoal | RegionGoal
+    goal: PointGoal | RegionGoal | SegmentGoal
     lower: np.ndarray
     upper: np.ndarray
     checker: ValidityChecker

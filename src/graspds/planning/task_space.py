@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .problem import PointGoal, RegionGoal
+from .problem import PointGoal, RegionGoal, SegmentGoal
 
 
 class TaskMap(Protocol):
@@ -26,7 +26,7 @@ class TaskMap(Protocol):
 class TaskSpaceGoal:
     """A goal given in task space, tested on f(q) of configuration-space nodes."""
 
-    goal: PointGoal | RegionGoal
+    goal: PointGoal | RegionGoal | SegmentGoal
     task: TaskMap
 
     def reached(self, q: np.ndarray) -> bool:

@@ -9,11 +9,14 @@
 2. the start-variance sweep on ``localmin`` (Fig. 5.7): start spread up to 50 % of the
    space;
 3. the planar bar robot through two corridors (Figs. 5.8-5.9, :mod:`.hybrid_toy`):
-   hybrid eRRT against J+RRT (pGoal 0.4, 0.8) in (x, y, theta).
+   hybrid eRRT against J+RRT (pGoal 0.4, 0.8) in (x, y, theta);
+4. goal regions (Figs. 5.13-5.14, :mod:`.goal_regions`): demonstrations ending on two
+   patches of an object, a cap making one patch unreachable, every 2-D planner with
+   the same two-patch goal test, both cap placements.
 
 Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, the
 starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
-never on the report seed. Not yet here: the simulated arm (the's 7-DoF window problem) and goal regions (problem 4).
+never on the report seed. Not yet here: the simulated arm (the thesis' 7-DoF window problem).
 """
 
 from __future__ import annotations
@@ -78,14 +81,15 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     quick : bool
         Two starts, 2 s limit, no sweep (a smoke run).
     kinds : tuple of str
-        The 2-D problems to run (the sweep needs ``"localmin"``); ``"corridors"`` runs the
-        bar robot also in a quick run (it always runs in a full one).
+        The 2-D problems to run (the sweep needs ``"localmin"``); ``"corridors"`` (the bar
+        robot) and ``"patches"`` (goal regions) run also in a quick run when named (they
+        always run in a full one).
     """
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
     names = available(PLANNERS)
-    rng_maps, rng_starts, rng_sweep, rng_hybrid = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
+    rng_maps, rng_starts, rng_sweep, rng_hybrid, rng_patches = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5))
     rows: list[dict] = []
     summary: dict[str, Any] = {"quick": quick, "seed": seed, "n_seeds": n_seeds, "time_limit_s": time_limit}
     examples: dict[str, dict] = {}
@@ -128,6 +132,15 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         for name in HYBRID_PLANNERS:
             for key, v in stats([r for r in hybrid_rows if r["planner"] == name]).items():
                 summary[f"{key}_corridors_{name}"] = v
+    patches = None
+    if not quick or "patches" in kinds:
+        from .goal_regions import patch_summary, run_patches
+
+        patch_rows, patch_maps, patch_examples = run_patches(n_seeds, time_limit, seed, rng_patches)
+        rows.extend(patch_rows)
+        summary.update(patch_summary(patch_rows))
+        summary["fit_s_two_patches"] = patch_maps.fit_s
+        patches = (patch_maps, patch_examples)
     summary.update(_headline(summary, names))
     if maps_by_kind:
         summary.update(_query_timing(next(iter(maps_by_kind.values()))))
@@ -147,6 +160,10 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
             from .plots import plot_corridors
 
             plot_corridors(*hybrid_example, out / "errt_corridors.png")
+        if patches is not None:
+            from .plots import plot_patches
+
+            plot_patches(*patches, out / "errt_goal_regions.png")
     return write_report("errt", rows, summary, json_path)
 
 

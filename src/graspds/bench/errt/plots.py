@@ -136,3 +136,48 @@ def plot_corridors(body, demos, results: dict, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def plot_patches(maps, examples: dict, path: Path) -> None:
+    """Goal regions (problem 4): one row per capped face, one panel per planner: the map
+    it plans on, the object (grey), the cap (red), both patches (green: reachable,
+    dashed: capped), its tree and path."""
+    from ...data.synthetic_planning import PATCH_OBJECT, PATCHES
+    from .goal_regions import CAPS
+
+    configs = list(examples)
+    names = list(examples[configs[0]])
+    fig, axes = plt.subplots(len(configs), len(names), figsize=(2.6 * len(names), 2.7 * len(configs)),
+                             squeeze=False)
+    g = np.linspace(0.0, 1.0, 120)
+    XX, YY = np.meshgrid(g, g)
+    grid = np.column_stack([XX.ravel(), YY.ravel()])
+    fields = {"eRRT": maps.energy.energy(grid).reshape(XX.shape),
+              "eRRT-thesis": maps.energy_thesis.energy(grid).reshape(XX.shape)}
+    cost = maps.cost.cost(grid).reshape(XX.shape)
+    for row, capped in zip(axes, configs):
+        for ax, name in zip(row, names):
+            res = examples[capped][name]
+            ax.contourf(XX, YY, fields.get(name, cost), 24, cmap="viridis")
+            for d in maps.demos:
+                ax.plot(d.x[:, 0], d.x[:, 1], "-", color="tab:cyan", lw=0.6)
+            (lo, hi), (clo, chi) = PATCH_OBJECT, CAPS[capped]
+            ax.add_patch(plt.Rectangle(lo, hi[0] - lo[0], hi[1] - lo[1], color="0.6"))
+            ax.add_patch(plt.Rectangle(clo, chi[0] - clo[0], chi[1] - clo[1], color="tab:red", alpha=0.8))
+            for patch, (a, b) in PATCHES.items():
+                ax.plot([a[0], b[0]], [a[1], b[1]], "--" if patch == capped else "-",
+                        color="black" if patch == capped else "lime", lw=2.5)
+            _tree(ax, res, "tab:orange")
+            ax.set_title(f"{name}: {res.n_nodes} nodes, {res.time_s:.2f} s" + ("" if res.success else " (failed)"),
+                         fontsize=7)
+            ax.set_xlim(LOWER[0], UPPER[0])
+            ax.set_ylim(LOWER[1], UPPER[1])
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+        row[0].set_ylabel(f"{capped} patch capped", fontsize=8)
+    fig.suptitle("goal regions: two patches (green reachable, dashed capped), cap in red; eRRT on the energy map, "
+                 "the others on the cost map; tree orange, path white", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -46,15 +46,17 @@ class Maps:
 
 
 def fit_maps(kind: str, rng: np.random.Generator) -> Maps:
-    """Draw the demonstrations of ``kind`` and learn the energy maps and the cost map."""
+    """Draw the demonstrations of ``kind`` and learn the energy maps and the cost map
+    (with the kind's point target when it has one; goal-region kinds have none)."""
     import time
 
     demos = synthetic_planning_demos(kind, random_state=rng)
     gamma = 1.0 / (2.0 * KERNEL_SIGMA**2)
     t0 = time.perf_counter()
-    energy = EnergyMap(gamma=gamma, C=ENERGY_C, margin=ENERGY_MARGIN).fit(demos, targets=TARGETS[kind])
+    target = TARGETS.get(kind)
+    energy = EnergyMap(gamma=gamma, C=ENERGY_C, margin=ENERGY_MARGIN).fit(demos, targets=target)
     fit_s = time.perf_counter() - t0
-    thesis = EnergyMap(gamma=gamma, C=ENERGY_C, margin=0.0).fit(demos, targets=TARGETS[kind])
+    thesis = EnergyMap(gamma=gamma, C=ENERGY_C, margin=0.0).fit(demos, targets=target)
     return Maps(kind, demos, energy, thesis, DemonstrationCostMap().fit(demos), fit_s)
 
 

@@ -23,7 +23,9 @@ def test_quick_errt_bench_writes_rows_summary_and_plots(tmp_path):
 @pytest.mark.slow
 def test_quick_errt_bench_runs_the_bar_robot_alone(tmp_path):
     report = errt.run(tmp_path / "errt.json", tmp_path / "plots", quick=True, seed=7, kinds=("corridors",))
-    assert {r["planner"] for r in report["rows"]} == {"hybrid eRRT", "J+RRT0.4", "J+RRT0.8"}
+    from graspds.bench.errt.hybrid_toy import HYBRID_PLANNERS
+
+    assert {r["planner"] for r in report["rows"]} == set(HYBRID_PLANNERS)
     assert (tmp_path / "plots" / "errt_corridors.png").stat().st_size > 10_000
 
 

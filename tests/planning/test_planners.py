@@ -138,3 +138,60 @@ def test_segment_goal_reaches_either_segment_and_samples_on_them():
         SegmentGoal(np.zeros((2, 2)), 0.1)
     with pytest.raises(ParameterError, match="tol"):
         SegmentGoal(np.zeros((1, 2, 2)), 0.0)
+
+
+def _corridor_body():
+    from graspds.data.synthetic_planning import CORRIDOR_WALLS
+    from graspds.planning import PlanarBody
+
+    return PlanarBody(boxes=tuple((np.array(a), np.array(b)) for a, b in CORRIDOR_WALLS))
+
+
+def test_planar_body_clearance_is_signed_distance_to_the_inflated_boxes():
+    body = _corridor_body()  # wall x in [0.45, 0.55], inflated by width / 2 = 0.01
+    assert body.clearance(np.array([0.2, 0.5, np.pi / 2])) == pytest.approx(0.45 - 0.01 - 0.2)
+    assert body.clearance(np.array([0.2, 0.5, 0.0])) == pytest.approx(0.45 - 0.01 - 0.26)  # tip 0.06 closer
+    assert body.clearance(np.array([0.47, 0.5, np.pi / 2])) == pytest.approx(-0.03)
+
+
+def test_null_space_avoidance_turns_the_bar_before_the_corridor_and_refuses_a_wall():
+    from graspds.planning import NullSpaceAvoidance
+
+    body = _corridor_body()
+    q = np.array([0.36, 1.0 / 3.0, np.pi / 2])  # vertical, in front of the lower corridor
+    dx = np.array([0.02, 0.0])
+    plain = NullSpaceAvoidance(0.1, 16).step(body, body, q, dx)
+    np.testing.assert_allclose(plain, q + [0.02, 0.0, 0.0])  # free: the pseudo-inverse step, no turn
+    oa = NullSpaceAvoidance(0.1, 16, lookahead=0.12)
+    turned = oa.step(body, body, q, dx)
+    np.testing.assert_allclose(turned[:2], q[:2] + dx)  # the task step is kept exactly
+    assert abs(np.sin(turned[2])) < 0.2 and body.motion_is_free(q, turned) and oa.n_null_tries > 0
+    assert oa.step(body, body, np.array([0.43, 0.5, np.pi / 2]), dx) is None  # into the wall: nothing free
+    with pytest.raises(ParameterError, match="lookahead"):
+        NullSpaceAvoidance(0.1, 4, lookahead=-1.0)
+    with pytest.raises(ParameterError, match="n_null_steps"):
+        NullSpaceAvoidance(0.1, 0)
+
+
+def test_tsrrt_and_errt_oa_turn_the_bar_through_a_corridor():
+    from graspds.planning import ERRTOA, TSRRT, NullSpaceAvoidance, TaskSpaceGoal
+
+    body = _corridor_body()
+    ds = synthetic_planning_demos("corridors", n_demos=2, n_samples=40, random_state=0)
+    energy = EnergyMap(gamma=1 / (2 * 0.06**2), C=10.0, margin=1.0).fit(ds, targets=TARGETS["corridors"])
+    goal = TaskSpaceGoal(PointGoal(np.array(TARGETS["corridors"]), 0.03), body)
+    prob = PlanningProblem(np.array([0.15, 0.5, np.pi / 2]), goal, body.lower, body.upper, body, step=0.03,
+                           time_limit=60)
+    for planner in (ERRTOA(energy, body, 0.02, NullSpaceAvoidance(0.1, 16, lookahead=0.12)),
+                    TSRRT(body, 0.02, NullSpaceAvoidance(0.1, 16, lookahead=0.12), (0.0, 0.0), (1.0, 1.0))):
+        res = planner.plan(prob, random_state=0)
+        assert res.success, planner.name
+        assert goal.reached(res.path[-1]) and planner.avoidance.n_null_tries > 0
+        assert all(body.motion_is_free(a, b) for a, b in zip(res.path[:-1], res.path[1:]))
+        passing = res.path[np.abs(res.path[:, 0] - 0.5) < 0.05]
+        assert len(passing) and np.all(np.abs(np.sin(passing[:, 2])) < 0.5)
+    assert res.n_gradient_steps == 0  # TSRRT takes no energy steps
+    with pytest.raises(ParameterError, match="TaskSpaceGoal"):
+        TSRRT(body, 0.02, NullSpaceAvoidance(0.1, 4), (0.0, 0.0), (1.0, 1.0)).plan(_problem())
+    with pytest.raises(ParameterError, match="task_lower"):
+        TSRRT(body, 0.02, NullSpaceAvoidance(0.1, 4), (0.0, 0.0), (1.0,))

@@ -4,7 +4,8 @@ Public API::
 
     from graspds.planning import (PlanningProblem, PointGoal, RegionGoal, SegmentGoal, BoxWorld,
                                   ERRT, RRT, HRRT, TRRT, GRRT, PlanResult,
-                                  HybridERRT, JPlusRRT, TaskSpaceGoal, PlanarBody)
+                                  HybridERRT, ERRTOA, TSRRT, JPlusRRT, NullSpaceAvoidance,
+                                  TaskSpaceGoal, PlanarBody)
 
     problem = PlanningProblem(start, PointGoal(x_star, tol=0.03), lower, upper,
                               BoxWorld(lower, upper), step=0.02, time_limit=10.0)
@@ -17,10 +18,11 @@ its reason. Planners take the robot/validity protocol objects of DESIGN.md and n
 import :mod:`graspds.sim`.
 """
 
+from .avoidance import NullSpaceAvoidance
 from .base import TreePlanner
 from .cost_planners import GRRT, HRRT, TRRT
 from .errt import ERRT, EnergyPriorityQueue
-from .hybrid import HybridERRT, JPlusRRT
+from .hybrid import ERRTOA, TSRRT, HybridERRT, JPlusRRT
 from .nearest import IncrementalNearest
 from .planar_body import PlanarBody
 from .problem import BoxWorld, PlanningProblem, PointGoal, RegionGoal, SegmentGoal, ValidityChecker
@@ -30,7 +32,8 @@ from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
 from .tree import Tree, steer
 
 __all__ = [
-    "BoxWorld", "ERRT", "EnergyPriorityQueue", "GRRT", "HRRT", "HybridERRT", "IncrementalNearest",
-    "JPlusRRT", "PlanResult", "PlanarBody", "PlanningProblem", "PointGoal", "RRT", "RegionGoal", "SegmentGoal", "TRRT",
+    "BoxWorld", "ERRT", "ERRTOA", "EnergyPriorityQueue", "GRRT", "HRRT", "HybridERRT", "IncrementalNearest",
+    "JPlusRRT", "NullSpaceAvoidance", "PlanResult", "PlanarBody", "PlanningProblem", "PointGoal", "RRT",
+    "RegionGoal", "SegmentGoal", "TRRT", "TSRRT",
     "TaskMap", "TaskSpaceGoal", "Tree", "TreePlanner", "ValidityChecker", "pseudo_inverse_step", "steer",
 ]

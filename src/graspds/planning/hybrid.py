@@ -7,11 +7,19 @@
   x_grad); when it fails, the node's priority falls by the N-th-root rule (N = task
   dimension) and one RRT extension in q is made toward the best of n_q uniform
   configurations, ranked by the energy of their nearest node's x.
+* :class:`ERRTOA`, "eRRT-OA" (Fig. 5.9): hybrid eRRT whose task-space gradient steps
+  go through an obstacle-avoidance controller in joint space (the one TSRRT uses)
+  instead of the bare pseudo-inverse.
 * :class:`JPlusRRT`, J+RRT (Vahrenkamp et al. 2009): an RRT in q; with probability
   ``p_goal`` the node whose x is nearest the goal takes a Jacobian pseudo-inverse step of
   task length ``task_step`` toward the goal point.
+* :class:`TSRRT`, task-space RRT (Shkolnik & Tedrake 2009; Behnisch et al. 2010, as
+  thesis Sec. 5.7.2 describes it): the tree grows in task space, each extension a task
+  step of length ``task_step`` from the node whose x is nearest a task-space sample (the
+  goal with probability ``goal_bias``), mapped to joint space by the obstacle-avoidance
+  controller.
 
-Both take a :class:`PlanningProblem` in configuration space whose goal is a
+All take a :class:`PlanningProblem` in configuration space whose goal is a
 :class:`TaskSpaceGoal`.
 """
 
@@ -20,11 +28,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from .avoidance import NullSpaceAvoidance
 from .base import TreePlanner
 from .errt import ERRT, Energy
 from .nearest import IncrementalNearest
 from .problem import PointGoal
+from .rrt import GOAL_BIAS
 from .task_space import TaskMap, TaskSpaceGoal, pseudo_inverse_step
+from .tree import steer
 
 
 def _task_goal(problem) -> TaskSpaceGoal:
@@ -94,6 +105,88 @@ class HybridERRT(ERRT):
         if not self.problem.checker.motion_is_free(q_best, q_grad):
             return None
         return q_grad
+
+
+class ERRTOA(HybridERRT):
+    """eRRT-OA (thesis Fig. 5.9): hybrid eRRT whose gradient steps are mapped to joint
+    space by an obstacle-avoidance controller.
+
+    Parameters
+    ----------
+    energy, task, task_step, spacing, n_explore
+        As :class:`HybridERRT`.
+    avoidance : NullSpaceAvoidance
+        The controller that turns the task step x_grad - x_best at q_best into a free
+        joint step (the same object TSRRT uses).
+    """
+
+    name = "eRRT-OA"
+
+    def __init__(self, energy: Energy, task: TaskMap, task_step: float, avoidance: NullSpaceAvoidance,
+                 spacing: float = 0.5, n_explore: int | None = None) -> None:
+        super().__init__(energy, task, task_step, spacing=spacing, n_explore=n_explore)
+        self.avoidance = avoidance
+
+    def _state_for_step(self, best: int, x_grad: np.ndarray) -> np.ndarray | None:
+        """The controller's free joint step toward x_grad, kept if f(q) lowers h."""
+        q = self.avoidance.step(self.task, self.problem.checker, self.tree.x(best), x_grad - self.xs.points[best])
+        if q is None or not float(self.energy.value_and_gradient(self.task.position(q))[0]) < self.h[best]:
+            return None
+        return q
+
+
+class TSRRT(TreePlanner):
+    """Task-space RRT with an obstacle-avoidance controller in joint space.
+
+    Parameters
+    ----------
+    task : TaskMap
+    task_step : float
+        Task-space extension length (task units).
+    avoidance : NullSpaceAvoidance
+        Maps each task step to a free joint step (or refuses it).
+    task_lower, task_upper : array_like (m,)
+        Bounds of the task-space samples.
+    goal_bias : float
+        Probability of sampling the goal (a point of the task-space goal).
+    """
+
+    name = "TSRRT"
+
+    def __init__(self, task: TaskMap, task_step: float, avoidance: NullSpaceAvoidance, task_lower, task_upper,
+                 goal_bias: float = GOAL_BIAS) -> None:
+        if not task_step > 0:
+            raise ParameterError(f"task_step must be > 0, got {task_step}")
+        if not 0 <= goal_bias < 1:
+            raise ParameterError(f"goal_bias must be in [0, 1), got {goal_bias}")
+        lo, hi = np.asarray(task_lower, dtype=float), np.asarray(task_upper, dtype=float)
+        if lo.ndim != 1 or lo.shape != hi.shape or not np.all(hi > lo):
+            raise ParameterError("task_lower and task_upper must be vectors of one length with upper > lower")
+        self.task = task
+        self.task_step = task_step
+        self.avoidance = avoidance
+        self.task_lower, self.task_upper = lo, hi
+        self.goal_bias = goal_bias
+
+    def _setup(self) -> None:
+        self.goal = _task_goal(self.problem).goal
+        self.xs = IncrementalNearest(len(self.task_lower))
+
+    def _on_insert(self, i: int) -> None:
+        self.xs.add(self.task.position(self.tree.x(i)))
+
+    def _iterate(self) -> int | None:
+        if self.goal_bias > 0 and self.rng.random() < self.goal_bias:
+            x_rand = self.goal.sample(self.rng)
+        else:
+            x_rand = self.rng.uniform(self.task_lower, self.task_upper)
+        i_near, dist = self.xs.nearest(x_rand)
+        if dist == 0.0:
+            return None
+        x_near = self.xs.points[i_near]
+        q = self.avoidance.step(self.task, self.problem.checker, self.tree.x(i_near),
+                                steer(x_near, x_rand, self.task_step) - x_near)
+        return None if q is None else self._insert(q, i_near)
 
 
 class JPlusRRT(TreePlanner):

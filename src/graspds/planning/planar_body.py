@@ -4,8 +4,9 @@ Configuration q = (x, y, theta): the centre of a bar of length ``length`` and he
 theta. Task space: the centre (x, y). The bar collides when one of ``n_points`` points
 evenly spaced along it lies inside a box inflated by ``width / 2`` (so the bar is a
 capsule-like strip of that width). It implements the robot protocol the planners take
-(``is_free``, ``motion_is_free``, ``lower``, ``upper``) and the task map
-(``position``, ``position_jacobian``).
+(``is_free``, ``motion_is_free``, ``lower``, ``upper``), the task map
+(``position``, ``position_jacobian``), and a signed ``clearance`` that an
+obstacle-avoidance controller may use.
 """
 
 from __future__ import annotations
@@ -75,6 +76,20 @@ class PlanarBody:
         s = (np.arange(1, n + 1) / n)[:, None]
         Q = q0 + s * (q1 - q0)
         return bool(np.all(np.abs(Q[:, 2]) <= np.pi)) and bool(np.all(self._free(Q)))
+
+    def clearance(self, q: np.ndarray) -> float:
+        """Signed distance (space units) from the bar's points to the nearest inflated box:
+        positive outside every box, minus the depth of the deepest point inside one
+        (bounds and heading limits not included; inf without boxes)."""
+        P = self._points(np.asarray(q, dtype=float)[None, :])[0]
+        r = 0.5 * self.width
+        best = np.inf
+        for lo, hi in self.boxes:
+            lo, hi = np.asarray(lo) - r, np.asarray(hi) + r
+            outside = np.linalg.norm(np.maximum(np.maximum(lo - P, P - hi), 0.0), axis=1)
+            depth = np.minimum(P - lo, hi - P).min(axis=1)
+            best = min(best, float(np.where(outside > 0, outside, -np.maximum(depth, 0.0)).min()))
+        return best
 
     def position(self, q: np.ndarray) -> np.ndarray:
         return np.asarray(q[:2], dtype=float)

@@ -9,7 +9,7 @@
 2. the start-variance sweep on ``localmin`` (Fig. 5.7): start spread up to 50 % of the
    space;
 3. the planar bar robot through two corridors (Figs. 5.8-5.9, :mod:`.hybrid_toy`):
-   hybrid eRRT against J+RRT (pGoal 0.4, 0.8) in (x, y, theta);
+   hybrid eRRT against eRRT-OA, TSRRT and J+RRT (pGoal 0.4, 0.8) in (x, y, theta);
 4. goal regions (Figs. 5.13-5.14, :mod:`.goal_regions`): demonstrations ending on two
    patches of an object, a cap making one patch unreachable, every 2-D planner with
    the same two-patch goal test, both cap placements.
@@ -188,6 +188,8 @@ def _headline(summary: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]
         "errt_thesis_speedup_vs_trrt_wavy": ratio(t("wavy", "T-RRT"), t("wavy", "eRRT-thesis")),
         "hybrid_errt_speedup_vs_jrrt04_corridors": ratio(t("corridors", "J+RRT0.4"), t("corridors", "hybrid eRRT")),
         "hybrid_errt_speedup_vs_jrrt08_corridors": ratio(t("corridors", "J+RRT0.8"), t("corridors", "hybrid eRRT")),
+        "hybrid_errt_speedup_vs_tsrrt_corridors": ratio(t("corridors", "TSRRT"), t("corridors", "hybrid eRRT")),
+        "errt_oa_speedup_vs_hybrid_errt_corridors": ratio(t("corridors", "hybrid eRRT"), t("corridors", "eRRT-OA")),
     }
     costs = [ratio(summary.get(f"path_cost_median_{k}_eRRT"), summary.get(f"path_cost_median_{k}_hRRT"))
              for k in KINDS if f"path_cost_median_{k}_eRRT" in summary]

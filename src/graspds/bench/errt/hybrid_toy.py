@@ -1,9 +1,22 @@
 """Problem 2 of the errt bench: the planar bar robot through two corridors (thesis
-Fig. 5.8-5.9), hybrid eRRT against J+RRT with pGoal 0.4 and 0.8.
+Fig. 5.8-5.9), hybrid eRRT against eRRT-OA, TSRRT and J+RRT with pGoal 0.4 and 0.8.
 
 The energy map lives on the bar's centre (task space), learned from demonstrations
 through the corridors; the planners search (x, y, theta) and must turn the bar near
 horizontal to pass. Kernel width, margin and steps are those of :mod:`.problems`.
+eRRT-OA and TSRRT share one obstacle-avoidance controller,
+:class:`graspds.planning.NullSpaceAvoidance` with :data:`NULL_STEP` and
+:data:`N_NULL_STEPS` (fixed before any run: a quarter turn either side, so any heading
+can reach horizontal; not tuned) and :data:`LOOKAHEAD`; rows count its null-space
+candidates (``oa_checks``), the cost the thesis attributes to explicit obstacle
+avoidance.
+
+Constant chosen from outcomes (development runs, DESIGN.md "Honest benchmarks"):
+``LOOKAHEAD = 0.12`` (one bar length, scored by the body's signed clearance). Without
+look-ahead TSRRT failed 4 of 4 development runs from a vertical start within 60 s
+(the bar parks against the wall, where it cannot turn); with a binary (is_free) probe
+also 4 of 4; with the clearance probe 2 of 4. The bench also runs TSRRT without it
+(``TSRRT-contact``).
 """
 
 from __future__ import annotations
@@ -12,11 +25,18 @@ import numpy as np
 
 from ...data.synthetic_planning import CORRIDOR_WALLS, TARGETS, synthetic_planning_demos
 from ...energy import EnergyMap
-from ...planning import HybridERRT, JPlusRRT, PlanarBody, PlanningProblem, PointGoal, TaskSpaceGoal
+from ...planning import (ERRTOA, TSRRT, HybridERRT, JPlusRRT, NullSpaceAvoidance, PlanarBody, PlanningProblem,
+                         PointGoal, TaskSpaceGoal)
 from ...metrics import path_length
 from .problems import ENERGY_C, ENERGY_MARGIN, GOAL_TOL, KERNEL_SIGMA, STEP
 
-HYBRID_PLANNERS = ("hybrid eRRT", "J+RRT0.4", "J+RRT0.8")
+HYBRID_PLANNERS = ("hybrid eRRT", "eRRT-OA", "TSRRT", "TSRRT-contact", "J+RRT0.4", "J+RRT0.8")
+NULL_STEP = 0.1
+"""Heading increment of the obstacle-avoidance line search (rad)."""
+N_NULL_STEPS = 16
+"""Increments per sign: up to 1.6 rad either side."""
+LOOKAHEAD = 0.12
+"""Task distance of the controller's probe (one bar length)."""
 JOINT_STEP = 0.03
 """Configuration-space extension length ((x, y) units; theta in rad)."""
 START_SD = (0.03, 0.05)
@@ -44,6 +64,12 @@ def draw_configuration(body: PlanarBody, rng: np.random.Generator) -> np.ndarray
 def make_hybrid_planner(name: str, body: PlanarBody, energy: EnergyMap):
     if name == "hybrid eRRT":
         return HybridERRT(energy, body, task_step=STEP)
+    if name == "eRRT-OA":
+        return ERRTOA(energy, body, STEP, NullSpaceAvoidance(NULL_STEP, N_NULL_STEPS, lookahead=LOOKAHEAD))
+    if name.startswith("TSRRT"):
+        lookahead = 0.0 if name == "TSRRT-contact" else LOOKAHEAD
+        return TSRRT(body, STEP, NullSpaceAvoidance(NULL_STEP, N_NULL_STEPS, lookahead=lookahead),
+                     body.lower_xy, body.upper_xy)
     return JPlusRRT(body, task_step=STEP, p_goal=float(name[5:]))
 
 
@@ -57,10 +83,13 @@ def run_corridors(n_seeds: int, time_limit: float, seed: int, rng: np.random.Gen
         prob = PlanningProblem(q0, goal, body.lower, body.upper, body, step=JOINT_STEP, time_limit=time_limit,
                                name="corridors")
         for name in HYBRID_PLANNERS:
-            res = make_hybrid_planner(name, body, energy).plan(prob, random_state=seed + k)
+            planner = make_hybrid_planner(name, body, energy)
+            res = planner.plan(prob, random_state=seed + k)
+            avoidance = getattr(planner, "avoidance", None)
             rows.append({"experiment": "corridors", "problem": "corridors", "planner": name, "seed": seed + k,
                          "success": res.success, "reason": res.reason, "time_s": res.time_s,
                          "nodes": res.n_nodes, "gradient_steps": res.n_gradient_steps,
+                         "oa_checks": None if avoidance is None else avoidance.n_null_tries,
                          "path_cost": None,
                          "path_length": path_length(res.path[:, :2]) if res.success else None})
             if k == 0:

@@ -195,3 +195,60 @@ def test_tsrrt_and_errt_oa_turn_the_bar_through_a_corridor():
         TSRRT(body, 0.02, NullSpaceAvoidance(0.1, 4), (0.0, 0.0), (1.0, 1.0)).plan(_problem())
     with pytest.raises(ParameterError, match="task_lower"):
         TSRRT(body, 0.02, NullSpaceAvoidance(0.1, 4), (0.0, 0.0), (1.0,))
+
+
+def _valid(path, checker):
+    return all(checker.motion_is_free(a, b) for a, b in zip(path[:-1], path[1:]))
+
+
+def test_errt_replan_keeps_the_valid_part_of_the_tree_after_a_wall_moves(maps):
+    _, energy, _ = maps
+    planner = ERRT(energy)
+    prob = _problem()
+    first = planner.plan(prob, random_state=3)
+    assert first.success
+    moved = BoxWorld(LO, HI, boxes=((np.array([0.35, 0.0]), np.array([0.45, 0.75])),))
+    assert not _valid(first.path, moved)  # the old path runs through the moved wall
+    new = _problem(world=moved)
+    res = planner.replan(new, random_state=3)
+    _check_path(res, new)
+    assert 0 < res.n_reused < first.n_nodes
+    kept = res.nodes[: res.n_reused]
+    assert all(any(np.array_equal(x, y) for y in first.nodes) for x in kept[:: max(1, len(kept) // 20)])
+    assert all(moved.motion_is_free(res.nodes[p], res.nodes[i]) for i, p in enumerate(res.parents) if p >= 0)
+    assert len(planner.h) == res.n_nodes  # the carried-over energies belong to the kept nodes
+    np.testing.assert_allclose(planner.h[: res.n_reused], energy.energy(kept), atol=1e-12)
+    with pytest.raises(ParameterError, match="start"):
+        planner.replan(_problem(world=moved, start=(0.1, 0.4)))
+    with pytest.raises(ParameterError, match="plan"):
+        ERRT(energy).replan(new)
+
+
+def test_errt_replan_toward_a_moved_goal_reuses_the_whole_tree(maps):
+    _, energy, _ = maps
+    planner = ERRT(energy)
+    first = planner.plan(_problem(), random_state=0)
+    res = planner.replan(_problem(goal=(0.9, 0.36)), random_state=0)
+    assert first.success and res.success and res.n_reused == first.n_nodes
+    assert np.linalg.norm(res.path[-1] - [0.9, 0.36]) <= 0.03 and _valid(res.path, WALL)
+
+
+def test_hybrid_errt_replan_after_the_corridor_wall_moves():
+    from graspds.data.synthetic_planning import CORRIDOR_WALLS
+    from graspds.planning import HybridERRT, PlanarBody, TaskSpaceGoal
+
+    body = _corridor_body()
+    moved = PlanarBody(boxes=tuple((np.array(a) + [0.05, 0.0], np.array(b) + [0.05, 0.0]) for a, b in CORRIDOR_WALLS))
+    ds = synthetic_planning_demos("corridors", n_demos=2, n_samples=40, random_state=0)
+    energy = EnergyMap(gamma=1 / (2 * 0.06**2), C=10.0, margin=1.0).fit(ds, targets=TARGETS["corridors"])
+    goal = TaskSpaceGoal(PointGoal(np.array(TARGETS["corridors"]), 0.03), body)
+    q0 = np.array([0.15, 0.5, 0.3])
+    planner = HybridERRT(energy, body, task_step=0.02)
+    first = planner.plan(PlanningProblem(q0, goal, body.lower, body.upper, body, step=0.03, time_limit=60),
+                         random_state=0)
+    assert first.success and not _valid(first.path, moved)
+    new = PlanningProblem(q0, goal, body.lower, body.upper, moved, step=0.03, time_limit=60)
+    res = planner.replan(new, random_state=0)
+    assert res.success and goal.reached(res.path[-1]) and _valid(res.path, moved)
+    assert 0 < res.n_reused < first.n_nodes
+    assert len(planner.xs) == res.n_nodes  # task points rebuilt with the tree

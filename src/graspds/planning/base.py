@@ -40,6 +40,11 @@ class TreePlanner:
         root = self._insert(problem.start, -1)
         if problem.goal.reached(problem.start):
             return self._result(True, "goal reached", root, t0, 0)
+        return self._search(t0)
+
+    def _search(self, t0: float) -> PlanResult:
+        """Iterate until a new node reaches the goal or a limit is hit (time from ``t0``)."""
+        problem = self.problem
         n_iter = 0
         while True:
             if time.perf_counter() - t0 > problem.time_limit:
@@ -81,11 +86,11 @@ class TreePlanner:
             return None
         return x_new
 
-    def _result(self, success: bool, reason: str, last: int, t0: float, n_iter: int) -> PlanResult:
+    def _result(self, success: bool, reason: str, last: int, t0: float, n_iter: int, n_reused: int = 0) -> PlanResult:
         dim = self.problem.dim
         path = self.tree.path_to(last) if success else np.zeros((0, dim))
         nodes = self.tree.index.points.copy() if len(self.tree) else np.zeros((0, dim))
         return PlanResult(success=success, reason=reason, path=path, nodes=nodes,
                           parents=np.asarray(self.tree.parents, dtype=int),
                           time_s=time.perf_counter() - t0, n_iter=n_iter,
-                          n_gradient_steps=self.n_gradient_steps)
+                          n_gradient_steps=self.n_gradient_steps, n_reused=n_reused)

@@ -12,17 +12,30 @@ after N failures a node ranks like the start), and one RRT extension is made tow
 best of N uniform samples, ranked by the energy of their nearest tree node
 (BIASEDEXPLORE). Energies are used as h <= -1e-12 in the root rule (h may touch 0 far
 from the demonstrations).
+
+Incremental replanning (thesis Sec. 6.2.3, future work there): :meth:`ERRT.replan`
+takes a changed problem (an obstacle or the goal moved, same start) and keeps the part
+of the last tree that is still valid: every edge is re-checked in the new world, a
+node stays when its edge from its parent is free and its parent stays (the component
+of the root), and the kept nodes keep their energies and gradients (the energy map is
+not re-evaluated) and their priorities, except the nodes that lost a child, whose
+priority returns to -h so the search resumes at the cut. A kept node in the new goal
+ends the query at once; otherwise the search continues from the kept tree.
 """
 
 from __future__ import annotations
 
 import heapq
-from typing import Protocol
+import time
+from typing import Any, Protocol
 
 import numpy as np
 
 from ..errors import ParameterError
 from .base import TreePlanner
+from .problem import PlanningProblem, PointGoal
+from .result import PlanResult
+from .tree import Tree
 
 ENERGY_CEILING = -1e-12
 """Energies above this are treated as this value in the N-th-root rule (h must be < 0)."""
@@ -84,7 +97,89 @@ class ERRT(TreePlanner):
         self.spacing = spacing
         self.n_explore = n_explore
 
+    def replan(self, problem: PlanningProblem, random_state: Any = None) -> PlanResult:
+        """Plan again in a changed world or toward a changed goal, reusing the last tree.
+
+        Parameters
+        ----------
+        problem : PlanningProblem
+            The new query: same start (and state space) as the last :meth:`plan` or
+            ``replan`` of this planner; checker, goal and limits may differ.
+        random_state : None, int or numpy.random.Generator
+
+        Returns
+        -------
+        PlanResult
+            ``n_reused`` counts the nodes kept; ``time_s`` includes re-checking the
+            old tree's edges.
+
+        Raises
+        ------
+        ParameterError
+            No previous query on this planner, or a different start.
+        """
+        t0 = time.perf_counter()
+        if not hasattr(self, "queue"):
+            raise ParameterError(f"{self.name}.replan needs a previous query: call plan(problem) first")
+        if problem.dim != self.problem.dim or not np.array_equal(problem.start, self.problem.start):
+            raise ParameterError(f"{self.name}.replan keeps the tree rooted at the old start: the new problem's "
+                                 "start must equal it (plan afresh for a new start)")
+        self.rng = np.random.default_rng(random_state)
+        self.problem = problem
+        self.n_gradient_steps = 0
+        self._validate_problem()
+        if not problem.checker.is_free(problem.start):
+            self.tree, self.queue = Tree(problem.dim), EnergyPriorityQueue()
+            return self._result(False, "start in collision", -1, t0, 0)
+        if isinstance(problem.goal, PointGoal) and not problem.checker.is_free(problem.goal.point):
+            return self._result(False, "goal in collision", -1, t0, 0)
+        kept = self._prune()
+        n_reused = len(kept)
+        in_goal = [i for i in range(n_reused) if problem.goal.reached(self.tree.x(i))]
+        if in_goal:
+            best = min(in_goal, key=lambda i: self.h[i])
+            return self._result(True, "goal reached", best, t0, 0, n_reused)
+        res = self._search(t0)
+        return PlanResult(**{**res.__dict__, "n_reused": n_reused})
+
+    def _validate_problem(self) -> None:
+        """Check the problem fits this planner (called by plan's setup and by replan)."""
+
+    def _prune(self) -> np.ndarray:
+        """Keep the root's component of still-free edges; rebuild tree, energies, queue.
+
+        Returns the old indices of the kept nodes (new index = position in it).
+        """
+        check = self.problem.checker.motion_is_free
+        parents = self.tree.parents
+        n = len(parents)
+        keep = np.zeros(n, dtype=bool)
+        keep[0] = True
+        lost_child = np.zeros(n, dtype=bool)
+        for i in range(1, n):
+            p = parents[i]
+            if keep[p]:
+                keep[i] = check(self.tree.x(p), self.tree.x(i))
+                lost_child[p] |= not keep[i]
+        kept = np.flatnonzero(keep)
+        new_index = np.full(n, -1)
+        new_index[kept] = np.arange(len(kept))
+        old_priority = self.queue.priority
+        self.tree = Tree.from_nodes(self.tree.index.points[kept],
+                                    [-1 if parents[i] < 0 else int(new_index[parents[i]]) for i in kept])
+        self.h = [self.h[i] for i in kept]
+        self.grad = [self.grad[i] for i in kept]
+        self.queue = EnergyPriorityQueue()
+        for j, i in enumerate(kept):
+            self.queue.push(j, -self.h[j] if lost_child[i] else old_priority[i])
+        self._prune_task_points(kept)
+        return kept
+
+    def _prune_task_points(self, kept: np.ndarray) -> None:
+        """Keep the task points of the kept nodes (eRRT: they are the states)."""
+
     def _setup(self) -> None:
+        self._validate_problem()
         self.queue = EnergyPriorityQueue()
         self.h: list[float] = []
         self.grad: list[np.ndarray] = []

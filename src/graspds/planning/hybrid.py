@@ -77,10 +77,15 @@ class HybridERRT(ERRT):
     def task_step(self) -> float:
         return self._task_step
 
-    def _setup(self) -> None:
+    def _validate_problem(self) -> None:
         _task_goal(self.problem)
+
+    def _setup(self) -> None:
         self.xs = IncrementalNearest(len(self.task.position(self.problem.start)))
         super()._setup()
+
+    def _prune_task_points(self, kept: np.ndarray) -> None:
+        self.xs = IncrementalNearest.from_points(self.xs.points[kept])
 
     def _task_of(self, state: np.ndarray) -> np.ndarray:
         return self.task.position(state)

@@ -38,6 +38,16 @@ class IncrementalNearest:
         self._indexed = 0
         self._tree: cKDTree | None = None
 
+    @classmethod
+    def from_points(cls, points: np.ndarray) -> IncrementalNearest:
+        """An index over ``points`` (n, d) at once (one k-d tree build)."""
+        P = np.asarray(points, dtype=float)
+        index = cls(P.shape[1], capacity=max(2 * len(P), 1024))
+        index._points[: len(P)] = P
+        index._n = index._indexed = len(P)
+        index._tree = cKDTree(P.copy()) if len(P) else None
+        return index
+
     def __len__(self) -> int:
         return self._n
 

@@ -27,7 +27,9 @@ class PlanResult:
     n_iter : int
         Planner iterations.
     n_gradient_steps : int
-        Nodes added by a gradient step (eRRT, GRRT; 0 for the others).
+        Nodes added by a gradient step in this query (eRRT, GRRT; 0 for the others).
+    n_reused : int
+        Nodes kept from the previous query's tree (``replan``; 0 for a fresh plan).
     """
 
     success: bool
@@ -38,6 +40,7 @@ class PlanResult:
     time_s: float
     n_iter: int
     n_gradient_steps: int = 0
+    n_reused: int = 0
 
     @property
     def n_nodes(self) -> int:

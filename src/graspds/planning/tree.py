@@ -29,6 +29,14 @@ class Tree:
         self.index = IncrementalNearest(dim)
         self.parents: list[int] = []
 
+    @classmethod
+    def from_nodes(cls, points: np.ndarray, parents: list[int]) -> Tree:
+        """A tree over ``points`` (n, d) with ``parents`` (n,) (each before its children)."""
+        tree = cls(np.asarray(points).shape[1])
+        tree.index = IncrementalNearest.from_points(points)
+        tree.parents = [int(p) for p in parents]
+        return tree
+
     def __len__(self) -> int:
         return len(self.parents)
 

@@ -351,7 +351,7 @@ def bench_errt(
 
     if seeds < 1:
         raise typer.BadParameter(f"--seeds {seeds}: give at least 1")
-    with console.status("errt bench: 2-D problems, start-variance sweep, bar robot, goal regions..."):
+    with console.status("errt bench: 2-D problems, variance sweep, bar robot, goal regions, replanning..."):
         report = errt.run(json_path, plots, quick=quick, n_seeds=seeds, seed=seed)
     _print_summary(report, json_path)
 

@@ -71,3 +71,15 @@ def test_planners_reach_the_patch_the_cap_leaves_free(capped):
         assert res.success, planner.name
         assert PATCH_NAMES[goal.which(res.path[-1])] != capped
         assert all(world.motion_is_free(a, b) for a, b in zip(res.path[:-1], res.path[1:]))
+
+
+@pytest.mark.slow
+def test_quick_errt_bench_runs_the_replanning_alone(tmp_path):
+    report = errt.run(tmp_path / "errt.json", None, quick=True, seed=7, kinds=("replan",))
+    rows = report["rows"]
+    assert {r["mode"] for r in rows} == {"replan", "fresh"}
+    assert all(r["path_valid"] for r in rows if r["success"])
+    s = report["summary"]
+    ratio = s["fresh_median_s_wall_moved"] / s["replan_median_s_wall_moved"]
+    assert s["replan_speedup_wall_moved"] == pytest.approx(ratio)
+    assert 0 < s["replan_reused_share_median_wall_moved"] < 1 and s["replan_reused_share_median_goal_moved"] == 1.0

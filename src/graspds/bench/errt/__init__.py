@@ -12,7 +12,9 @@
    hybrid eRRT against eRRT-OA, TSRRT and J+RRT (pGoal 0.4, 0.8) in (x, y, theta);
 4. goal regions (Figs. 5.13-5.14, :mod:`.goal_regions`): demonstrations ending on two
    patches of an object, a cap making one patch unreachable, every 2-D planner with
-   the same two-patch goal test, both cap placements.
+   the same two-patch goal test, both cap placements;
+5. incremental replanning on the bar robot (:func:`.hybrid_toy.run_replanning`):
+   hybrid eRRT's ``replan`` after the wall or the goal moves 5 cm, against a fresh plan.
 
 Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, the
 starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
@@ -82,14 +84,14 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         Two starts, 2 s limit, no sweep (a smoke run).
     kinds : tuple of str
         The 2-D problems to run (the sweep needs ``"localmin"``); ``"corridors"`` (the bar
-        robot) and ``"patches"`` (goal regions) run also in a quick run when named (they
-        always run in a full one).
+        robot), ``"patches"`` (goal regions) and ``"replan"`` (replanning) run also in a
+        quick run when named (they always run in a full one).
     """
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
     names = available(PLANNERS)
-    rng_maps, rng_starts, rng_sweep, rng_hybrid, rng_patches = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5))
+    rng_maps, rng_starts, rng_sweep, rng_hybrid, rng_patches, rng_replan = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6))
     rows: list[dict] = []
     summary: dict[str, Any] = {"quick": quick, "seed": seed, "n_seeds": n_seeds, "time_limit_s": time_limit}
     examples: dict[str, dict] = {}
@@ -132,6 +134,12 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         for name in HYBRID_PLANNERS:
             for key, v in stats([r for r in hybrid_rows if r["planner"] == name]).items():
                 summary[f"{key}_corridors_{name}"] = v
+    if not quick or "replan" in kinds:
+        from .hybrid_toy import replan_summary, run_replanning
+
+        replan_rows = run_replanning(n_seeds, 2 * time_limit, seed, rng_replan)
+        rows.extend(replan_rows)
+        summary.update(replan_summary(replan_rows))
     patches = None
     if not quick or "patches" in kinds:
         from .goal_regions import patch_summary, run_patches

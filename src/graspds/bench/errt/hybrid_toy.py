@@ -17,6 +17,10 @@ look-ahead TSRRT failed 4 of 4 development runs from a vertical start within 60 
 (the bar parks against the wall, where it cannot turn); with a binary (is_free) probe
 also 4 of 4; with the clearance probe 2 of 4. The bench also runs TSRRT without it
 (``TSRRT-contact``).
+
+Replanning (thesis Sec. 6.2.3, :func:`run_replanning`): hybrid eRRT's ``replan`` after
+the wall moves 5 cm or the goal moves 5 cm, against a fresh plan, on this planar
+problem rather than the 7-DoF window (problem 3 is not built).
 """
 
 from __future__ import annotations
@@ -95,3 +99,78 @@ def run_corridors(n_seeds: int, time_limit: float, seed: int, rng: np.random.Gen
             if k == 0:
                 examples[name] = res
     return rows, (body, demos, examples)
+
+
+WALL_SHIFT = 0.05
+"""How far the replanning experiment moves the wall (+x, space units; the issue's 5 cm)."""
+GOAL_SHIFT = (0.0, 0.05)
+"""How far it moves the goal point (space units)."""
+
+
+def shifted_body(shift: float) -> PlanarBody:
+    """The corridor world with the wall moved by ``shift`` along x."""
+    dx = np.array([shift, 0.0])
+    return PlanarBody(boxes=tuple((np.array(lo) + dx, np.array(hi) + dx) for lo, hi in CORRIDOR_WALLS))
+
+
+def run_replanning(n_seeds: int, time_limit: float, seed: int, rng: np.random.Generator) -> list[dict]:
+    """Hybrid eRRT's ``replan`` against a fresh plan after the wall or the goal moves.
+
+    Per start: plan in the original world, then (a) the wall moved by :data:`WALL_SHIFT`,
+    (b) the goal moved by :data:`GOAL_SHIFT`: ``replan`` on the first query's planner
+    against a new planner's ``plan`` with the same seed. The energy map is the original
+    one in both (the demonstrations did not change). Timed: the second query only
+    (replan includes re-checking the old tree's edges).
+    """
+    body, energy, _ = corridor_world(rng)
+    moved = shifted_body(WALL_SHIFT)
+    target = np.asarray(TARGETS["corridors"], dtype=float)
+    goal = TaskSpaceGoal(PointGoal(target, GOAL_TOL), body)
+    changes = {"wall_moved": (moved, goal),
+               "goal_moved": (body, TaskSpaceGoal(PointGoal(target + np.asarray(GOAL_SHIFT), GOAL_TOL), body))}
+    rows = []
+    for k in range(n_seeds):
+        while True:
+            q0 = draw_configuration(body, rng)
+            if moved.is_free(q0):
+                break
+        first = PlanningProblem(q0, goal, body.lower, body.upper, body, step=JOINT_STEP, time_limit=time_limit)
+        for change, (world, new_goal) in changes.items():
+            new = PlanningProblem(q0, new_goal, body.lower, body.upper, world, step=JOINT_STEP,
+                                  time_limit=time_limit, name=f"corridors_{change}")
+            planner = HybridERRT(energy, body, task_step=STEP)
+            initial = planner.plan(first, random_state=seed + k)
+            results = {"replan": planner.replan(new, random_state=seed + k) if initial.success else None,
+                       "fresh": HybridERRT(energy, body, task_step=STEP).plan(new, random_state=seed + k)}
+            for mode, res in results.items():
+                if res is None:
+                    continue
+                valid = res.success and all(world.motion_is_free(a, b) for a, b in zip(res.path[:-1], res.path[1:]))
+                rows.append({"experiment": "replan", "problem": f"corridors_{change}", "planner": "hybrid eRRT",
+                             "mode": mode, "seed": seed + k, "success": res.success, "reason": res.reason,
+                             "path_valid": valid, "time_s": res.time_s, "nodes": res.n_nodes,
+                             "reused": res.n_reused, "initial_nodes": initial.n_nodes,
+                             "gradient_steps": res.n_gradient_steps, "path_cost": None,
+                             "path_length": path_length(res.path[:, :2]) if res.success else None})
+    return rows
+
+
+def replan_summary(rows: list[dict]) -> dict:
+    """Per change: success, median time of replan and fresh, the ratio of the medians and
+    the median of the per-start ratios, and the median share of the old tree reused."""
+    out = {}
+    for change in ("wall_moved", "goal_moved"):
+        sel = {m: [r for r in rows if r["problem"] == f"corridors_{change}" and r["mode"] == m]
+               for m in ("replan", "fresh")}
+        for mode, rs in sel.items():
+            out[f"{mode}_success_{change}"] = float(np.mean([r["success"] and r["path_valid"] for r in rs])) \
+                if rs else None
+            out[f"{mode}_median_s_{change}"] = float(np.median([r["time_s"] for r in rs])) if rs else None
+        fresh = {r["seed"]: r["time_s"] for r in sel["fresh"]}
+        pairs = [fresh[r["seed"]] / r["time_s"] for r in sel["replan"] if r["seed"] in fresh and r["time_s"] > 0]
+        out[f"replan_speedup_{change}"] = (out[f"fresh_median_s_{change}"] / out[f"replan_median_s_{change}"]
+                                           if sel["replan"] and sel["fresh"] else None)
+        out[f"replan_speedup_paired_median_{change}"] = float(np.median(pairs)) if pairs else None
+        out[f"replan_reused_share_median_{change}"] = (
+            float(np.median([r["reused"] / r["initial_nodes"] for r in sel["replan"]])) if sel["replan"] else None)
+    return out

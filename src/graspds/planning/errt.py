@@ -25,6 +25,7 @@ ends the query at once; otherwise the search continues from the kept tree.
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import time
 from typing import Any, Protocol
@@ -129,7 +130,6 @@ class ERRT(TreePlanner):
         self.n_gradient_steps = 0
         self._validate_problem()
         if not problem.checker.is_free(problem.start):
-            self.tree, self.queue = Tree(problem.dim), EnergyPriorityQueue()
             return self._result(False, "start in collision", -1, t0, 0)
         if isinstance(problem.goal, PointGoal) and not problem.checker.is_free(problem.goal.point):
             return self._result(False, "goal in collision", -1, t0, 0)
@@ -139,8 +139,7 @@ class ERRT(TreePlanner):
         if in_goal:
             best = min(in_goal, key=lambda i: self.h[i])
             return self._result(True, "goal reached", best, t0, 0, n_reused)
-        res = self._search(t0)
-        return PlanResult(**{**res.__dict__, "n_reused": n_reused})
+        return dataclasses.replace(self._search(t0), n_reused=n_reused)
 
     def _validate_problem(self) -> None:
         """Check the problem fits this planner (called by plan's setup and by replan)."""

@@ -9,8 +9,10 @@ Public API::
 
     problem = PlanningProblem(start, PointGoal(x_star, tol=0.03), lower, upper,
                               BoxWorld(lower, upper), step=0.02, time_limit=10.0)
-    result = ERRT(energy_map).plan(problem, random_state=0)
+    planner = ERRT(energy_map)
+    result = planner.plan(problem, random_state=0)
     result.success, result.reason, result.path, result.n_nodes, result.time_s
+    again = planner.replan(moved_problem)   # ERRT family: reuse the still-valid tree
 
 Every planner shares the validity checker, the goal test (on every new node) and the
 time and node limits of the problem; an infeasible query returns ``success=False`` with

@@ -36,12 +36,15 @@ def reproduction_error(model: DynamicalSystem, demos: DemoSet, horizon: float = 
     Returns
     -------
     float
-        ``mean_i DTWD(rollout_i, demo_i)`` (unnormalised DTW sum, position units).
+        ``mean_i DTWD(rollout_i, demo_i)`` (unnormalised DTW sum, position units);
+        ``inf`` when a rollout leaves the floating-point range.
     """
     dt = float(np.median(np.concatenate([np.diff(d.t) for d in demos])))
     duration = max(float(d.t[-1] - d.t[0]) for d in demos)
     lo, hi = demos.bounding_box()
     out = model.rollout_batch(demos.starts(), dt=dt, max_steps=max(1, int(np.ceil(horizon * duration / dt))),
                               tol=1e-3 * float(np.linalg.norm(hi - lo)), keep_paths=True)
-    return float(np.mean([metrics.dtw_distance(out.paths[: out.steps[i] + 1, i], d.x)
-                          for i, d in enumerate(demos)]))
+    paths = [out.paths[: out.steps[i] + 1, i] for i in range(len(demos))]
+    if not all(np.all(np.isfinite(p)) for p in paths):
+        return float("inf")  # a rollout that overflows reproduces nothing
+    return float(np.mean([metrics.dtw_distance(p, d.x) for p, d in zip(paths, demos)]))

@@ -16,8 +16,8 @@ the simulated bolt-channel task (constraint paper, seed 001, Sec. III, Table III
    :data:`.experiments.START_YAW_SD`); success / total, success rate and smoothness
    ``1 / (1 + S)`` (:func:`graspds.metrics.acceleration_smoothness` of the measured
    grasp-frame path).
-4. **Perturbed**: ``M`` (default 100) trials of the proposed method (with and without
-   its critical-region obstacles), each with an unseen slot placement, a random start
+4. **Perturbed**: ``M`` (default 100) trials of the proposed method
+   (:data:`PERTURBED_METHODS`), each with an unseen slot placement, a random start
    and a mid-path push (:mod:`.experiments`).
 5. **Reversed** (Eq. (7)): leave the channel through its entry from the target.
 
@@ -61,6 +61,8 @@ REPORT_SEED = 2027
 """Default seed of the report runs (never used while choosing constants)."""
 DEVELOPMENT_SEEDS = (0, 1)
 """Seeds the constants were chosen on."""
+PERTURBED_METHODS = ("proposed",)
+"""Methods run on the perturbed trials (each costs about as much as Table III)."""
 
 
 def step_timings(model, tps) -> dict[str, float]:
@@ -135,7 +137,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     summary.update(step_timings(proposed.model, tps))
 
     pert_results = {}
-    for name in ("proposed", "proposed-obstacles"):
+    for name in PERTURBED_METHODS:
         if name in fitted and perturbed > 0:
             more, pert_results[name] = run_perturbed(fitted[name], config, np.random.default_rng(r_pert.integers(2**31)),
                                                      perturbed)
@@ -159,4 +161,4 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     return write_report("constrained", rows, summary, json_path)
 
 
-__all__ = ["DEVELOPMENT_SEEDS", "REPORT_SEED", "run", "step_timings"]
+__all__ = ["DEVELOPMENT_SEEDS", "PERTURBED_METHODS", "REPORT_SEED", "run", "step_timings"]

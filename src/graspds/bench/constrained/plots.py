@@ -104,7 +104,7 @@ def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path) -> P
         ax.set_title(f"{name}: {ok}/{len(results[name])} succeed")
         ax.set_aspect("equal")
         ax.set_xlim(lo[:, 0].min() - 0.12, lo[:, 0].max() + 0.12)
-        ax.set_ylim(lo[:, 1].min() - 0.15, lo[:, 1].max() + 0.08)
+        ax.set_ylim(lo[:, 1].min() - 0.25, lo[:, 1].max() + 0.08)
         ax.grid(alpha=0.3)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")

@@ -102,6 +102,19 @@ def run_demo(out: Path, console: Console) -> Path:
                   f"the grasp {outcome} (10 cm lift test).", ""]
         lines += [f"- `{p.relative_to(out)}`" for p in cds_media]
         console.print(f"CDS grasp with a target switch ({outcome}): {', '.join(str(p) for p in cds_media)}")
+        from .constrained.demo import render_constrained_demo
+
+        with console.status("recording tool-use demos and running the constraint-aware DS (bolt channel)..."):
+            c_media, c_success, facts = render_constrained_demo(out / "constrained")
+        c_outcome = "got through the channel" if c_success else f"did NOT get through ({facts['reason']})"
+        lines += ["", "## Constraint-aware DS: a tool along a bolt-lined channel", "",
+                  "Three successful and one fail demonstration recorded by scripted kinesthetic teaching in "
+                  "MuJoCo (Panda + gripper, tool tracked with a biased, noisy tracker); the constraint-aware DS "
+                  "learns the grasp point, the via point and the GP motion constraints from them and drives the "
+                  f"arm through the paper's variable-impedance joint controller: the tool {c_outcome} in "
+                  f"{facts['duration_s']:.1f} s (largest tool contact force {facts['max_contact_force']:.1f} N).", ""]
+        lines += [f"- `{p.relative_to(out)}`" for p in c_media]
+        console.print(f"constraint-aware DS: the tool {c_outcome} ({', '.join(str(p) for p in c_media)})")
     else:
         lines += ["", "(Install the `sim` extra to also render a simulated reach-and-grasp episode.)"]
 

@@ -76,13 +76,14 @@ def save_tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     return path
 
 
-def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path) -> Path:
+def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path,
+                title: str = "Table III trials: fin-tip paths from the same initial configurations") -> Path:
     """Fig. 6 analog: one top-view panel per method with every trial's fin-tip path
     (green: success, red: jam or timeout), its start (dot) and, on the proposed
     method's panel, the critical region (the CCT's positional band) for the target."""
     path = Path(path)
     names = list(results)
-    cols = 4
+    cols = min(4, len(names))
     rows = int(np.ceil(len(names) / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 5.0 * rows), squeeze=False)
     r_tar, R_tar = tps.target_pose()
@@ -111,7 +112,7 @@ def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path) -> P
     for ax in list(axes.flat)[len(names):]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("Table III trials: fin-tip paths from the same initial configurations")
+    fig.suptitle(title)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -27,12 +27,13 @@ def test_quick_constrained_bench_writes_report_and_figures(tmp_path):
     demos = load_tool_use_demos(tmp_path / "plots" / "demos.npz")
     assert (len(demos.successes), len(demos.failures)) == (3, 1)
     assert (summary["n_demos_success"], summary["n_demos_fail"]) == (3, 1)
-    for key in ("success_proposed_2", "success_mt_2", "success_proposed_1_perturbed", "success_reversed"):
+    for key in ("success_proposed_2", "success_mt_2", "success_proposed_1_perturbed", "success_reversed",
+                "success_retrace"):
         assert isinstance(summary[key], int), key
     assert 0.0 <= summary["smoothness_proposed"] <= 1.0
     assert summary["step_us_p50"] > 0 and summary["step_vs_numpy"] > 0 and summary["fit_s"] > 0
     experiments = [r["experiment"] for r in report["rows"]]
     assert experiments.count("table3") == 4 and experiments.count("perturbed") == 1
-    assert experiments.count("reversed") == 1
+    assert experiments.count("reversed") == 2
     assert sorted(p.name for p in (tmp_path / "plots").glob("*.png")) == [
         "constrained_demos.png", "constrained_table3.png"]

@@ -124,3 +124,34 @@ def test_position_only_inputs_compiled_matches_numpy_and_ignore_the_orientation(
     np.testing.assert_array_equal(gp_predict(model._gp, gp_inputs(p, 0.0)[None])[0],
                                   gp_predict(model._gp, gp_inputs(turned, 0.0)[None])[0])
     assert not np.array_equal(gp_inputs(p), gp_inputs(turned))
+
+
+def test_retrace_leaves_along_the_route_to_the_via_point(model, demos):
+    """The reversed task along the route: compiled step equals the NumPy reference, and a
+    kinematic run from the target ends at the via point, staying near the forward CCT
+    (where Eq. (7)'s mirror image goes the other way round the curve)."""
+    rng = np.random.default_rng(2)
+    r_tar, R_tar = model.target_from_demos_
+    r, R = _poses_near_path(demos, rng)
+    v, w = model.retrace_velocity(r, R, r_tar, R_tar)
+    out = [model.retrace_step_pose(r[i], R[i], r_tar, R_tar) for i in range(len(r))]
+    np.testing.assert_allclose(np.array([o[0] for o in out]), v, atol=1e-10)
+    np.testing.assert_allclose(np.array([o[1] for o in out]), w, atol=1e-10)
+    pts = np.concatenate([d.robot_position for d in demos.successes])
+
+    def deviation(positions):
+        return max(np.linalg.norm(pts - p, axis=1).min() for p in positions)
+
+    rr, RR = r_tar.copy(), R_tar.copy()
+    path = []
+    for _ in range(3000):
+        v, w = model.retrace_step_pose(rr, RR, r_tar, R_tar)
+        rr, RR = rr + 0.01 * v, exp_so3(0.01 * w) @ RR
+        path.append(rr)
+    r_via, R_via = model.via_pose(r_tar, R_tar)
+    assert np.linalg.norm(rr - r_via) < 0.01
+    assert rotation_distance(RR, R_via) < 0.05
+    forward = model.rollout_pose(r_via, R_via, r_tar, R_tar, 0.01, 3000)
+    assert forward.converged
+    # as close to the demonstrations as the forward law itself (3.8 cm on these demos)
+    assert deviation(path) < deviation(forward.positions) + 0.005

@@ -38,6 +38,7 @@ from .graspable import grasp_interval, graspable_configurations
 from .learning import learn_constraints, trace_cct
 from .motion_gp import MotionGP, gp_cholesky, gp_predict
 from .obstacles import Capsule, capsule_chain, world_capsules
+from .retrace import retrace_step_into, retrace_velocity_reference
 from .routes import route_distances, threshold_bound
 from .selection import select_thresholds
 
@@ -433,6 +434,29 @@ class ConstraintAwareDS(Model):
                                       np.asarray(r_tar, dtype=np.float64), np.asarray(R_tar, dtype=np.float64),
                                       -1.0 if reverse else 1.0, *packed, v, w)
         return v, w, bool(active)
+
+    def retrace_step_pose(self, r_cur, R_cur, r_tar, R_tar) -> tuple[np.ndarray, np.ndarray]:
+        """The reversed task along the route (:mod:`.retrace`): ``(v (3,) m/s, omega (3,)
+        rad/s)``, world frame, leaving the *forward* target ``(r_tar, R_tar)`` along the
+        CCT towards the via point. Unlike ``reverse=True`` (Eq. (7), a mirror image of the
+        route), it retraces curved routes. Compiled; inputs are not checked."""
+        try:
+            X, alpha, kern, shared, via_rel, law, _ = self._packed
+        except AttributeError:
+            self.check_fitted()
+            raise
+        v, w = np.empty(3), np.empty(3)
+        retrace_step_into(np.asarray(r_cur, dtype=np.float64), np.asarray(R_cur, dtype=np.float64),
+                          np.asarray(r_tar, dtype=np.float64), np.asarray(R_tar, dtype=np.float64),
+                          X, alpha, kern, shared, via_rel, law, v, w)
+        return v, w
+
+    def retrace_velocity(self, r_cur, R_cur, r_tar, R_tar) -> tuple[np.ndarray, np.ndarray]:
+        """NumPy reference of :meth:`retrace_step_pose`, vectorised over ``r_cur`` (n, 3),
+        ``R_cur`` (n, 3, 3)."""
+        self.check_fitted()
+        r_tar, R_tar = _pose(r_tar, R_tar, "target pose")
+        return retrace_velocity_reference(self._law, r_cur, R_cur, r_tar, R_tar)
 
     def desired_velocity(self, r_cur, R_cur, r_tar, R_tar, reverse: bool = False
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -19,7 +19,9 @@ the simulated bolt-channel task (constraint paper, seed 001, Sec. III, Table III
 4. **Perturbed**: ``M`` (default 100) trials of the proposed method
    (:data:`PERTURBED_METHODS`), each with an unseen slot placement, a random start
    and a mid-path push (:mod:`.experiments`).
-5. **Reversed** (Eq. (7)): leave the channel through its entry from the target.
+5. **Reversed**: leave the channel through its entry from the target, with Eq. (7) as
+   written (``success_reversed``) and with the route run backwards
+   (``success_retrace``, :mod:`graspds.constraints.retrace`).
 
 Execution is the paper's: task twist -> Jacobian inverse -> integrated joint targets ->
 variable-impedance joint PD (Eqs. (15)-(16)), real gravity, joint limits and contact
@@ -148,9 +150,10 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     if reversed_trials > 0:
         more, rev_results = run_reversed(proposed, config, reversed_trials, r_rev)
         rows += more
-        ok, n = success_rate(more)
-        summary["success_reversed"] = ok
-        summary["success_rate_reversed"] = ok / n
+        for kind, key in (("eq7", "reversed"), ("retrace", "retrace")):
+            ok, n = success_rate(more, reversal=kind)
+            summary[f"success_{key}"] = ok
+            summary[f"success_rate_{key}"] = ok / n
     summary["n_trials_table3"] = trials
     if plots is not None:
         from .plots import plot_table3, save_tool_path_figure

@@ -13,7 +13,7 @@ from ...geometry import exp_so3
 from ...metrics import acceleration_smoothness
 from ...sim import ToolPathConfig, ToolPathScene, run_tool_path_trial
 from ...sim.perturbations import PushEndEffector
-from .methods import FittedMethod, ProposedPolicy
+from .methods import FittedMethod, ProposedPolicy, RetracePolicy
 
 START_POSITION_SD = 0.02
 """Standard deviation (m, per axis) of the random initial positions around the via point."""
@@ -108,23 +108,32 @@ def run_perturbed(method: FittedMethod, base: ToolPathConfig, rng: np.random.Gen
     return rows, results
 
 
+REVERSALS = ("eq7", "retrace")
+"""Reversed-task policies: Eq. (7) as written (negated GP outputs and via point, run to
+the forward via pose, :meth:`ConstraintAwareDS.step_pose` with ``reverse=True``) and the
+route run backwards (:meth:`ConstraintAwareDS.retrace_step_pose`)."""
+
+
 def run_reversed(method: FittedMethod, base: ToolPathConfig, n: int, rng: np.random.Generator
                  ) -> tuple[list[dict], list]:
-    """The reversed task (Eq. (7)): holding the tool at the target (fin at the exit),
-    leave along the path through the entry. Trial 0 uses the demonstrated slot, the
-    others unseen placements (:func:`draw_unseen_config`); every trial starts exactly at
-    the target pose, since a start off it would put the fin into the bolts."""
+    """The reversed task: holding the tool at the target (fin at the exit), leave along
+    the path through the entry, with each policy of :data:`REVERSALS`. Trial 0 uses the
+    demonstrated slot, the others unseen placements (:func:`draw_unseen_config`); every
+    trial starts exactly at the target pose, since a start off it would put the fin into
+    the bolts."""
     rows, results = [], []
     for i in range(n):
         config = base if i == 0 else draw_unseen_config(rng, base)
         tps = ToolPathScene(config)
         target = tps.target_pose()
-        policy = ProposedPolicy(method.model, target, reverse=True)
-        result = run_tool_path_trial(tps, policy, initial_pose=target, max_time=MAX_TIME, goal="entry")
-        rows.append(trial_row(result, experiment="reversed", method=method.name, trial=i,
-                              slot_x=config.slot_position[0], slot_y=config.slot_position[1],
-                              slot_yaw=config.slot_yaw))
-        results.append((config, result))
+        policies = {"eq7": ProposedPolicy(method.model, method.model.via_pose(*target), reverse=True),
+                    "retrace": RetracePolicy(method.model, target)}
+        for kind, policy in policies.items():
+            result = run_tool_path_trial(tps, policy, initial_pose=target, max_time=MAX_TIME, goal="entry")
+            rows.append(trial_row(result, experiment="reversed", method=method.name, reversal=kind, trial=i,
+                                  slot_x=config.slot_position[0], slot_y=config.slot_position[1],
+                                  slot_yaw=config.slot_yaw))
+            results.append((kind, config, result))
     return rows, results
 
 
@@ -134,6 +143,6 @@ def success_rate(rows: Sequence[dict], **match: Any) -> tuple[int, int]:
     return sum(r["success"] for r in chosen), len(chosen)
 
 
-__all__ = ["MAX_TIME", "PUSH_DURATION", "PUSH_FORCE", "PUSH_WINDOW", "START_POSITION_SD", "START_YAW_SD",
+__all__ = ["MAX_TIME", "REVERSALS", "PUSH_DURATION", "PUSH_FORCE", "PUSH_WINDOW", "START_POSITION_SD", "START_YAW_SD",
            "TARGET_SHIFT", "TARGET_YAW", "draw_push", "draw_starts", "draw_unseen_config", "run_perturbed",
            "run_reversed", "run_table3", "success_rate", "trial_row"]

@@ -72,6 +72,18 @@ class ProposedPolicy:
         return v, w
 
 
+class RetracePolicy:
+    """The reversed task along the route (:meth:`ConstraintAwareDS.retrace_step_pose`),
+    leaving the forward target towards the via point."""
+
+    def __init__(self, model: ConstraintAwareDS, target: tuple[np.ndarray, np.ndarray]) -> None:
+        self.model = model
+        self.r_tar, self.R_tar = (np.ascontiguousarray(a, dtype=np.float64) for a in target)
+
+    def desired_twist(self, r: np.ndarray, R: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        return self.model.retrace_step_pose(r, R, self.r_tar, self.R_tar)
+
+
 class FieldPolicy:
     """A baseline DS on the relative state towards a fixed target."""
 
@@ -153,5 +165,5 @@ def fit_methods(demos: ToolUseDemoSet, seed: int, methods: tuple[str, ...] = MET
     return out
 
 
-__all__ = ["BASELINE_SUBSAMPLE", "FieldPolicy", "FittedMethod", "METHODS", "PROPOSED", "ProposedPolicy", "baseline_masks",
+__all__ = ["BASELINE_SUBSAMPLE", "FieldPolicy", "RetracePolicy", "FittedMethod", "METHODS", "PROPOSED", "ProposedPolicy", "baseline_masks",
            "fit_methods"]

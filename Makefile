@@ -33,7 +33,7 @@ bench-lasa: $(VENV)/.installed-run
 
 docs: $(VENV)/.installed-run
 	$(BIN)/python -m pip install --quiet -e ".[docs,bench]"
-	$(BIN)/python -m pdoc graspds graspds.data graspds.mixtures graspds.ds graspds.svm graspds.coupled graspds.sim graspds.metrics graspds.io graspds.bench -o site
+	$(BIN)/python -m pdoc graspds graspds.data graspds.mixtures graspds.ds graspds.svm graspds.coupled graspds.constraints graspds.sim graspds.metrics graspds.io graspds.bench -o site
 
 clean:
 	rm -rf $(VENV) $(OUT) bench-out site

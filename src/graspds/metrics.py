@@ -441,6 +441,19 @@ def time_to_converge(t: ArrayLike, x: ArrayLike, attractor: ArrayLike, tol: floa
     return float(times[k] - times[0])
 
 
+def _timed_path(t: ArrayLike, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Checked time stamps (T,) and positions (T, d), ``T >= 4``, ``t`` strictly increasing."""
+    pts = _points(x, "x", min_rows=4)
+    times = np.asarray(t, dtype=np.float64)
+    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
+        raise ParameterError(
+            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
+        )
+    if np.any(np.diff(times) <= 0):
+        raise ParameterError("t must be strictly increasing")
+    return times, pts
+
+
 def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     """Smoothness of a trajectory: the dimensionless squared jerk (lower is smoother).
 
@@ -459,14 +472,7 @@ def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     x : array_like, shape (T, d)
         Positions; the path must have non-zero length.
     """
-    pts = _points(x, "x", min_rows=4)
-    times = np.asarray(t, dtype=np.float64)
-    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
-        raise ParameterError(
-            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
-        )
-    if np.any(np.diff(times) <= 0):
-        raise ParameterError("t must be strictly increasing")
+    times, pts = _timed_path(t, x)
     length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     if length == 0.0:
         raise ParameterError("the path has zero length; the dimensionless jerk is undefined")
@@ -476,7 +482,6 @@ def dimensionless_jerk(t: ArrayLike, x: ArrayLike) -> float:
     duration = float(times[-1] - times[0])
     integral = float(np.trapezoid(np.sum(jerk**2, axis=1), times))
     return duration**5 / length**2 * integral
-
 
 
 def acceleration_smoothness(t: ArrayLike, x: ArrayLike) -> float:
@@ -497,14 +502,7 @@ def acceleration_smoothness(t: ArrayLike, x: ArrayLike) -> float:
     x : array_like, shape (T, d)
         Positions (m).
     """
-    pts = _points(x, "x", min_rows=4)
-    times = np.asarray(t, dtype=np.float64)
-    if times.shape != (pts.shape[0],) or not np.all(np.isfinite(times)):
-        raise ParameterError(
-            f"t must be a finite array of shape ({pts.shape[0]},) matching x, got {times.shape}"
-        )
-    if np.any(np.diff(times) <= 0):
-        raise ParameterError("t must be strictly increasing")
+    times, pts = _timed_path(t, x)
     tau = (times - times[0]) / (times[-1] - times[0])
     acc = np.gradient(np.gradient(pts, tau, axis=0, edge_order=2), tau, axis=0, edge_order=2)
     return 1.0 / (1.0 + float(np.mean(np.sum(acc**2, axis=1))))

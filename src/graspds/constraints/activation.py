@@ -122,10 +122,8 @@ def _log_rel(Ra, Rb, out):
 
 
 @njit(cache=True)
-def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, shared, via_rel, law, caps,
-                         v_out, w_out):
-    """Compiled Algorithm 1 (module docstring): write ``v`` (3,) m/s and the world-frame
-    ``omega`` (3,) rad/s into ``v_out``, ``w_out``; return whether the CCT is active."""
+def target_distances(r_cur, R_cur, r_tar, R_tar):
+    """``(|r_tar - r_cur|, |log(R_cur^T R_tar)|)`` (m, rad): the GP inputs of Eq. (6)."""
     xi_t = np.empty(3)
     _log_rel(R_cur, R_tar, xi_t)
     nr = 0.0
@@ -134,8 +132,25 @@ def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, share
         d = r_tar[j] - r_cur[j]
         nr += d * d
         nx += xi_t[j] * xi_t[j]
-    nr = math.sqrt(nr)
-    nx = math.sqrt(nx)
+    return math.sqrt(nr), math.sqrt(nx)
+
+
+@njit(cache=True)
+def angular_velocity_into(R_cur, R_c, k, w_out):
+    """World-frame ``omega = k R_cur log(R_cur^T R_c)`` (3,) into ``w_out`` (Algorithm 1's
+    body-frame update, step 5 of the module docstring)."""
+    tmp = np.empty(3)
+    _log_rel(R_cur, R_c, tmp)
+    for i in range(3):
+        w_out[i] = k * (R_cur[i, 0] * tmp[0] + R_cur[i, 1] * tmp[1] + R_cur[i, 2] * tmp[2])
+
+
+@njit(cache=True)
+def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, shared, via_rel, law, caps,
+                         v_out, w_out):
+    """Compiled Algorithm 1 (module docstring): write ``v`` (3,) m/s and the world-frame
+    ``omega`` (3,) rad/s into ``v_out``, ``w_out``; return whether the CCT is active."""
+    nr, nx = target_distances(r_cur, R_cur, r_tar, R_tar)
     p = np.empty(6)
     r_c = np.empty(3)
     R_c = np.empty((3, 3))
@@ -162,9 +177,7 @@ def activation_step_into(r_cur, R_cur, r_tar, R_tar, sign, X, alpha, kern, share
         modulate_into(r_cur, tmp, caps, r_tar, sign, v_out)
         for j in range(3):
             v_out[j] *= k
-    _log_rel(R_cur, R_c, tmp)
-    for i in range(3):
-        w_out[i] = k * (R_cur[i, 0] * tmp[0] + R_cur[i, 1] * tmp[1] + R_cur[i, 2] * tmp[2])
+    angular_velocity_into(R_cur, R_c, k, w_out)
     return active
 
 

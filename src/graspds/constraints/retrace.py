@@ -29,7 +29,8 @@ import numpy as np
 from numba import njit
 
 from ..geometry import exp_so3, log_so3, relative_rotation
-from .activation import GAIN, XI_WEIGHT, DR_MAX, DXI_MAX, ActivationLaw, _cct_pose, _log_rel
+from .activation import (DR_MAX, DXI_MAX, GAIN, XI_WEIGHT, ActivationLaw, _cct_pose, angular_velocity_into,
+                         target_distances)
 from .motion_gp import gp_inputs, gp_mean_into, gp_predict
 
 
@@ -37,32 +38,19 @@ from .motion_gp import gp_inputs, gp_mean_into, gp_predict
 def retrace_step_into(r_cur, R_cur, r_tar, R_tar, X, alpha, kern, shared, via_rel, law, v_out, w_out):
     """Compiled reversed step (module docstring) into ``v_out`` (3,) m/s, ``w_out`` (3,)
     rad/s (world frame)."""
-    xi_t = np.empty(3)
-    _log_rel(R_cur, R_tar, xi_t)
-    nr = 0.0
-    nx = 0.0
-    d_via = 0.0
-    x_via = 0.0
-    for j in range(3):
-        d = r_tar[j] - r_cur[j]
-        nr += d * d
-        nx += xi_t[j] * xi_t[j]
-        d_via += via_rel[j] * via_rel[j]
-        x_via += via_rel[3 + j] * via_rel[3 + j]
-    nr = min(math.sqrt(nr) + law[DR_MAX], math.sqrt(d_via))
-    nx = min(math.sqrt(nx) + law[DXI_MAX], math.sqrt(x_via))
+    nr, nx = target_distances(r_cur, R_cur, r_tar, R_tar)
+    d_via = math.sqrt(via_rel[0] ** 2 + via_rel[1] ** 2 + via_rel[2] ** 2)
+    x_via = math.sqrt(via_rel[3] ** 2 + via_rel[4] ** 2 + via_rel[5] ** 2)
     p = np.empty(6)
     r_c = np.empty(3)
     R_c = np.empty((3, 3))
-    tmp = np.empty(3)
-    gp_mean_into(nr, law[XI_WEIGHT] * nx, X, alpha, kern, shared, p)
+    gp_mean_into(min(nr + law[DR_MAX], d_via), law[XI_WEIGHT] * min(nx + law[DXI_MAX], x_via),
+                 X, alpha, kern, shared, p)
     _cct_pose(p, 1.0, r_tar, R_tar, r_c, R_c)
     k = law[GAIN]
     for j in range(3):
         v_out[j] = k * (r_c[j] - r_cur[j])
-    _log_rel(R_cur, R_c, tmp)
-    for i in range(3):
-        w_out[i] = k * (R_cur[i, 0] * tmp[0] + R_cur[i, 1] * tmp[1] + R_cur[i, 2] * tmp[2])
+    angular_velocity_into(R_cur, R_c, k, w_out)
 
 
 def retrace_velocity_reference(law: ActivationLaw, r_cur, R_cur, r_tar, R_tar

@@ -23,5 +23,6 @@ Example::
 
 from .model import ConstraintAwareDS, CriticalRegion, PoseRollout
 from .obstacles import Capsule
+from .target_frame import TargetFrameDS
 
-__all__ = ["Capsule", "ConstraintAwareDS", "CriticalRegion", "PoseRollout"]
+__all__ = ["Capsule", "ConstraintAwareDS", "CriticalRegion", "PoseRollout", "TargetFrameDS"]

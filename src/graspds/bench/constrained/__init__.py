@@ -54,6 +54,7 @@ from typing import Any
 
 import numpy as np
 
+from ...constraints import TargetFrameDS
 from ..report import write_report
 from ..timing import per_call_us
 from .experiments import run_perturbed, run_reversed, run_table3, success_rate, draw_starts
@@ -63,23 +64,26 @@ REPORT_SEED = 2027
 """Default seed of the report runs (never used while choosing constants)."""
 DEVELOPMENT_SEEDS = (0, 1)
 """Seeds the constants were chosen on."""
-PERTURBED_METHODS = ("proposed",)
+PERTURBED_METHODS = ("proposed", "proposed-world-frame")
 """Methods run on the perturbed trials (each costs about as much as Table III)."""
 
 
-def step_timings(model, tps) -> dict[str, float]:
-    """Median one-state cost (us) of the proposed method's compiled step with its in-run
-    references: the same law in NumPy, scikit-learn's ``GaussianProcessRegressor.predict``
-    of the six GPs on one input (what a direct port would pay per step), and one
-    ``mj_step`` of the scene."""
+def step_timings(policy_model, tps) -> dict[str, float]:
+    """Median one-state cost (us) of the proposed method's step as the robot runs it
+    (``step_us_p50``: :class:`graspds.constraints.TargetFrameDS` around the compiled law)
+    and of the compiled law alone, with the in-run references: the same law in NumPy,
+    scikit-learn's ``GaussianProcessRegressor.predict`` of the six GPs on one input (what
+    a direct port would pay per step), and one ``mj_step`` of the scene."""
     import mujoco
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
+    model = policy_model.model if isinstance(policy_model, TargetFrameDS) else policy_model
     r_tar, R_tar = tps.target_pose()
-    r, R = model.via_pose(r_tar, R_tar)
+    r, R = policy_model.via_pose(r_tar, R_tar)
     r, R = np.ascontiguousarray(r), np.ascontiguousarray(R)
-    step = per_call_us(lambda: model.step_pose(r, R, r_tar, R_tar))
+    step = per_call_us(lambda: policy_model.step_pose(r, R, r_tar, R_tar))
+    law_us = per_call_us(lambda: model.step_pose(r, R, r_tar, R_tar))
     numpy_us = per_call_us(lambda: model.desired_velocity(r[None], R[None], r_tar, R_tar), calls=200)
     gps = []
     for d in range(6):
@@ -90,7 +94,7 @@ def step_timings(model, tps) -> dict[str, float]:
     sklearn_us = per_call_us(lambda: [gp.predict(x) for gp in gps], calls=50)
     m, d = tps.scene.model, tps.scene.data
     mj_us = per_call_us(lambda: mujoco.mj_step(m, d), calls=500)
-    return {"step_us_p50": step, "step_numpy_us": numpy_us, "step_vs_numpy": step / numpy_us,
+    return {"step_us_p50": step, "step_law_us": law_us, "step_numpy_us": numpy_us, "step_vs_numpy": step / numpy_us,
             "sklearn_gp_predict_us": sklearn_us, "step_vs_sklearn_gp_predict": step / sklearn_us,
             "mj_step_us": mj_us, "step_vs_mj_step": step / mj_us}
 

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ...constraints import TargetFrameDS
 from ...geometry import exp_so3
 from ...metrics import acceleration_smoothness
 from ...sim import ToolPathConfig, ToolPathScene, run_tool_path_trial
@@ -126,7 +127,8 @@ def run_reversed(method: FittedMethod, base: ToolPathConfig, n: int, rng: np.ran
         config = base if i == 0 else draw_unseen_config(rng, base)
         tps = ToolPathScene(config)
         target = tps.target_pose()
-        policies = {"eq7": ProposedPolicy(method.model, method.model.via_pose(*target), reverse=True),
+        paper = method.model.model if isinstance(method.model, TargetFrameDS) else method.model
+        policies = {"eq7": ProposedPolicy(paper, paper.via_pose(*target), reverse=True),
                     "retrace": RetracePolicy(method.model, target)}
         for kind, policy in policies.items():
             result = run_tool_path_trial(tps, policy, initial_pose=target, max_time=MAX_TIME, goal="entry")

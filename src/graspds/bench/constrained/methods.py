@@ -4,7 +4,10 @@ policies :func:`graspds.sim.run_tool_path_trial` drives.
 * ``proposed``: :class:`graspds.constraints.ConstraintAwareDS` on the full success and
   fail demonstrations (grasp included), with ``d_thrd`` and ``c_act`` chosen by its own
   leave-one-success-out cross-validation (:data:`PROPOSED`);
-* ``proposed-obstacles``: the same with its critical-region capsules as obstacles of
+* ``proposed`` runs in the target's frame (:class:`graspds.constraints.TargetFrameDS`:
+  the route turns with a turned target); ``proposed-world-frame`` is the same model with
+  Eq. (2)'s relative positions in {s} as the paper has them (the ablation);
+* ``proposed-obstacles``: ``proposed`` with its critical-region capsules as obstacles of
   the via-point branch (``avoid_regions=True``), the paper's best variant;
 * ``seds`` (relative ``[r, xi]``), ``lpvds-2d`` (relative ``[r_x, r_y]``, as the paper
   ran it), ``lpvds-3d`` (relative ``r``) and ``mt`` (relative ``[r, xi]``), each driven
@@ -28,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ...constraints import ConstraintAwareDS
+from ...constraints import ConstraintAwareDS, TargetFrameDS
 from ...data import ToolUseDemoSet, subsample
 from ...data.tool_use_demos import relative_demo_set
 from ...ds import LPVDS, SEDS, MeanTrajectoryDS, RelativePoseField
@@ -52,15 +55,16 @@ seed 0 (kinematic rollouts from the via point and 5 simulated trials each):
 SEDS_K_GRID = (2, 3, 4, 5)
 LPVDS_K_GRID = (2, 3, 4, 5)
 MT_GAIN_GRID = (1.0, 3.0, 10.0)
-METHODS = ("proposed", "proposed-obstacles", "proposed-paper", "seds", "lpvds-2d", "lpvds-3d", "mt")
+METHODS = ("proposed", "proposed-world-frame", "proposed-obstacles", "proposed-paper", "seds", "lpvds-2d", "lpvds-3d", "mt")
 BASELINE_SUBSAMPLE = 5
 """Baselines learn from every 5th sample (20 Hz) of the trimmed demonstrations."""
 
 
 class ProposedPolicy:
-    """The constraint-aware DS towards a fixed target (``reverse``: the reversed task)."""
+    """The constraint-aware DS (or its :class:`TargetFrameDS`) towards a fixed target
+    (``reverse``: the reversed task of Eq. (7))."""
 
-    def __init__(self, model: ConstraintAwareDS, target: tuple[np.ndarray, np.ndarray],
+    def __init__(self, model: ConstraintAwareDS | TargetFrameDS, target: tuple[np.ndarray, np.ndarray],
                  reverse: bool = False) -> None:
         self.model, self.reverse = model, reverse
         self.r_tar, self.R_tar = (np.ascontiguousarray(a, dtype=np.float64) for a in target)
@@ -76,7 +80,7 @@ class RetracePolicy:
     """The reversed task along the route (:meth:`ConstraintAwareDS.retrace_step_pose`),
     leaving the forward target towards the via point."""
 
-    def __init__(self, model: ConstraintAwareDS, target: tuple[np.ndarray, np.ndarray]) -> None:
+    def __init__(self, model: ConstraintAwareDS | TargetFrameDS, target: tuple[np.ndarray, np.ndarray]) -> None:
         self.model = model
         self.r_tar, self.R_tar = (np.ascontiguousarray(a, dtype=np.float64) for a in target)
 
@@ -131,13 +135,18 @@ def fit_methods(demos: ToolUseDemoSet, seed: int, methods: tuple[str, ...] = MET
     out: dict[str, FittedMethod] = {}
     proposed, fit_s = _timed(lambda: ConstraintAwareDS(**PROPOSED, random_state=seed).fit(demos))
     info = {"d_thrd": proposed.d_thrd_, "c_act": proposed.c_act_, "d_bound": proposed.d_bound_}
+    turning = TargetFrameDS(proposed)
     if "proposed" in methods:
-        out["proposed"] = FittedMethod("proposed", lambda tar: ProposedPolicy(proposed, tar), fit_s, proposed, info)
+        out["proposed"] = FittedMethod("proposed", lambda tar: ProposedPolicy(turning, tar), fit_s, turning, info)
+    if "proposed-world-frame" in methods:
+        out["proposed-world-frame"] = FittedMethod("proposed-world-frame", lambda tar: ProposedPolicy(proposed, tar),
+                                                   fit_s, proposed, info)
     if "proposed-obstacles" in methods:
         avoiding, s = _timed(lambda: ConstraintAwareDS(**{**PROPOSED, "avoid_regions": True},
                                                        random_state=seed).fit(demos))
+        avoiding_turning = TargetFrameDS(avoiding)
         out["proposed-obstacles"] = FittedMethod(
-            "proposed-obstacles", lambda tar: ProposedPolicy(avoiding, tar), s, avoiding,
+            "proposed-obstacles", lambda tar: ProposedPolicy(avoiding_turning, tar), s, avoiding_turning,
             {**info, "n_capsules": int(len(avoiding.capsules_))})
     if "proposed-paper" in methods:
         paper, s = _timed(lambda: ConstraintAwareDS(random_state=seed).fit(demos))

@@ -37,6 +37,7 @@ from .robots import (  # noqa: E402
 from .scene import Scene, build_scene  # noqa: E402
 from .joint_impedance import VariableImpedanceController, compliance_gain  # noqa: E402
 from .tool_path_monitor import JamThresholds  # noqa: E402
+from .plate_rack_scene import PlateRackConfig, PlateRackScene  # noqa: E402
 from .tool_path_scene import ToolPathConfig, ToolPathScene  # noqa: E402
 from .tool_path_teaching import (  # noqa: E402
     ScriptedToolPathPolicy,
@@ -59,6 +60,8 @@ __all__ = [
     "HandSpec",
     "JamThresholds",
     "Pitcher",
+    "PlateRackConfig",
+    "PlateRackScene",
     "RobotAssetsNotFound",
     "Scene",
     "SceneObject",

@@ -384,6 +384,13 @@ class BoltSlot(SceneObject):
     turn its heading with the path. Bolts stand every ``spacing`` m of centreline arc
     length on both offset curves. Sites ``"<name>/entry"`` and ``"<name>/exit"`` mark
     the path ends at ``site_height`` above the base.
+
+    ``lean`` (rad) tilts every bolt about the centreline's local tangent, its top towards
+    the left of the direction of travel (a plate rack's pins: the channel is then a
+    slanted slab that a plate enters only tilted by ``lean`` and moving down along the
+    bolts, :mod:`graspds.sim.plate_rack_scene`); ``gap`` is measured perpendicular to
+    the bolts, so the rows' bases stand ``(gap / 2 + bolt_radius) / cos(lean)`` m from
+    the centreline.
     """
 
     path: tuple[tuple[float, float], ...] = ((0.0, -0.15), (0.0, 0.0), (0.1, 0.12))
@@ -393,6 +400,7 @@ class BoltSlot(SceneObject):
     spacing: float = 0.035
     site_height: float = 0.06
     yaw: float = 0.0
+    lean: float = 0.0
     rgba: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
 
     def slot_path(self) -> SlotPath:
@@ -409,22 +417,37 @@ class BoltSlot(SceneObject):
         return np.asarray(xy, float) @ rot.T + np.asarray(self.position[:2], float)
 
     def bolt_positions(self) -> np.ndarray:
-        """Bolt axis positions (n, 2) in the slot frame (m)."""
+        """Bolt axis positions (n, 2) at the base, in the slot frame (m)."""
         path = self.slot_path()
-        offset = self.gap / 2 + self.bolt_radius
+        offset = (self.gap / 2 + self.bolt_radius) / np.cos(self.lean)
         return np.concatenate([path.offset(side * offset, self.spacing) for side in (-1, 1)])
+
+    def bolt_axes(self) -> np.ndarray:
+        """Unit bolt axes (n, 3), base to top, in the slot frame (same order as
+        :meth:`bolt_positions`): ``cos(lean)`` up and ``sin(lean)`` along the left
+        normal of the centreline's nearest tangent."""
+        path = self.slot_path()
+        base = self.bolt_positions()
+        normals = []
+        for p in base:
+            t = path.tangent(path.project(p)[0])
+            normals.append([-t[1], t[0]])
+        normals = np.asarray(normals)
+        return np.column_stack([np.sin(self.lean) * normals, np.full(len(base), np.cos(self.lean))])
 
     def build(self, spec: mujoco.MjSpec) -> None:
         _check_positive(self.name, gap=self.gap, bolt_radius=self.bolt_radius,
                         bolt_height=self.bolt_height, spacing=self.spacing)
         _check_thickness(f"{self.name} bolt", 2 * self.bolt_radius)
+        if not abs(self.lean) < np.deg2rad(60.0):
+            raise ParameterError(f"{self.name}: lean={self.lean!r} rad must be within +-60 deg")
         body = spec.worldbody.add_body(name=self.name, pos=list(self.position),
                                        quat=_yaw_quat(self.yaw))
         h = self.bolt_height / 2
-        for i, (x, y) in enumerate(self.bolt_positions()):
+        for i, ((x, y), axis) in enumerate(zip(self.bolt_positions(), self.bolt_axes())):
             body.add_geom(name=f"{self.name}/bolt{i}", group=VISIBLE_GROUP, type=_CYLINDER,
-                          rgba=list(self.rgba),
-                          size=[self.bolt_radius, h, 0], pos=[x, y, h])
+                          rgba=list(self.rgba), size=[self.bolt_radius, h, 0],
+                          fromto=[x, y, 0.0, *(np.array([x, y, 0.0]) + 2 * h * axis)])
         (x0, y0), (x1, y1) = self.path[0], self.path[-1]
         body.add_site(name=f"{self.name}/entry", pos=[x0, y0, self.site_height],
                       size=[0.006, 0, 0], group=3)

@@ -33,13 +33,13 @@ with the nominal grasp (:meth:`ToolPathScene.target_pose`); the via pose has the
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .objects import BoltSlot, ToolOnBoard
 from .scene import build_scene
-from .slot_path import curved_channel_path
+from .slot_path import SlotPath, curved_channel_path
 
 Pose = tuple[np.ndarray, np.ndarray]
 
@@ -112,16 +112,25 @@ class ToolPathConfig:
                         site_height=self.carry_height - self.tool.blade_half_size[2],
                         yaw=self.slot_yaw)
 
+    name = "tool_path"
+    """Task name (demo-set names, bench summaries)."""
+
     def board_tool(self) -> ToolOnBoard:
         """The tool on its board, placed by this configuration."""
-        t = self.tool
-        return ToolOnBoard(
-            t.name, position=(*self.board_position, self.board_top),
-            board_half_size=t.board_half_size, tool_offset=(*self.tool_offset, 0.0),
-            tool_yaw=self.tool_yaw, handle_radius=t.handle_radius,
-            handle_half_length=t.handle_half_length, blade_half_size=t.blade_half_size,
-            mass=t.mass, rgba=t.rgba, friction=t.friction, blade_hangs=t.blade_hangs,
-            rest_height=t.rest_height)
+        return place_tool(self.tool, self.board_position, self.board_top, self.tool_offset,
+                          self.tool_yaw)
+
+    def make_scene(self) -> "ToolPathScene":
+        """The compiled scene of this configuration."""
+        return ToolPathScene(self)
+
+
+def place_tool(tool: ToolOnBoard, board_position: tuple[float, float], board_top: float,
+               offset: tuple[float, float], yaw: float) -> ToolOnBoard:
+    """``tool`` on its board with the top centre at (``board_position``, ``board_top``)
+    (m, world), lying at ``offset`` (m, board frame) with heading ``yaw`` (rad)."""
+    return replace(tool, position=(*board_position, board_top), tool_offset=(*offset, 0.0),
+                   tool_yaw=yaw)
 
 
 def _yaw_matrix(yaw: float) -> np.ndarray:
@@ -131,6 +140,13 @@ def _yaw_matrix(yaw: float) -> np.ndarray:
 
 class ToolPathScene:
     """The compiled experiment scene and its task geometry.
+
+    The base of the tool-held tasks: the robot takes the tool from its board and
+    drives a point of it, the tip, along :attr:`path` from arc length ``-via_back``
+    (the via pose) to ``path.length`` (the target), with the tool's pose a function of
+    the arc length (:meth:`tool_pose_at`). Subclasses (:class:`~graspds.sim.
+    plate_rack_scene.PlateRackScene`) change the path and that function; the monitor,
+    the trial runner and the scripted teacher use only this interface.
 
     Parameters
     ----------
@@ -144,7 +160,7 @@ class ToolPathScene:
     slot : BoltSlot
     tool : ToolOnBoard
     path : SlotPath
-        The channel centreline (slot frame).
+        The tip's path: here the channel centreline (slot frame).
     tool_geoms, bolt_geoms : ndarray of int
         Geom ids of the tool and of the bolts.
     fin_length : float
@@ -155,7 +171,7 @@ class ToolPathScene:
         self.config = config
         self.slot = config.slot()
         self.tool = config.board_tool()
-        self.path = self.slot.slot_path()
+        self.path = self._tip_path()
         self.scene = build_scene("panda", "panda_gripper", objects=[self.tool, self.slot],
                                  timestep=config.timestep, target=self.tool.name)
         m = self.scene.model
@@ -163,12 +179,16 @@ class ToolPathScene:
         self.tool_geoms = np.array([g for g, n in enumerate(names)
                                     if n.startswith(f"{self.tool.name}/")], dtype=np.intp)
         self.bolt_geoms = np.array([g for g, n in enumerate(names)
-                                    if n.startswith("slot/bolt")], dtype=np.intp)
+                                    if n.startswith(f"{self.slot.name}/bolt")], dtype=np.intp)
         self.tool_body = self.scene.handles[self.tool.name].body
         self.tip_site = m.site(f"{self.tool.name}/tip").id
         self.fin_length = 2.0 * self.tool.blade_half_size[0]
         self._tip = self.tool.tip_offset()
         self._R_slot = _yaw_matrix(config.slot_yaw)
+
+    def _tip_path(self) -> SlotPath:
+        """The path of the tip (the channel centreline)."""
+        return self.slot.slot_path()
 
     # ---------------------------------------------------------------- live state
     def tool_pose(self) -> Pose:
@@ -250,6 +270,16 @@ class ToolPathScene:
         """Grasp-frame pose with the tip ``via_back`` m before the entry (nominal grasp)."""
         return self.ee_from_tool(*self.tool_pose_at(-self.config.via_back))
 
+    def off_path_tool_poses(self) -> tuple[Pose, Pose]:
+        """Start and end tool poses of the ``"off_path"`` fail demonstration: the fin
+        lifted 5 mm over the bolt tops at the via pose and above the exit (it cuts
+        across, leaving the channel)."""
+        over = self.config.bolt_height + 0.005 - (self.config.carry_height
+                                                  - 2 * self.tool.blade_half_size[2])
+        up = np.array([0.0, 0.0, over])
+        (p0, R0), (p1, R1) = self.tool_pose_at(-self.config.via_back), self.tool_pose_at(self.path.length)
+        return (p0 + up, R0), (p1 + up, R1)
+
     def clearances(self) -> dict[str, float]:
         """Clearances (m) and the jamming heading error (rad) of the fin in the channel
         (see the module docstring)."""
@@ -271,4 +301,4 @@ def tool_rotation_error(R_a: np.ndarray, R_b: np.ndarray) -> float:
     return float(np.arccos(np.clip(c, -1.0, 1.0)))
 
 
-__all__ = ["ToolPathConfig", "ToolPathScene", "tool_rotation_error"]
+__all__ = ["ToolPathConfig", "ToolPathScene", "place_tool", "tool_rotation_error"]

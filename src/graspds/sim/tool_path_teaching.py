@@ -44,6 +44,7 @@ from ..errors import ParameterError
 from ..geometry import exp_so3, matrix_to_quat
 from .kinematics import Kinematics, solve_ik
 from .pose_reference import PoseReference, cruise, line_segment
+from .plate_rack_scene import PlateRackConfig
 from .tool_path_monitor import JamThresholds, ToolPathMonitor
 from .tool_path_scene import Pose, ToolPathConfig, ToolPathScene
 from .tool_path_trial import FINGERS_CLOSED, TrialRunner
@@ -118,17 +119,14 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
     back = tps.config.via_back
     heading = error if kind == "wrong_heading" else 0.0
 
-    def ee_at(s: float, heading: float = 0.0, up: float = 0.0) -> Pose:
-        p_t, R_t = tps.tool_pose_at(s, heading)
-        p, R = tps.ee_from_tool(p_t, R_t, transform)
-        return p + np.array([0.0, 0.0, up]), R
+    def ee_at(s: float, heading: float = 0.0) -> Pose:
+        return tps.ee_from_tool(*tps.tool_pose_at(s, heading), transform)
 
     via = ee_at(-back, heading)
     length = tps.path.length
-    if kind == "off_path":  # the fin passes over the bolts: it leaves the channel
-        over = tps.config.bolt_height + 0.005 - (tps.config.carry_height
-                                                 - 2 * tps.tool.blade_half_size[2])
-        via = ee_at(-back, up=over)
+    if kind == "off_path":  # the scene's way of leaving the constraint
+        off_start, off_end = (tps.ee_from_tool(p, R, transform) for p, R in tps.off_path_tool_poses())
+        via = off_start
     segments = []
     if carry:
         high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]), via[1])
@@ -138,9 +136,8 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         segments.append((line_segment(start, via), _duration(start[0], via[0], _SPEED, 1.0),
                          "to_via"))
     if kind == "off_path":
-        exit_over = ee_at(length, up=over)
-        segments.append((line_segment(via, exit_over),
-                         _duration(via[0], exit_over[0], path_speed), "cut", cruise(0.15)))
+        segments.append((line_segment(via, off_end),
+                         _duration(via[0], off_end[0], path_speed), "cut", cruise(0.15)))
         return PoseReference(segments)
 
     def along(s0: float, s1: float, h0: float, h1: float):
@@ -273,7 +270,7 @@ def _orthonormal(R: np.ndarray) -> np.ndarray:
 
 def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
                            path: str | Path | None = None,
-                           config: ToolPathConfig = ToolPathConfig(),
+                           config: ToolPathConfig | PlateRackConfig = ToolPathConfig(),
                            tracker: TrackerModel = TrackerModel()) -> ToolUseDemoSet:
     """Record ``n_success`` correct and ``n_fail`` fail demonstrations (module docstring).
 
@@ -289,7 +286,8 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     n_success, n_fail : int
     path : str or Path, optional
         Where to save the set (:func:`graspds.data.save_tool_use_demos`).
-    config : ToolPathConfig
+    config : ToolPathConfig or PlateRackConfig
+        The task (the bolt channel or the plate rack).
     tracker : TrackerModel
 
     Returns
@@ -299,7 +297,7 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     if n_success < 0 or n_fail < 0 or n_success + n_fail == 0:
         raise ParameterError("n_success and n_fail must be >= 0 and not both 0")
     rng = np.random.default_rng(seed)
-    tps = ToolPathScene(config)
+    tps = config.make_scene()
     demos: list[ToolUseDemo] = []
     tries = 0
     while sum(d.success for d in demos) < n_success:
@@ -316,7 +314,7 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
         demo, verdict = record_demonstration(tps, rng, kind=kinds[k % 3], tracker=tracker,
                                              name=f"fail_{k}_{kinds[k % 3]}")
         demos.append(demo)
-    out = ToolUseDemoSet(demos, name=f"tool_path_seed{seed}")
+    out = ToolUseDemoSet(demos, name=f"{config.name}_seed{seed}")
     if path is not None:
         save_tool_use_demos(out, path)
     return out

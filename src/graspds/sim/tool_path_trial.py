@@ -44,6 +44,7 @@ from .grasp import fingers_touching
 from .joint_impedance import VariableImpedanceController
 from .perturbations import PushEndEffector
 from .pose_reference import PoseReference, line_segment
+from .plate_rack_scene import PlateRackConfig
 from .tool_path_monitor import JamThresholds, ToolPathMonitor
 from .tool_path_scene import Pose, ToolPathConfig, ToolPathScene
 
@@ -248,7 +249,7 @@ def _resolve_q(tps: ToolPathScene, initial_q, initial_pose) -> np.ndarray | None
 
 
 def run_tool_path_trial(
-    scene: ToolPathScene | ToolPathConfig,
+    scene: ToolPathScene | ToolPathConfig | PlateRackConfig,
     policy: ToolPathPolicy,
     *,
     start: str = "holding",
@@ -270,7 +271,7 @@ def run_tool_path_trial(
 
     Parameters
     ----------
-    scene : ToolPathScene or ToolPathConfig
+    scene : ToolPathScene (or a subclass) or ToolPathConfig or PlateRackConfig
         A built scene (reset here) or the configuration to build one.
     policy : ToolPathPolicy
     start : {"holding", "grasp"}
@@ -305,7 +306,7 @@ def run_tool_path_trial(
                              "(PushEndEffector(time, impulse=..., duration=...))")
     if start == "grasp" and not hasattr(policy, "grasp_pose"):
         raise ParameterError("start='grasp' needs a policy with grasp_pose() -> (r, R)")
-    tps = scene if isinstance(scene, ToolPathScene) else ToolPathScene(scene)
+    tps = scene if isinstance(scene, ToolPathScene) else scene.make_scene()
     wall0 = _time.perf_counter()
     q0 = _resolve_q(tps, initial_q, initial_pose)
     if q0 is None:

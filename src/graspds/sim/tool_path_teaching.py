@@ -95,7 +95,8 @@ def grasp_reference(tps: ToolPathScene, start: Pose, grasp: Pose) -> PoseReferen
 
 def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
                    kind: str = "correct", error: float = 0.0,
-                   path_speed: float = _PATH_SPEED, carry: bool = True) -> PoseReference:
+                   path_speed: float = _PATH_SPEED, carry: bool = True,
+                   carry_shift: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> PoseReference:
     """Carry from ``start`` to the via pose and push the fin along the channel.
 
     Parameters
@@ -113,6 +114,9 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         Mean tip speed along the channel (m/s).
     carry : bool
         Pass ``CARRY_HEIGHT`` above the via pose first (a start far from the channel).
+    carry_shift : (float, float, float)
+        Shift (m, world) of that carry waypoint: a demonstrator's free motion that
+        differs from one demonstration to the next.
     """
     if kind not in ("correct",) + FAIL_KINDS:
         raise ParameterError(f"kind={kind!r} is unknown; choose 'correct' or one of {FAIL_KINDS}")
@@ -129,7 +133,7 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         via = off_start
     segments = []
     if carry:
-        high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]), via[1])
+        high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]) + np.asarray(carry_shift, float), via[1])
         segments += [(line_segment(start, high), _duration(start[0], high[0], _SPEED, 1.5),
                       "carry"), (line_segment(high, via), 1.2, "lower")]
     elif np.linalg.norm(start[0] - via[0]) > 0.005:
@@ -202,9 +206,12 @@ def _start_pose(tps: ToolPathScene, rng: np.random.Generator) -> Pose:
 def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: str = "correct",
                          tracker: TrackerModel = TrackerModel(), name: str = "demo",
                          thresholds: JamThresholds = JamThresholds(),
-                         record_rate: float = 100.0) -> tuple[ToolUseDemo, str]:
+                         record_rate: float = 100.0, carry_spread: float = 0.0
+                         ) -> tuple[ToolUseDemo, str]:
     """Record one demonstration (module docstring); returns it and the monitor's
-    verdict (``"success"``, a jam reason, or ``"incomplete"``)."""
+    verdict (``"success"``, a jam reason, or ``"incomplete"``). ``carry_spread`` (m):
+    the carry waypoint moves by a uniform draw within +-``carry_spread`` in x and y and
+    [-carry_spread / 2, carry_spread] in z (0: the same carry in every demonstration)."""
     s = tps.scene
     kin = Kinematics(s)
     start = _start_pose(tps, rng)
@@ -230,7 +237,11 @@ def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: 
     error = 0.0
     if kind == "wrong_heading":
         error = rng.choice([-1.0, 1.0]) * np.deg2rad(rng.uniform(20.0, 30.0))
-    ref2 = path_reference(tps, (p_ee, R_ee), transform, kind=kind, error=error)
+    shift = (0.0, 0.0, 0.0)
+    if carry_spread > 0:
+        shift = rng.uniform([-carry_spread, -carry_spread, -carry_spread / 2],
+                            [carry_spread, carry_spread, carry_spread])
+    ref2 = path_reference(tps, (p_ee, R_ee), transform, kind=kind, error=error, carry_shift=shift)
     monitor = ToolPathMonitor(tps, thresholds)
     verdict, t = "incomplete", 0.0
     while t < ref2.duration + 1.0:
@@ -271,7 +282,8 @@ def _orthonormal(R: np.ndarray) -> np.ndarray:
 def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
                            path: str | Path | None = None,
                            config: ToolPathConfig | PlateRackConfig = ToolPathConfig(),
-                           tracker: TrackerModel = TrackerModel()) -> ToolUseDemoSet:
+                           tracker: TrackerModel = TrackerModel(),
+                           carry_spread: float = 0.0) -> ToolUseDemoSet:
     """Record ``n_success`` correct and ``n_fail`` fail demonstrations (module docstring).
 
     Fail kinds alternate ``wrong_heading``, ``wrong_heading``, ``off_path``, ... . Each
@@ -289,6 +301,12 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     config : ToolPathConfig or PlateRackConfig
         The task (the bolt channel or the plate rack).
     tracker : TrackerModel
+    carry_spread : float
+        Spread (m) of the carry from the grasp to above the via pose
+        (:func:`record_demonstration`). With 0 every demonstration carries the same way;
+        for a task whose tool turns only about the grasped handle (the plate rack) the
+        carries then coincide in the relative state and Eq. (4) marks the whole carry
+        critical, putting the via point at the grasp.
 
     Returns
     -------
@@ -305,13 +323,14 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
         if tries > 2 * n_success:
             raise ParameterError(f"only {sum(d.success for d in demos)} of {tries - 1} correct "
                                  "demonstrations succeeded; check the scene configuration")
-        demo, _ = record_demonstration(tps, rng, tracker=tracker,
+        demo, _ = record_demonstration(tps, rng, tracker=tracker, carry_spread=carry_spread,
                                        name=f"success_{sum(d.success for d in demos)}")
         if demo.success:
             demos.append(demo)
     kinds = [FAIL_KINDS[0], FAIL_KINDS[0], FAIL_KINDS[1]]
     for k in range(n_fail):
         demo, verdict = record_demonstration(tps, rng, kind=kinds[k % 3], tracker=tracker,
+                                             carry_spread=carry_spread,
                                              name=f"fail_{k}_{kinds[k % 3]}")
         demos.append(demo)
     out = ToolUseDemoSet(demos, name=f"{config.name}_seed{seed}")

@@ -364,19 +364,23 @@ def bench_constrained(
     trials: Annotated[int, typer.Option(help="Table III trials per method.")] = 20,
     perturbed: Annotated[int, typer.Option(help="Perturbed trials with unseen targets (proposed method).")] = 100,
     reversed_trials: Annotated[int, typer.Option("--reversed", help="Reversed-task trials.")] = 10,
-    quick: Annotated[bool, typer.Option(help="3 + 1 demos, 2 trials per method, 2 perturbed, 1 reversed.")] = False,
+    second_trials: Annotated[int, typer.Option("--second", help="Second-task (plate rack) trials per method.")] = 10,
+    quick: Annotated[bool, typer.Option(help="3 + 1 demos, 2 trials per method, 2 perturbed, 1 reversed, "
+                                             "1 second-task.")] = False,
 ) -> None:
-    """Constraint-aware DS against SEDS, LPV-DS and MT on the simulated bolt channel (Table III)."""
+    """Constraint-aware DS against SEDS, LPV-DS and MT on the simulated bolt channel (Table III),
+    and the proposed method against MT on a plate rack (the second task)."""
     from .bench import constrained
 
-    for name, value in (("--trials", trials), ("--perturbed", perturbed + 1), ("--reversed", reversed_trials + 1)):
+    for name, value in (("--trials", trials), ("--perturbed", perturbed + 1), ("--reversed", reversed_trials + 1),
+                        ("--second", second_trials + 1)):
         if value < 1:
             raise typer.BadParameter(f"{name}: give at least {1 if name == '--trials' else 0}")
     if quick:
-        trials, perturbed, reversed_trials = 2, 2, 1
+        trials, perturbed, reversed_trials, second_trials = 2, 2, 1, 1
     with console.status("constrained bench: demonstrations, fits, simulated trials..."):
         report = constrained.run(json_path, plots, seed=seed, trials=trials, perturbed=perturbed,
-                                 reversed_trials=reversed_trials, quick=quick)
+                                 reversed_trials=reversed_trials, second_trials=second_trials, quick=quick)
     _print_summary(report, json_path)
 
 

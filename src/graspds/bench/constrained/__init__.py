@@ -22,6 +22,11 @@ the simulated bolt-channel task (constraint paper, seed 001, Sec. III, Table III
 5. **Reversed**: leave the channel through its entry from the target, with Eq. (7) as
    written (``success_reversed``) and with the route run backwards
    (``success_retrace``, :mod:`graspds.constraints.retrace`).
+6. **Second task** (Sec. III-C): a plate lowered into a rack with leaning pins
+   (:class:`graspds.sim.PlateRackConfig`), its own 6 + 3 demonstrations recorded the same
+   way (``second_task_demos.npz``), the proposed method and MT on ``K`` (default 10)
+   trials from its estimated via point and random starts around it
+   (``success_second_task_proposed``, ``success_second_task_mt``).
 
 Execution is the paper's: task twist -> Jacobian inverse -> integrated joint targets ->
 variable-impedance joint PD (Eqs. (15)-(16)), real gravity, joint limits and contact
@@ -57,7 +62,8 @@ import numpy as np
 from ...constraints import TargetFrameDS
 from ..report import write_report
 from ..timing import per_call_us
-from .experiments import run_perturbed, run_reversed, run_table3, success_rate, draw_starts
+from .experiments import (SECOND_TASK_METHODS, draw_starts, run_perturbed, run_reversed, run_second_task,
+                          run_table3, success_rate)
 from .methods import METHODS, fit_methods
 
 REPORT_SEED = 2027
@@ -101,15 +107,17 @@ def step_timings(policy_model, tps) -> dict[str, float]:
 
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None, *,
         seed: int = REPORT_SEED, trials: int = 20, perturbed: int = 100, reversed_trials: int = 10,
-        quick: bool = False, methods: tuple[str, ...] = METHODS) -> dict[str, Any]:
-    """Run the suite (module docstring) and write the report; ``quick``: 3 + 1 demos."""
+        second_trials: int = 10, quick: bool = False, methods: tuple[str, ...] = METHODS) -> dict[str, Any]:
+    """Run the suite (module docstring) and write the report; ``quick``: 3 + 1 demos
+    (for both tasks)."""
     from ...data import load_tool_use_demos
-    from ...sim import ToolPathConfig, ToolPathScene, record_tool_path_demos
+    from ...sim import PlateRackConfig, ToolPathConfig, ToolPathScene, record_tool_path_demos
 
     plots = Path(plots_dir) if plots_dir is not None else None
     out = plots if plots is not None else Path(json_path).parent
     out.mkdir(parents=True, exist_ok=True)
-    r_demo, r_start, r_pert, r_rev = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4))
+    r_demo, r_start, r_pert, r_rev, r_second = (np.random.default_rng(s)
+                                                for s in np.random.SeedSequence(seed).spawn(5))
     config = ToolPathConfig()
     t0 = time.perf_counter()
     n_success, n_fail = (3, 1) if quick else (6, 3)
@@ -159,12 +167,32 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
             summary[f"success_{key}"] = ok
             summary[f"success_rate_{key}"] = ok / n
     summary["n_trials_table3"] = trials
+    second = None
+    if second_trials > 0:
+        second_config = PlateRackConfig()
+        second = run_second_task(second_config, out / "second_task_demos.npz", seed, int(r_second.integers(2**31)),
+                                 r_second, second_trials, n_success, n_fail,
+                                 tuple(m for m in SECOND_TASK_METHODS if m in methods))
+        rows += second.rows
+        summary["second_task"] = second_config.name
+        summary["record_second_task_demos_s"] = second.record_s
+        summary["n_trials_second_task"] = second_trials
+        for name, method in second.methods.items():
+            key = name.replace("-", "_")
+            ok, n = success_rate(second.rows, method=name)
+            summary[f"success_second_task_{key}"] = ok
+            summary[f"success_rate_second_task_{key}"] = ok / n
+            summary[f"fit_s_second_task_{key}"] = method.fit_s
+        summary.update({f"second_task_{k}": v for k, v in second.scene.clearances().items()})
     if plots is not None:
-        from .plots import plot_table3, save_tool_path_figure
+        from .plots import plot_plate_rack_trials, plot_table3, save_tool_path_figure
 
         save_tool_path_figure(config, demos, plots / "constrained_demos.png",
                               f"{len(demos.successes)} success + {len(demos.failures)} fail demos, seed {seed}")
         plot_table3(tps, results, proposed.model, plots / "constrained_table3.png")
+        if second is not None:
+            plot_plate_rack_trials(second.scene, second.results, second.methods["proposed"].model,
+                                   plots / "constrained_second_task.png")
     return write_report("constrained", rows, summary, json_path)
 
 

@@ -1,10 +1,12 @@
 """The trials of ``graspds bench constrained``: Table III, the perturbed trials with
-unseen targets, and the reversed task (constants in the package docstring)."""
+unseen targets, the reversed task and the second everyday task (constants in the
+package docstring)."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -12,9 +14,10 @@ import numpy as np
 from ...constraints import TargetFrameDS
 from ...geometry import exp_so3
 from ...metrics import acceleration_smoothness
-from ...sim import ToolPathConfig, ToolPathScene, run_tool_path_trial
+from ...data import load_tool_use_demos
+from ...sim import PlateRackConfig, ToolPathConfig, ToolPathScene, record_tool_path_demos, run_tool_path_trial
 from ...sim.perturbations import PushEndEffector
-from .methods import FittedMethod, ProposedPolicy, RetracePolicy
+from .methods import FittedMethod, ProposedPolicy, RetracePolicy, fit_methods
 
 START_POSITION_SD = 0.02
 """Standard deviation (m, per axis) of the random initial positions around the via point."""
@@ -139,12 +142,61 @@ def run_reversed(method: FittedMethod, base: ToolPathConfig, n: int, rng: np.ran
     return rows, results
 
 
+SECOND_TASK_METHODS = ("proposed", "mt")
+"""Methods run on the second task: the proposed method and MT, the best baseline on the
+bolt channel."""
+SECOND_TASK_CARRY_SPREAD = 0.05
+"""Spread (m) of the demonstrator's carry in the second task's demonstrations
+(:func:`graspds.sim.record_tool_path_demos`): the plate turns only about the grasped
+rim, so identical carries would coincide in the relative state and make the whole carry
+critical (set before any learned method ran on the task)."""
+
+
+@dataclass
+class SecondTask:
+    """What :func:`run_second_task` measured and drew on."""
+
+    rows: list[dict]
+    results: dict[str, list]
+    methods: dict[str, FittedMethod]
+    scene: ToolPathScene
+    record_s: float
+
+
+def run_second_task(config: PlateRackConfig, demo_path, seed: int, demo_seed: int,
+                    rng: np.random.Generator, n: int, n_success: int = 6, n_fail: int = 3,
+                    methods: tuple[str, ...] = SECOND_TASK_METHODS) -> SecondTask:
+    """The second everyday task (seed 001, Sec. III-C): record ``n_success`` +
+    ``n_fail`` demonstrations of the plate rack by the same scripted teaching
+    (``demo_seed``), save them to ``demo_path`` and read them back, fit ``methods``
+    (fitting seed ``seed``) and run ``n`` trials each from the same starts: the proposed
+    method's estimated via point, then random poses around it (:func:`draw_starts`).
+    Rows have ``experiment="second_task"`` and the task's name."""
+    t0 = time.perf_counter()
+    record_tool_path_demos(demo_seed, n_success=n_success, n_fail=n_fail, path=demo_path, config=config,
+                           carry_spread=SECOND_TASK_CARRY_SPREAD)
+    record_s = time.perf_counter() - t0
+    demos = load_tool_use_demos(demo_path)
+    fitted = fit_methods(demos, seed, methods)
+    tps = config.make_scene()
+    target = tps.target_pose()
+    starts = draw_starts(rng, fitted["proposed"].model.via_pose(*target), n)
+    rows, results = [], {}
+    for name, method in fitted.items():
+        results[name] = []
+        for i, start in enumerate(starts):
+            result = run_tool_path_trial(tps, method.policy(target), initial_pose=start, max_time=MAX_TIME)
+            rows.append(trial_row(result, experiment="second_task", task=config.name, method=name, trial=i))
+            results[name].append(result)
+    return SecondTask(rows, results, fitted, tps, record_s)
+
+
 def success_rate(rows: Sequence[dict], **match: Any) -> tuple[int, int]:
     """(successes, trials) among the rows matching ``match``."""
     chosen = [r for r in rows if all(r.get(k) == v for k, v in match.items())]
     return sum(r["success"] for r in chosen), len(chosen)
 
 
-__all__ = ["MAX_TIME", "REVERSALS", "PUSH_DURATION", "PUSH_FORCE", "PUSH_WINDOW", "START_POSITION_SD", "START_YAW_SD",
+__all__ = ["MAX_TIME", "REVERSALS", "SECOND_TASK_CARRY_SPREAD", "SECOND_TASK_METHODS", "SecondTask", "PUSH_DURATION", "PUSH_FORCE", "PUSH_WINDOW", "START_POSITION_SD", "START_YAW_SD",
            "TARGET_SHIFT", "TARGET_YAW", "draw_push", "draw_starts", "draw_unseen_config", "run_perturbed",
-           "run_reversed", "run_table3", "success_rate", "trial_row"]
+           "run_reversed", "run_second_task", "run_table3", "success_rate", "trial_row"]

@@ -1,6 +1,7 @@
 """Top view of the bolt-channel task (constraint paper, Fig. 5/6 style): the bolts, the
 channel centreline, the tool's board and the recorded grasp-frame and tool paths of
-successful and fail demonstrations (or of trials)."""
+successful and fail demonstrations (or of trials); side and top views of the plate-rack
+trials (the second task)."""
 
 from __future__ import annotations
 
@@ -120,4 +121,67 @@ def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path,
     return path
 
 
-__all__ = ["draw_tool_path_scene", "plot_table3", "save_tool_path_figure", "tool_path_figure"]
+def plot_plate_rack_trials(tps, results: dict, model, path: str | Path,
+                           title: str = "second task (plate rack): plate-tip paths from the same starts") -> Path:
+    """Per method (one row): the side view in the rack's cross-section plane (rack y
+    across the rows, z up; the pins of each row project onto one slanted segment) and
+    the top view (world x, y; pin bases as circles, tops as dots), with every trial's
+    plate-tip path (green: success, red: jam or timeout), its start (dot), the tip's
+    path of the task (dotted) and, on the proposed method's side view, the CCT of the
+    grasp frame shifted onto the tip (the positional band ``model.critical_region``)."""
+    path = Path(path)
+    names = list(results)
+    fig, axes = plt.subplots(len(names), 2, figsize=(10.0, 4.6 * len(names)), squeeze=False)
+    R, o = tps._R_slot, np.array([*tps.config.slot_position, 0.0])
+    slot = tps.slot
+    base = np.column_stack([slot.bolt_positions(), np.zeros(len(slot.bolt_positions()))])
+    tops = base + slot.bolt_height * slot.bolt_axes()
+    line = tps.path.point(np.linspace(-tps.config.via_back, tps.path.length, 50))
+    r_tar, R_tar = tps.target_pose()
+    cct = model.critical_region(r_tar, R_tar).positions + (tps.tip_at(tps.path.length) - r_tar)
+    cct_local = (cct - o) @ R
+    world_base, world_tops = base @ R.T + o, tops @ R.T + o
+    for row, name in zip(axes, names):
+        side, top = row
+        for b, t in zip(base, tops):
+            side.plot([b[1], t[1]], [b[2], t[2]], "-", color="0.45", lw=2.5, alpha=0.25)
+        side.plot(line[:, 0], line[:, 1], ":", color="0.2", lw=1, label="tip path (task)")
+        side.plot(*line[-1], "*", color="k", ms=9, label="target")
+        if name.startswith("proposed"):
+            side.plot(cct_local[:, 1], cct_local[:, 2], "-", color="tab:purple", lw=0.8, label="CCT (at the tip)")
+        for b, t in zip(world_base, world_tops):
+            top.add_patch(plt.Circle(b[:2], slot.bolt_radius, color="0.45", zorder=2))
+            top.plot(*t[:2], ".", color="0.3", ms=3)
+        tip_world = tps.tip_at(tps.path.length)
+        top.plot(*tip_world[:2], "*", color="k", ms=9)
+        ok = 0
+        for res in results[name]:
+            if len(res.time) == 0:
+                continue
+            colour = "tab:green" if res.success else "tab:red"
+            ok += res.success
+            local = (res.tip_position - o) @ R
+            side.plot(local[:, 1], local[:, 2], "-", color=colour, lw=0.8, alpha=0.8)
+            side.plot(local[0, 1], local[0, 2], ".", color=colour, ms=4)
+            top.plot(res.tip_position[:, 0], res.tip_position[:, 1], "-", color=colour, lw=0.8, alpha=0.8)
+            top.plot(*res.tip_position[0, :2], ".", color=colour, ms=4)
+        side.set_title(f"{name}: {ok}/{len(results[name])} succeed (side view)")
+        side.set_xlabel("across the rows: rack y (m)")
+        side.set_ylabel("z (m)")
+        top.set_title(f"{name}: top view")
+        top.set_xlabel("x (m)")
+        top.set_ylabel("y (m)")
+        for ax in row:
+            ax.set_aspect("equal")
+            ax.grid(alpha=0.3)
+        side.legend(fontsize=7, loc="lower left")
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["draw_tool_path_scene", "plot_plate_rack_trials", "plot_table3", "save_tool_path_figure",
+           "tool_path_figure"]

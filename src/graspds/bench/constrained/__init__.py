@@ -170,11 +170,13 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     second = None
     if second_trials > 0:
         second_config = PlateRackConfig()
-        second = run_second_task(second_config, out / "second_task_demos.npz", seed, int(r_second.integers(2**31)),
+        second_demo_seed = int(r_second.integers(2**31))
+        second = run_second_task(second_config, out / "second_task_demos.npz", seed, second_demo_seed,
                                  r_second, second_trials, n_success, n_fail,
                                  tuple(m for m in SECOND_TASK_METHODS if m in methods))
         rows += second.rows
         summary["second_task"] = second_config.name
+        summary["second_task_demo_seed"] = second_demo_seed
         summary["record_second_task_demos_s"] = second.record_s
         summary["n_trials_second_task"] = second_trials
         for name, method in second.methods.items():

@@ -1,4 +1,6 @@
-"""Jam and success detection of the bolt-channel task (constraint paper, Sec. III-B).
+"""Jam and success detection of the bolt-channel task (constraint paper, Sec. III-B) and
+of any task scene with its interface (the plate rack, :mod:`graspds.sim.plate_rack_scene`,
+where the "exit" is the plate's target depth in the rack).
 
 Checked once per control period while the policy drives the held tool:
 

@@ -1,4 +1,4 @@
-"""Scripted kinesthetic teaching of the bolt-channel task (constraint paper, Sec. III-B).
+"""Scripted kinesthetic teaching of the tool-held tasks (constraint paper, Sec. III-B, III-C).
 
 The paper's demonstrations were made by guiding the robot by hand: approach the tool,
 grasp the handle, carry the tool to the channel and push its fin along the channel with
@@ -19,8 +19,14 @@ One demonstration:
 
 Fail demonstrations break the constraint near the constraint region (footnote 4 of the
 paper): ``"wrong_heading"`` holds the tool 20-30 deg off the path from the via pose on
-(it jams on the entry bolts), ``"off_path"`` lifts the fin over the bolts at
-the entry and cuts straight to above the exit. A demonstration ends at the monitor's
+(it jams on the entry bolts), ``"off_path"`` runs between the two tool poses of the
+scene's :meth:`~graspds.sim.tool_path_scene.ToolPathScene.off_path_tool_poses` (the
+channel: lifts the fin over the bolts at the entry and cuts straight to above the exit).
+
+The same teacher records the plate rack (:class:`~graspds.sim.plate_rack_scene.
+PlateRackConfig`, the second task): there the path is the descent along the leaning
+pins, ``"wrong_heading"`` is a plate tilted 20-30 deg off the pins' lean and
+``"off_path"`` the right tilt lowered straight down instead of along the pins. A demonstration ends at the monitor's
 verdict (:mod:`graspds.sim.tool_path_monitor`) or at the end of the reference; its label
 is that verdict (success only if the tip reached the exit without a jam). A fail
 demonstration is kept from the via pose on, holding the tool: it shows the failure near

@@ -24,7 +24,7 @@ def test_pins_lean_by_the_configured_angle_and_keep_the_gap_perpendicular_to_the
     assert prs.bolt_geoms.size == 2 * 7 and prs.tool_geoms.size == 2
     lean = prs.config.lean
     for g in prs.bolt_geoms:
-        axis = prs._R_slot.T @ d.geom_xmat[g].reshape(3, 3)[:, 2]
+        axis = prs.rack_rotation.T @ d.geom_xmat[g].reshape(3, 3)[:, 2]
         assert abs(axis @ prs.pin_axis) == pytest.approx(1.0, abs=1e-9)
     across = prs.slot.bolt_positions()[:, 1]
     half = (prs.config.gap / 2 + prs.config.bolt_radius) / np.cos(lean)
@@ -50,13 +50,13 @@ def test_task_poses_are_reachable_and_the_tip_descends_along_the_pins(prs):
     for p, R in (prs.grasp_pose(), prs.via_pose(), prs.target_pose()):
         assert solve_ik(kin, p, matrix_to_quat(R)).success
     entry, target = prs.tip_at(0.0), prs.tip_at(prs.path.length)
-    step = prs._R_slot.T @ (entry - target)
+    step = prs.rack_rotation.T @ (entry - target)
     assert step / np.linalg.norm(step) == pytest.approx(prs.pin_axis, abs=1e-9)
     assert np.linalg.norm(step) == pytest.approx(prs.config.depth)
     # the plate is tilted by the lean about the rows' direction
     _, R_t = prs.tool_pose_at(prs.path.length)
-    assert (prs._R_slot.T @ R_t)[:, 2] == pytest.approx(prs.pin_axis, abs=1e-9)
-    assert (prs._R_slot.T @ R_t)[:, 0] == pytest.approx([1.0, 0.0, 0.0], abs=1e-9)
+    assert (prs.rack_rotation.T @ R_t)[:, 2] == pytest.approx(prs.pin_axis, abs=1e-9)
+    assert (prs.rack_rotation.T @ R_t)[:, 0] == pytest.approx([1.0, 0.0, 0.0], abs=1e-9)
     with pytest.raises(ParameterError, match="lean"):
         PlateRackScene(PlateRackConfig(lean=np.deg2rad(70.0)))
 

@@ -39,9 +39,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..geometry import exp_so3
 from .objects import BoltSlot, ToolOnBoard
 from .slot_path import SlotPath
-from .tool_path_scene import Pose, ToolPathScene, _yaw_matrix, place_tool
+from .tool_path_scene import Pose, ToolPathScene, place_tool
 
 
 def _roll_matrix(angle: float) -> np.ndarray:
@@ -141,6 +142,8 @@ class PlateRackScene(ToolPathScene):
         The tip's path in the rack's cross-section plane, (rack y, rack z) in m.
     pin_axis : ndarray (3,)
         Unit pin axis (base to top) in the rack frame.
+    rack_rotation, rack_origin : ndarray (3, 3), ndarray (3,)
+        The rack frame in the world: world = ``rack_rotation @ local + rack_origin``.
     Others as :class:`~graspds.sim.tool_path_scene.ToolPathScene` (``slot`` is the
     rack, ``bolt_geoms`` its pins, ``tool`` the plate, ``fin_length`` the plate's
     length).
@@ -149,6 +152,8 @@ class PlateRackScene(ToolPathScene):
     def __init__(self, config: PlateRackConfig = PlateRackConfig()) -> None:
         lean = config.lean
         self.pin_axis = np.array([0.0, np.sin(lean), np.cos(lean)])
+        self.rack_rotation = exp_so3(np.array([0.0, 0.0, config.slot_yaw]))
+        self.rack_origin = np.array([*config.slot_position, 0.0])
         super().__init__(config)
 
     def _tip_path(self) -> SlotPath:
@@ -160,13 +165,13 @@ class PlateRackScene(ToolPathScene):
 
     def _to_world(self, local: np.ndarray) -> np.ndarray:
         """Rack-frame point (3,) to world (m)."""
-        return self._R_slot @ local + np.array([*self.config.slot_position, 0.0])
+        return self.rack_rotation @ local + self.rack_origin
 
     def tip_progress(self) -> tuple[float, float]:
         """(depth of the plate's bottom edge below the pin tops along the pins, distance
         of the tip from the slot's mid-line in the cross-section plane) (m), from the
         tip's position."""
-        local = self._R_slot.T @ (self.tip_position() - np.array([*self.config.slot_position, 0.0]))
+        local = self.rack_rotation.T @ (self.tip_position() - self.rack_origin)
         return self.path.project(local[1:])
 
     def tool_pose_at(self, s: float, heading_offset: float = 0.0,
@@ -180,7 +185,7 @@ class PlateRackScene(ToolPathScene):
         if lateral:
             t = self.path.tangent(s)
             tip_yz = tip_yz + lateral * np.array([-t[1], t[0]])
-        R_tool = self._R_slot @ _roll_matrix(-(self.config.lean + heading_offset))
+        R_tool = self.rack_rotation @ _roll_matrix(-(self.config.lean + heading_offset))
         tip = self._to_world(np.array([self.config.tip_along, *tip_yz]))
         return tip - R_tool @ self._tip, R_tool
 

@@ -132,7 +132,7 @@ def plot_plate_rack_trials(tps, results: dict, model, path: str | Path,
     path = Path(path)
     names = list(results)
     fig, axes = plt.subplots(len(names), 2, figsize=(10.0, 4.6 * len(names)), squeeze=False)
-    R, o = tps._R_slot, np.array([*tps.config.slot_position, 0.0])
+    R, o = tps.rack_rotation, tps.rack_origin
     slot = tps.slot
     base = np.column_stack([slot.bolt_positions(), np.zeros(len(slot.bolt_positions()))])
     tops = base + slot.bolt_height * slot.bolt_axes()

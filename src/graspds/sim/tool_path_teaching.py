@@ -1,4 +1,4 @@
-"""Scripted kinesthetic teaching of the bolt-channel task (constraint paper, Sec. III-B).
+"""Scripted kinesthetic teaching of the tool-held tasks (constraint paper, Sec. III-B, III-C).
 
 The paper's demonstrations were made by guiding the robot by hand: approach the tool,
 grasp the handle, carry the tool to the channel and push its fin along the channel with
@@ -19,8 +19,14 @@ One demonstration:
 
 Fail demonstrations break the constraint near the constraint region (footnote 4 of the
 paper): ``"wrong_heading"`` holds the tool 20-30 deg off the path from the via pose on
-(it jams on the entry bolts), ``"off_path"`` lifts the fin over the bolts at
-the entry and cuts straight to above the exit. A demonstration ends at the monitor's
+(it jams on the entry bolts), ``"off_path"`` runs between the two tool poses of the
+scene's :meth:`~graspds.sim.tool_path_scene.ToolPathScene.off_path_tool_poses` (the
+channel: lifts the fin over the bolts at the entry and cuts straight to above the exit).
+
+The same teacher records the plate rack (:class:`~graspds.sim.plate_rack_scene.
+PlateRackConfig`, the second task): there the path is the descent along the leaning
+pins, ``"wrong_heading"`` is a plate tilted 20-30 deg off the pins' lean and
+``"off_path"`` the right tilt lowered straight down instead of along the pins. A demonstration ends at the monitor's
 verdict (:mod:`graspds.sim.tool_path_monitor`) or at the end of the reference; its label
 is that verdict (success only if the tip reached the exit without a jam). A fail
 demonstration is kept from the via pose on, holding the tool: it shows the failure near
@@ -44,6 +50,7 @@ from ..errors import ParameterError
 from ..geometry import exp_so3, matrix_to_quat
 from .kinematics import Kinematics, solve_ik
 from .pose_reference import PoseReference, cruise, line_segment
+from .plate_rack_scene import PlateRackConfig
 from .tool_path_monitor import JamThresholds, ToolPathMonitor
 from .tool_path_scene import Pose, ToolPathConfig, ToolPathScene
 from .tool_path_trial import FINGERS_CLOSED, TrialRunner
@@ -94,7 +101,8 @@ def grasp_reference(tps: ToolPathScene, start: Pose, grasp: Pose) -> PoseReferen
 
 def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
                    kind: str = "correct", error: float = 0.0,
-                   path_speed: float = _PATH_SPEED, carry: bool = True) -> PoseReference:
+                   path_speed: float = _PATH_SPEED, carry: bool = True,
+                   carry_shift: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> PoseReference:
     """Carry from ``start`` to the via pose and push the fin along the channel.
 
     Parameters
@@ -112,35 +120,34 @@ def path_reference(tps: ToolPathScene, start: Pose, transform: Pose, *,
         Mean tip speed along the channel (m/s).
     carry : bool
         Pass ``CARRY_HEIGHT`` above the via pose first (a start far from the channel).
+    carry_shift : (float, float, float)
+        Shift (m, world) of that carry waypoint: a demonstrator's free motion that
+        differs from one demonstration to the next.
     """
     if kind not in ("correct",) + FAIL_KINDS:
         raise ParameterError(f"kind={kind!r} is unknown; choose 'correct' or one of {FAIL_KINDS}")
     back = tps.config.via_back
     heading = error if kind == "wrong_heading" else 0.0
 
-    def ee_at(s: float, heading: float = 0.0, up: float = 0.0) -> Pose:
-        p_t, R_t = tps.tool_pose_at(s, heading)
-        p, R = tps.ee_from_tool(p_t, R_t, transform)
-        return p + np.array([0.0, 0.0, up]), R
+    def ee_at(s: float, heading: float = 0.0) -> Pose:
+        return tps.ee_from_tool(*tps.tool_pose_at(s, heading), transform)
 
     via = ee_at(-back, heading)
     length = tps.path.length
-    if kind == "off_path":  # the fin passes over the bolts: it leaves the channel
-        over = tps.config.bolt_height + 0.005 - (tps.config.carry_height
-                                                 - 2 * tps.tool.blade_half_size[2])
-        via = ee_at(-back, up=over)
+    if kind == "off_path":  # the scene's way of leaving the constraint
+        off_start, off_end = (tps.ee_from_tool(p, R, transform) for p, R in tps.off_path_tool_poses())
+        via = off_start
     segments = []
     if carry:
-        high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]), via[1])
+        high = (via[0] + np.array([0.0, 0.0, CARRY_HEIGHT]) + np.asarray(carry_shift, float), via[1])
         segments += [(line_segment(start, high), _duration(start[0], high[0], _SPEED, 1.5),
                       "carry"), (line_segment(high, via), 1.2, "lower")]
     elif np.linalg.norm(start[0] - via[0]) > 0.005:
         segments.append((line_segment(start, via), _duration(start[0], via[0], _SPEED, 1.0),
                          "to_via"))
     if kind == "off_path":
-        exit_over = ee_at(length, up=over)
-        segments.append((line_segment(via, exit_over),
-                         _duration(via[0], exit_over[0], path_speed), "cut", cruise(0.15)))
+        segments.append((line_segment(via, off_end),
+                         _duration(via[0], off_end[0], path_speed), "cut", cruise(0.15)))
         return PoseReference(segments)
 
     def along(s0: float, s1: float, h0: float, h1: float):
@@ -205,9 +212,12 @@ def _start_pose(tps: ToolPathScene, rng: np.random.Generator) -> Pose:
 def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: str = "correct",
                          tracker: TrackerModel = TrackerModel(), name: str = "demo",
                          thresholds: JamThresholds = JamThresholds(),
-                         record_rate: float = 100.0) -> tuple[ToolUseDemo, str]:
+                         record_rate: float = 100.0, carry_spread: float = 0.0
+                         ) -> tuple[ToolUseDemo, str]:
     """Record one demonstration (module docstring); returns it and the monitor's
-    verdict (``"success"``, a jam reason, or ``"incomplete"``)."""
+    verdict (``"success"``, a jam reason, or ``"incomplete"``). ``carry_spread`` (m):
+    the carry waypoint moves by a uniform draw within +-``carry_spread`` in x and y and
+    [-carry_spread / 2, carry_spread] in z (0: the same carry in every demonstration)."""
     s = tps.scene
     kin = Kinematics(s)
     start = _start_pose(tps, rng)
@@ -233,7 +243,11 @@ def record_demonstration(tps: ToolPathScene, rng: np.random.Generator, *, kind: 
     error = 0.0
     if kind == "wrong_heading":
         error = rng.choice([-1.0, 1.0]) * np.deg2rad(rng.uniform(20.0, 30.0))
-    ref2 = path_reference(tps, (p_ee, R_ee), transform, kind=kind, error=error)
+    shift = (0.0, 0.0, 0.0)
+    if carry_spread > 0:
+        shift = rng.uniform([-carry_spread, -carry_spread, -carry_spread / 2],
+                            [carry_spread, carry_spread, carry_spread])
+    ref2 = path_reference(tps, (p_ee, R_ee), transform, kind=kind, error=error, carry_shift=shift)
     monitor = ToolPathMonitor(tps, thresholds)
     verdict, t = "incomplete", 0.0
     while t < ref2.duration + 1.0:
@@ -273,8 +287,9 @@ def _orthonormal(R: np.ndarray) -> np.ndarray:
 
 def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
                            path: str | Path | None = None,
-                           config: ToolPathConfig = ToolPathConfig(),
-                           tracker: TrackerModel = TrackerModel()) -> ToolUseDemoSet:
+                           config: ToolPathConfig | PlateRackConfig = ToolPathConfig(),
+                           tracker: TrackerModel = TrackerModel(),
+                           carry_spread: float = 0.0) -> ToolUseDemoSet:
     """Record ``n_success`` correct and ``n_fail`` fail demonstrations (module docstring).
 
     Fail kinds alternate ``wrong_heading``, ``wrong_heading``, ``off_path``, ... . Each
@@ -289,8 +304,15 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     n_success, n_fail : int
     path : str or Path, optional
         Where to save the set (:func:`graspds.data.save_tool_use_demos`).
-    config : ToolPathConfig
+    config : ToolPathConfig or PlateRackConfig
+        The task (the bolt channel or the plate rack).
     tracker : TrackerModel
+    carry_spread : float
+        Spread (m) of the carry from the grasp to above the via pose
+        (:func:`record_demonstration`). With 0 every demonstration carries the same way;
+        for a task whose tool turns only about the grasped handle (the plate rack) the
+        carries then coincide in the relative state and Eq. (4) marks the whole carry
+        critical, putting the via point at the grasp.
 
     Returns
     -------
@@ -299,7 +321,7 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
     if n_success < 0 or n_fail < 0 or n_success + n_fail == 0:
         raise ParameterError("n_success and n_fail must be >= 0 and not both 0")
     rng = np.random.default_rng(seed)
-    tps = ToolPathScene(config)
+    tps = config.make_scene()
     demos: list[ToolUseDemo] = []
     tries = 0
     while sum(d.success for d in demos) < n_success:
@@ -307,16 +329,17 @@ def record_tool_path_demos(seed: int, n_success: int = 6, n_fail: int = 3,
         if tries > 2 * n_success:
             raise ParameterError(f"only {sum(d.success for d in demos)} of {tries - 1} correct "
                                  "demonstrations succeeded; check the scene configuration")
-        demo, _ = record_demonstration(tps, rng, tracker=tracker,
+        demo, _ = record_demonstration(tps, rng, tracker=tracker, carry_spread=carry_spread,
                                        name=f"success_{sum(d.success for d in demos)}")
         if demo.success:
             demos.append(demo)
     kinds = [FAIL_KINDS[0], FAIL_KINDS[0], FAIL_KINDS[1]]
     for k in range(n_fail):
         demo, verdict = record_demonstration(tps, rng, kind=kinds[k % 3], tracker=tracker,
+                                             carry_spread=carry_spread,
                                              name=f"fail_{k}_{kinds[k % 3]}")
         demos.append(demo)
-    out = ToolUseDemoSet(demos, name=f"tool_path_seed{seed}")
+    out = ToolUseDemoSet(demos, name=f"{config.name}_seed{seed}")
     if path is not None:
         save_tool_use_demos(out, path)
     return out

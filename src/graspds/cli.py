@@ -241,7 +241,7 @@ def _clipped(v) -> str:
 @bench_app.command("lasa")
 def bench_lasa(
     json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
-    methods: Annotated[str, typer.Option(help="Comma-separated: gmr, seds, seds-mse, seds-likelihood, seds-lodo, lpvds (all lpvds-* options), lpvds-gmm-qlf, lpvds-gmm-pqlf, lpvds-directional-qlf, lpvds-directional-pqlf, lpvds-directional-pqlf-lodo, mt.")] = "gmr,seds",
+    methods: Annotated[str, typer.Option(help="Comma-separated: gmr, seds, seds-mse, seds-likelihood, seds-lodo, seds-select, lpvds (all lpvds-* options), lpvds-gmm-qlf, lpvds-gmm-pqlf, lpvds-directional-qlf, lpvds-directional-pqlf, lpvds-directional-pqlf-lodo, mt.")] = "gmr,seds",
     shapes: Annotated[str, typer.Option(help="'all' or comma-separated LASA shape names.")] = "all",
     protocol: Annotated[str, typer.Option(help="Evaluation protocol.")] = "dsopt",
     repeats: Annotated[int, typer.Option(help="Fits per shape and method (seeds 0..N-1).")] = 1,

@@ -8,6 +8,7 @@ from graspds.ds import MeanTrajectoryDS
 from graspds.ds.demo_cross_validation import (
     LeaveOneDemoOutSearch,
     held_out_score,
+    leave_one_demo_out_fold_scores,
     leave_one_demo_out_score,
     parameter_grid,
 )
@@ -42,9 +43,18 @@ def test_a_model_that_reproduces_its_demo_scores_better():
     assert held_out_score(good, demos, demos[[0]]) < held_out_score(slow, demos, demos[[0]])
 
 
+def test_fold_scores_hold_out_each_demo_in_turn(demos):
+    folds = leave_one_demo_out_fold_scores(MeanTrajectoryDS(n_phases=60), demos)
+    train = demos[[0, 1, 3]]
+    assert folds.shape == (4,)
+    assert folds[2] == pytest.approx(held_out_score(MeanTrajectoryDS(n_phases=60).fit(train), train, demos[[2]]))
+
+
 def test_search_refits_the_best_candidate(demos):
     search = LeaveOneDemoOutSearch(MeanTrajectoryDS(n_phases=80), {"gain": [0.5, 5.0]}).fit(demos)
     assert search.cv_scores_.shape == (2,)
+    assert search.fold_scores_.shape == (2, 4)
+    np.testing.assert_allclose(search.cv_scores_, search.fold_scores_.mean(axis=1))
     assert search.best_params_ == search.candidates_[int(np.argmin(search.cv_scores_))]
     assert search.best_estimator_.gain == search.best_params_["gain"]
     assert search.best_estimator_.n_phases == 80

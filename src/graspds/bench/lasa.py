@@ -14,6 +14,9 @@ How each method's settings were chosen (training demos only, never demos 5-7):
 - ``seds-lodo``: the same, with ``K`` chosen per shape among :data:`SEDS_K_GRID` by
   leave-one-demo-out on the shape's training demos at fit time
   (:class:`graspds.ds.demo_cross_validation.LeaveOneDemoOutSearch`).
+- ``seds-select``: ``seds-lodo``'s search and score over :data:`SEDS_SELECT_K_GRID`
+  instead (see there for the training-demo outcome that chose the grid; ``seds-lodo``
+  is the run without it).
 - ``lpvds-<clustering>-<lyapunov>``: :class:`graspds.ds.LPVDS` defaults, ``K`` by BIC
   of the clustering's mixture (the published recipe); ``lpvds-directional-pqlf-lodo``
   chooses ``K`` among :data:`LPVDS_K_GRID` by leave-one-demo-out instead.
@@ -52,6 +55,18 @@ from .report import write_report
 from .timing import per_call_us
 
 SEDS_K_GRID = (3, 5, 7, 10)
+SEDS_SELECT_K_GRID = (7, 10, 13, 16)
+"""``K`` candidates of ``seds-select``, chosen on the training demos 1-4 of the 26 shapes
+only, from the held-out scores of every leave-one-demo-out fold at K = 3, 5, 7, 10, 13, 16
+(``SEDS(K, random_state=0)``). The mean held-out vRMSE over shapes is lowest at K = 10
+(7.52, 6.62, 6.64, 6.06, 6.40, 7.10 mm/s for K = 3 ... 16), so :data:`SEDS_K_GRID` has its
+best candidate at its edge and a noisy choice can only err towards worse, smaller K. With
+the K chosen on three folds and scored on the fourth (no selection optimism), the
+leave-one-demo-out choice is +0.61 mm/s (bootstrap over shapes 95 % [-0.26, +2.07]) worse
+than a fixed K = 10 over :data:`SEDS_K_GRID`, and -0.23 [-0.48, -0.01] better over this
+grid, which brackets the optimum. Scoring the folds by the velocity term alone was
+no better (+0.48 and -0.12 mm/s), nor was a one-standard-error rule towards smaller K
+(+0.75 and -0.28 mm/s, with more DTW error)."""
 LPVDS_K_GRID = (4, 6, 8, 10)
 MT_GAIN_GRID = (1.0, 3.0, 10.0)
 
@@ -61,6 +76,8 @@ METHODS: dict[str, Callable[[int], DynamicalSystem]] = {
     "seds-mse": lambda seed: SEDS(objective="mse", random_state=seed),
     "seds-likelihood": lambda seed: SEDS(objective="likelihood", random_state=seed),
     "seds-lodo": lambda seed: LeaveOneDemoOutSearch(SEDS(random_state=seed), {"n_components": list(SEDS_K_GRID)}),
+    "seds-select": lambda seed: LeaveOneDemoOutSearch(SEDS(random_state=seed),
+                                                      {"n_components": list(SEDS_SELECT_K_GRID)}),
     **{f"lpvds-{c}-{v}": (lambda seed, c=c, v=v: LPVDS(clustering=c, lyapunov=v, random_state=seed))
        for c in ("gmm", "directional") for v in ("qlf", "pqlf")},
     "lpvds-directional-pqlf-lodo": lambda seed: LeaveOneDemoOutSearch(

@@ -46,8 +46,9 @@ def held_out_score(model: DynamicalSystem, train: DemoSet, held_out: DemoSet) ->
     return vrmse / s_v + per_sample / s_x
 
 
-def leave_one_demo_out_score(estimator: DynamicalSystem, demos: DemoSet) -> float:
-    """Mean :func:`held_out_score` over the folds that leave out one demonstration each.
+def leave_one_demo_out_fold_scores(estimator: DynamicalSystem, demos: DemoSet) -> np.ndarray:
+    """:func:`held_out_score` of each fold that leaves out one demonstration, shape
+    ``(len(demos),)`` (fold ``i`` holds out demonstration ``i``).
 
     Parameters
     ----------
@@ -64,7 +65,12 @@ def leave_one_demo_out_score(estimator: DynamicalSystem, demos: DemoSet) -> floa
         train = demos[rest]
         model = clone(estimator).fit(train)
         scores.append(held_out_score(model, train, demos[[i]]))
-    return float(np.mean(scores))
+    return np.array(scores)
+
+
+def leave_one_demo_out_score(estimator: DynamicalSystem, demos: DemoSet) -> float:
+    """Mean over the folds of :func:`leave_one_demo_out_fold_scores`."""
+    return float(np.mean(leave_one_demo_out_fold_scores(estimator, demos)))
 
 
 def parameter_grid(grid: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
@@ -94,11 +100,14 @@ class LeaveOneDemoOutSearch(DynamicalSystem):
         with :func:`graspds.save`.
     cv_scores_ : (n_candidates,) ndarray
         Mean held-out score of each candidate, in grid order.
+    fold_scores_ : (n_candidates, n_demos) ndarray
+        Held-out score of each candidate on each fold (fold ``i`` holds out demo ``i``).
     candidates_ : list of dict
     attractor_ : (d,) ndarray
     """
 
-    _fitted_attributes = ("best_params_", "best_estimator_", "cv_scores_", "candidates_", "attractor_")
+    _fitted_attributes = ("best_params_", "best_estimator_", "cv_scores_", "fold_scores_", "candidates_",
+                          "attractor_")
 
     def __init__(self, estimator: DynamicalSystem, param_grid: Mapping[str, Sequence[Any]]) -> None:
         self.estimator = estimator
@@ -114,10 +123,12 @@ class LeaveOneDemoOutSearch(DynamicalSystem):
         if unknown:
             raise ParameterError(f"LeaveOneDemoOutSearch: {type(self.estimator).__name__} has no parameters "
                                  f"{sorted(unknown)}")
-        scores = np.array([leave_one_demo_out_score(clone(self.estimator).set_params(**c), demos)
-                           for c in candidates])
+        folds = np.array([leave_one_demo_out_fold_scores(clone(self.estimator).set_params(**c), demos)
+                          for c in candidates])
+        scores = folds.mean(axis=1)
         best = int(np.argmin(scores))
         self.candidates_ = candidates
+        self.fold_scores_ = folds
         self.cv_scores_ = scores
         self.best_params_ = dict(candidates[best])
         self.best_estimator_ = clone(self.estimator).set_params(**self.best_params_).fit(demos)

@@ -77,6 +77,13 @@ def save_tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     return path
 
 
+def _outcomes(results) -> tuple[list, int]:
+    """``(colour, result)`` of every trial that recorded samples (green: success, red:
+    not) and the number of successes."""
+    drawn = [("tab:green" if res.success else "tab:red", res) for res in results if len(res.time)]
+    return drawn, sum(res.success for _, res in drawn)
+
+
 def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path,
                 title: str = "Table III trials: fin-tip paths from the same initial configurations") -> Path:
     """Fig. 6 analog: one top-view panel per method with every trial's fin-tip path
@@ -95,12 +102,8 @@ def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path,
         if name.startswith("proposed"):
             ax.plot(region.positions[:, 0], region.positions[:, 1], "-", color="tab:purple", lw=0.8,
                     alpha=0.7, label="CCT (grasp frame)")
-        ok = 0
-        for res in results[name]:
-            if len(res.time) == 0:
-                continue
-            colour = "tab:green" if res.success else "tab:red"
-            ok += res.success
+        drawn, ok = _outcomes(results[name])
+        for colour, res in drawn:
             ax.plot(res.tip_position[:, 0], res.tip_position[:, 1], "-", color=colour, lw=0.8, alpha=0.8)
             ax.plot(*res.tip_position[0, :2], ".", color=colour, ms=4)
         ax.set_title(f"{name}: {ok}/{len(results[name])} succeed")
@@ -154,12 +157,8 @@ def plot_plate_rack_trials(tps, results: dict, model, path: str | Path,
             top.plot(*t[:2], ".", color="0.3", ms=3)
         tip_world = tps.tip_at(tps.path.length)
         top.plot(*tip_world[:2], "*", color="k", ms=9)
-        ok = 0
-        for res in results[name]:
-            if len(res.time) == 0:
-                continue
-            colour = "tab:green" if res.success else "tab:red"
-            ok += res.success
+        drawn, ok = _outcomes(results[name])
+        for colour, res in drawn:
             local = (res.tip_position - o) @ R
             side.plot(local[:, 1], local[:, 2], "-", color=colour, lw=0.8, alpha=0.8)
             side.plot(local[0, 1], local[0, 2], ".", color=colour, ms=4)

@@ -77,6 +77,15 @@ def save_tool_path_figure(config: ToolPathConfig, demos: Sequence[ToolUseDemo],
     return path
 
 
+def _save(fig: plt.Figure, path: Path) -> Path:
+    """Lay out ``fig``, write it as a PNG to ``path`` (folders created) and close it."""
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _outcomes(results) -> tuple[list, int]:
     """``(colour, result)`` of every trial that recorded samples (green: success, red:
     not) and the number of successes."""
@@ -117,11 +126,7 @@ def plot_table3(tps: ToolPathScene, results: dict, model, path: str | Path,
         ax.axis("off")
     axes.flat[0].legend(fontsize=7, loc="lower left")
     fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_plate_rack_trials(tps, results: dict, model, path: str | Path,
@@ -175,11 +180,7 @@ def plot_plate_rack_trials(tps, results: dict, model, path: str | Path,
             ax.grid(alpha=0.3)
         side.legend(fontsize=7, loc="lower left")
     fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 __all__ = ["draw_tool_path_scene", "plot_plate_rack_trials", "plot_table3", "save_tool_path_figure",

@@ -68,11 +68,9 @@ class ProposedPolicy:
                  reverse: bool = False) -> None:
         self.model, self.reverse = model, reverse
         self.r_tar, self.R_tar = (np.ascontiguousarray(a, dtype=np.float64) for a in target)
-        self.n_active = 0
 
     def desired_twist(self, r: np.ndarray, R: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-        v, w, active = self.model.step_pose(r, R, self.r_tar, self.R_tar, self.reverse)
-        self.n_active += active
+        v, w, _ = self.model.step_pose(r, R, self.r_tar, self.R_tar, self.reverse)
         return v, w
 
 

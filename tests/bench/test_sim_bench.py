@@ -17,9 +17,12 @@ def test_quick_sim_bench_writes_report_and_snapshots(tmp_path):
 
     returned = run(tmp_path / "sim.json", plots_dir=tmp_path / "plots", quick=True)
     summary = returned["summary"]
-    for key in ("model_load_s", "mj_step_us", "ik_iteration_us", "collision_checks_per_s",
-                "realtime_factor_1khz"):
+    for key in ("model_load_s", "mj_step_us", "mj_forward_us", "ik_iteration_us",
+                "collision_checks_per_s", "realtime_factor_1khz", "ik_iteration_us_vs_mj_step",
+                "collision_check_us_vs_mj_forward", "policy_step_us_vs_mj_step"):
         assert summary[key] > 0, key
+    assert summary["ik_iteration_us_vs_mj_step"] == pytest.approx(
+        summary["ik_iteration_us"] / summary["mj_step_us"])
     assert summary["scripted_grasp_trials"] >= 2
     assert summary["scripted_grasp_success_rate"] == 1.0
     assert {"scripted_grasp_push_rate", "scripted_grasp_swap_rate",

@@ -8,7 +8,10 @@ factor of a 1 kHz closed loop with a trivial (hold) policy; then the scripted to
 (:mod:`graspds.sim.grasp_trials`: balls of 3-4.5 cm on the table at random reachable
 places, plus pushed hands, switched targets and dropped balls), with its policy compute
 time; and PNG snapshots. Timings are medians (see :mod:`graspds.bench.timing`); other
-processes on the machine make them noisy.
+processes on the machine make them noisy, so each comes with an in-run reference as a
+``<name>_vs_<reference>`` ratio key: the IK iteration and the grasp policy's step
+against one ``mj_step``, a collision check against one ``mj_forward`` (which runs the
+same collision detection plus the dynamics).
 """
 
 from __future__ import annotations
@@ -172,6 +175,11 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
                           rounds=3 if quick else 7)
     rows.append({"measure": "mj_step", "value": step_us, "unit": "us",
                  "what": "one physics step (1 ms), arm + hand + ball on the table"})
+    forward_us = per_call_us(lambda: mujoco.mj_forward(m, d), calls=200 if quick else 2000,
+                             rounds=3 if quick else 7)
+    rows.append({"measure": "mj_forward", "value": forward_us, "unit": "us",
+                 "what": "one mj_forward (kinematics + collision + dynamics, no integration): "
+                         "the in-run reference of a collision check"})
 
     kin = Kinematics(scene)
     target_p, target_q = kin.fk(scene.home)
@@ -226,11 +234,15 @@ def run(json_path, plots_dir=None, quick: bool = False) -> dict:
     summary = {
         "model_load_s": load_s,
         "mj_step_us": step_us,
+        "mj_forward_us": forward_us,
         "ik_iteration_us": ik_us,
+        "ik_iteration_us_vs_mj_step": ik_us / step_us,
         "collision_checks_per_s": checks_per_s,
+        "collision_check_us_vs_mj_forward": 1e6 / checks_per_s / forward_us,
         "collision_checks_free_per_s": checks_free_per_s,
         "realtime_factor_1khz": rtf,
         **grasp_summary,
+        "policy_step_us_vs_mj_step": grasp_summary["policy_step_us"] / step_us,
         "scripted_grasp_success": grasp_summary["scripted_grasp_success_rate"] == 1.0,
         "target_collision_checks_per_s": TARGET_CHECKS_PER_S,
         "target_realtime_factor_1khz": TARGET_REALTIME_FACTOR,

@@ -4,8 +4,9 @@ As in the thesis (after Kim et al. 2010), the catch point and the time the objec
 to reach it come from a prediction of the fall made at the release (:func:`plan_catch`):
 the object falls vertically from rest, ``z(t) = z_0 - g t^2 / 2``; the catch point is the
 highest point of its fall line where the CDS, started now, has its fingers at a given
-mean curl in time (:func:`time_to_curl`). The object frame of the falling target is
-then placed at that point (:class:`CatchPlanner`), so the CDS brings hand, wrist and
+mean curl in time (:func:`time_to_curl`); :func:`fall_time` is the vertical case of
+:func:`graspds.sim.flight.predict_flight`, which predicts thrown, spinning objects. The
+object frame of the falling target is then placed at that point (:class:`CatchPlanner`), so the CDS brings hand, wrist and
 fingers there, and its reaction speed ``alpha`` is raised when the finger reaction
 would not fit the time to intercept (:func:`intercept_alpha`).
 """
@@ -21,6 +22,7 @@ import numpy as np
 from ..coupled.algorithm import update_hand
 from ..errors import ParameterError
 from .coupled_policy import DEFAULT_MAX_SPEED, HeadingFrame, floor_speed
+from .flight import fall_time
 from ..geometry import quat_to_matrix
 
 
@@ -74,12 +76,6 @@ def intercept_alpha(alpha: float, dt_react: float, time_to_intercept: float, *,
         return alpha
     factor = max(1.0, dt_react / (share * time_to_intercept))
     return float(alpha * min(factor, max_factor))
-
-
-def fall_time(drop: np.ndarray | float, gravity: float) -> np.ndarray | float:
-    """Time (s) an object released at rest takes to fall ``drop`` m: ``sqrt(2 drop / g)``
-    (0 for ``drop <= 0``)."""
-    return np.sqrt(2.0 * np.maximum(drop, 0.0) / gravity)
 
 
 def time_to_curl(model, x0: np.ndarray, curl: float, *, dt: float, horizon: float,

@@ -60,8 +60,9 @@ class ArmController:
         Largest |q* - q| per joint (rad) in the ik mode.
     limit_margin : float
         Distance (rad) kept from the joint limits by the reference.
-    max_joint_speed : float
-        Clip of |qdot*| (rad/s).
+    max_joint_speed : float or ndarray (7,)
+        Clip of |qdot*| (rad/s), one for all joints or per joint (e.g. the arm's
+        datasheet limits, ``scene.joint_speed_limit``).
     task_damping : (float, float)
         Linear (N s/m) and angular (N m s/rad) damping of the impedance mode.
     task_stiffness : (float, float)
@@ -70,7 +71,7 @@ class ArmController:
 
     def __init__(self, scene: Scene, mode: str = "ik", *, stiffness: float = 900.0,
                  dls_damping: float = 0.03, posture_gain: float = 1.0, max_lag: float = 0.05,
-                 limit_margin: float = 0.03, max_joint_speed: float = 2.0,
+                 limit_margin: float = 0.03, max_joint_speed: float | np.ndarray = 2.0,
                  task_damping: tuple[float, float] = (60.0, 3.0),
                  task_stiffness: tuple[float, float] = (300.0, 10.0)) -> None:
         if mode not in MODES:

@@ -74,19 +74,32 @@ def hand_hull_points(scene: Scene) -> np.ndarray:
     return np.vstack(out)
 
 
-def enclosure_margin(scene: Scene, name: str) -> float:
-    """Signed distance (m) of the grasped point of object ``name`` (its ``grasp_point``
-    site ``"<name>/grasp"``, else its centre of mass) inside the convex hull of the
-    hand's bounding-box corners (:func:`hand_hull_points`): positive inside, negative
-    outside; ``-inf`` if the hull is degenerate."""
+def grasp_sites(scene: Scene, name: str) -> list[int]:
+    """Ids of the grasp-point sites of object ``name``: ``"<name>/grasp"`` and every
+    ``"<name>/grasp/<part>"`` (an object with several grasp points, e.g.
+    :class:`~graspds.sim.objects.Dumbbell`)."""
     m = scene.model
-    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}/grasp")
-    centre = scene.data.site_xpos[site] if site >= 0 else scene.data.xipos[m.body(name).id]
+    prefix = f"{name}/grasp/"
+    return [k for k in range(m.nsite) if m.site(k).name == f"{name}/grasp"
+            or m.site(k).name.startswith(prefix)]
+
+
+def enclosure_margin(scene: Scene, name: str) -> float:
+    """Signed distance (m) of the grasped point of object ``name`` inside the convex hull
+    of the hand's bounding-box corners (:func:`hand_hull_points`): positive inside,
+    negative outside; ``-inf`` if the hull is degenerate. The grasped point is the
+    object's grasp site nearest inside the hull (:func:`grasp_sites`; an object with
+    several is held by any of them), else its centre of mass."""
+    m = scene.model
+    sites = grasp_sites(scene, name)
+    points = (scene.data.site_xpos[sites] if sites
+              else scene.data.xipos[m.body(name).id][None, :])
     try:
         hull = ConvexHull(hand_hull_points(scene))
     except QhullError:
         return float("-inf")
-    return float(-np.max(hull.equations[:, :3] @ centre + hull.equations[:, 3]))
+    inside = -np.max(points @ hull.equations[:, :3].T + hull.equations[:, 3], axis=1)
+    return float(np.max(inside))
 
 
 def is_enclosed(scene: Scene, name: str) -> bool:

@@ -202,6 +202,43 @@ class Pitcher(_FreeObject):
 
 
 @dataclass(frozen=True)
+class Dumbbell(_FreeObject):
+    """Two balls joined by a bar: an object with two grasp points (thesis Fig. 3.12).
+
+    Balls of ``handle_radius`` (m) centred at ``(-half_length, 0, 0)`` and
+    ``(+half_length, 0, 0)`` (object frame) on a capsule bar of ``bar_radius`` along x;
+    each ball weighs ``0.4 mass``, the bar ``0.2 mass`` (kg). Grasp sites
+    ``"<name>/grasp/a"`` (-x ball) and ``"<name>/grasp/b"`` (+x ball) at the balls'
+    centres: a grasp of either holds it (:func:`graspds.sim.grasp.enclosure_margin`).
+    """
+
+    half_length: float = 0.09
+    handle_radius: float = 0.035
+    bar_radius: float = 0.008
+    mass: float = 0.12
+    rgba: tuple[float, float, float, float] = (0.9, 0.55, 0.1, 1.0)
+
+    def grasp_sites(self) -> dict[str, tuple[float, float, float]]:
+        """Object-frame centres (m) of the two balls: ``a`` (-x), ``b`` (+x)."""
+        return {"a": (-self.half_length, 0.0, 0.0), "b": (self.half_length, 0.0, 0.0)}
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        _check_positive(self.name, half_length=self.half_length, handle_radius=self.handle_radius,
+                        bar_radius=self.bar_radius)
+        if self.bar_radius >= self.handle_radius:
+            raise ParameterError(f"{self.name}: bar_radius={self.bar_radius} must be below "
+                                 f"handle_radius={self.handle_radius}")
+        body = self._body(spec)
+        L = self.half_length
+        self._geom(body, name=f"{self.name}/bar", type=_CAPSULE, size=[self.bar_radius, 0, 0],
+                   fromto=[-L, 0, 0, L, 0, 0], mass=0.2 * self.mass)
+        for site, pos in self.grasp_sites().items():
+            self._geom(body, name=f"{self.name}/ball_{site}", type=_SPHERE,
+                       size=[self.handle_radius, 0, 0], pos=list(pos), mass=0.4 * self.mass)
+            body.add_site(name=f"{self.name}/grasp/{site}", pos=list(pos), size=[0.005, 0, 0], group=3)
+
+
+@dataclass(frozen=True)
 class ToolOnBoard(_FreeObject):
     """A tool lying on a board (constraint paper, Fig. 4): a cylindrical handle along the
     tool's x axis and a flat blade at its +x end, resting on a static board.

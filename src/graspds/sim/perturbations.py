@@ -104,6 +104,32 @@ class DropObject(Perturbation):
 
 
 @dataclass(frozen=True)
+class ThrowObject(Perturbation):
+    """Release free object ``name`` (if held) with ``linear_velocity`` (3,) m/s of its
+    origin and world ``angular_velocity`` (3,) rad/s: a throw; it flies freely from then
+    on (:func:`graspds.sim.flight.predict_flight` predicts the flight)."""
+
+    name: str = ""
+    linear_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    angular_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def apply(self, ctx: EpisodeContext) -> str:
+        scene = ctx.scene
+        h = scene.handles.get(self.name)
+        if h is None or h.qpos_adr is None:
+            raise ParameterError(f"ThrowObject: {self.name!r} is not a free object of the scene")
+        if h.weld is not None:
+            scene.release(self.name)
+        d = scene.data
+        R = d.xmat[h.body].reshape(3, 3)
+        d.qvel[h.dof_adr:h.dof_adr + 3] = np.asarray(self.linear_velocity, float)
+        # A free joint's angular velocity is in the body frame.
+        d.qvel[h.dof_adr + 3:h.dof_adr + 6] = R.T @ np.asarray(self.angular_velocity, float)
+        return (f"throw {self.name!r}: v {np.round(self.linear_velocity, 2).tolist()} m/s, "
+                f"omega {np.round(self.angular_velocity, 2).tolist()} rad/s")
+
+
+@dataclass(frozen=True)
 class ChangeGraspType(Perturbation):
     """Switch the hand's grasp type (e.g. pinch -> power)."""
 

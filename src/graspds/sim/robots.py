@@ -65,6 +65,9 @@ class ArmSpec:
     excluded_pairs : tuple of (str, str)
         Body pairs whose contacts are excluded (adjacent links MuJoCo's parent filter
         misses because the parent is welded to the world).
+    joint_speed_limit : tuple of float
+        Largest joint speeds (rad/s), base to flange, from the maker's datasheet (the
+        MJCF files carry no velocity limits).
     """
 
     name: str
@@ -74,6 +77,7 @@ class ArmSpec:
     wrist_links: tuple[str, ...] = ()
     self_collision: bool = False
     excluded_pairs: tuple[tuple[str, str], ...] = ()
+    joint_speed_limit: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -175,6 +179,8 @@ ARMS: dict[str, ArmSpec] = {
         home=(0.0, -0.35, 0.0, -2.3, 0.0, 1.95, np.pi / 4),
         wrist_links=("link6", "link7"),
         excluded_pairs=(("link0", "link1"),),
+        # Franka Emika Panda datasheet: 150 deg/s (joints 1-4), 180 deg/s (joints 5-7).
+        joint_speed_limit=(2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61),
     ),
     "iiwa": ArmSpec(
         name="iiwa",
@@ -183,6 +189,8 @@ ARMS: dict[str, ArmSpec] = {
         wrist_links=("link_6", "link_7"),
         self_collision=True,
         excluded_pairs=(("fixed_base_link", "link_1"),),
+        # KUKA LBR iiwa 7 R800 datasheet: 98, 98, 100, 130, 140, 180, 180 deg/s.
+        joint_speed_limit=tuple(np.deg2rad([98.0, 98.0, 100.0, 130.0, 140.0, 180.0, 180.0]).tolist()),
     ),
 }
 

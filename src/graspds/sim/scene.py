@@ -219,6 +219,9 @@ class Scene:
         Arm joint limits (rad).
     torque_limit : ndarray, shape (7,)
         Symmetric torque limits of the arm motors (N m).
+    joint_speed_limit : ndarray, shape (7,)
+        The arm's joint-speed limits (rad/s, :attr:`ArmSpec.joint_speed_limit`; inf if
+        the spec gives none).
     home : ndarray, shape (7,)
     ee_site : int
         Id of the grasp site (the controlled end-effector frame).
@@ -250,6 +253,8 @@ class Scene:
             raise ParameterError(f"arm {arm.name!r}: joints without a motor: {missing}")
         self.arm_act = np.array([act_of_joint[j.id] for j in joints], dtype=np.intp)
         self.torque_limit = np.abs(model.actuator_ctrlrange[self.arm_act]).min(axis=1)
+        self.joint_speed_limit = (np.array(arm.joint_speed_limit, dtype=float) if arm.joint_speed_limit
+                                  else np.full(len(joints), np.inf))
         self.home = np.array(arm.home, dtype=float)
         if np.any(self.home < self.lower) or np.any(self.home > self.upper):
             raise ParameterError(f"arm {arm.name!r}: home pose outside the joint limits")

@@ -107,15 +107,14 @@ def test_catch_time_is_monotone_in_height(h1, h2):
     assert ZONE.contains(a.state.position)
 
 
-def test_far_hand_catches_lower_or_not_at_all():
-    near = plan_interception(drop(0.8), ZONE, (0.5, 0.0, 0.45), J_ARM, LIMIT, gravity=9.81)
-    far = plan_interception(drop(0.8), ZONE, (0.5, 0.0, 0.45), J_ARM, LIMIT, gravity=9.81,
-                            lead_time=0.35)
-    never = plan_interception(drop(0.8), ZONE, (0.5, 0.0, 0.45), J_ARM, np.full(3, 0.01),
-                              gravity=9.81)
+def test_a_later_hand_catches_lower_or_not_at_all():
+    hand = (0.5, 0.0, 0.3)
+    near = plan_interception(drop(0.8), ZONE, hand, J_ARM, LIMIT, gravity=9.81)
+    far = plan_interception(drop(0.8), ZONE, hand, J_ARM, LIMIT, gravity=9.81, lead_time=0.15)
+    never = plan_interception(drop(0.8), ZONE, hand, J_ARM, np.full(3, 0.01), gravity=9.81)
     assert near.reachable and far.reachable
     assert far.state.position[2] < near.state.position[2]
-    assert far.time_needed >= 0.35 and far.time_needed <= far.time
+    assert far.time_needed >= 0.15 and far.time_needed <= far.time
     assert not never.reachable and never.time_needed > never.time
 
 

@@ -1,0 +1,211 @@
+"""Experiment 4: catching a thrown two-handled object at real gravity (thesis Fig. 3.12).
+
+A :class:`graspds.sim.Dumbbell` (two 3.5 cm balls 18 cm apart on a bar, 0.12 kg) is
+thrown in front of the Panda + Inspire hand with random release heights, velocities,
+tilts and spins (:func:`draw_throw`) and flies at g = 9.81 m/s^2 (no slowed time). The
+hand waits palm up at a ready pose below the catch zone.
+
+* Model: a :class:`graspds.multi.MultiAttractorDS` (ASVM) learned in the object frame
+  on approaches from below toward the two balls (closed-form funnels, as experiment 3,
+  :func:`graspds.data.synthetic_multi_attractor.synthetic_grasp_approaches`; SEDS base
+  DS; kernel width chosen as in experiment 3 on the training data), and beside it the
+  naive switching :class:`graspds.multi.SVMSwitchingDS` (same data, base DS, width).
+* Catch point and time (:func:`graspds.sim.flight.plan_interception`, at the release):
+  the earliest point of the predicted flight (parabola + torque-free rotation with the
+  body's inertia) whose object origin lies in :data:`ZONE` and which the hand can reach
+  in time under the Panda's datasheet joint-speed limits (Jacobian bound). A throw
+  for which no such point exists is *unreachable*: it is run and judged like any other,
+  and reported apart (``catch_success_asvm_reachable`` is the rate over the reachable
+  ones).
+* Run time (:class:`graspds.sim.catch_policy.ObjectFrameCatchPolicy`): the attractor
+  frame is the object's *predicted* pose at the catch time until that time, then its
+  current pose (``frame="predicted"``). Not the current pose throughout, as the thesis
+  does on the KUKA: the object falls at 2-4 m/s, faster than the arm can move the hand
+  (about 1-2 m/s within the joint limits), so a hand chasing the object's current
+  pose trails it; going to where it will be is what the prediction is for. The hand
+  follows the modulated DS toward whichever attractor region it is in; commanded joint
+  rates are clipped to the datasheet limits (the arm controller's ``max_joint_speed``)
+  and the hand's speed is bounded along its direction; the fingers close
+  :data:`CLOSE_LEAD` s before the catch time.
+* Success: the lift test of :mod:`graspds.sim.lift` (held, two fingers, rises with the
+  hand 10 cm) after :data:`SETTLE` s past the catch time.
+
+Seeds: tuned on development seed 100 (the multi bench's development seeds are 100-102);
+the report seed is the CLI default 0. Constants chosen from outcomes say so below.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...data.synthetic_multi_attractor import synthetic_grasp_approaches
+from ...ds import SEDS
+from ...geometry import matrix_to_quat, quat_exp, quat_from_axes, quat_multiply, quat_to_matrix
+from ...multi import MultiAttractorDS, SVMSwitchingDS
+from ...sim import Dumbbell, build_scene
+from ...sim.catch_policy import ObjectFrameCatchPolicy
+from ...sim.episode import Episode, run_episode
+from ...sim.flight import BodyInertia, CatchZone, FlightState, plan_interception
+from ...sim.grasp_pose import sphere_hold_point
+from ...sim.kinematics import Kinematics, solve_ik
+from ...sim.perturbations import ThrowObject
+from ...sim.robots import HANDS
+from .selection import choose
+
+GRAVITY = 9.81  # m/s^2: real gravity
+HAND = HANDS["inspire"]
+OBJECT = Dumbbell("bell", position=(0.5, 0.0, 0.8))
+SITES = OBJECT.grasp_sites()
+GRASP_POINTS = np.array([SITES["a"], SITES["b"]])
+HOLD_POINT = sphere_hold_point(HAND, OBJECT.handle_radius)
+#: Palm-up heading (fingers turned 150 degrees left of the base-to-object direction), the
+#: palm-up orientation of the cds bench (:data:`graspds.bench.cds.demos.PALM_UP_QUAT`,
+#: in the range of headings the Panda reaches palm up).
+PALM_UP_TURN = np.pi / 2 - HAND.top_grasp_yaw
+MAX_TURN = np.deg2rad(50.0)
+"""Largest turn (rad) of the fingers' heading away from PALM_UP_TURN to put the bar
+across the hand (:func:`grasp_orientation`): the palm-up headings the Panda reaches span
+about 30-145 degrees left of the base-to-object direction (cds bench), +-50 degrees
+about 150 degrees stays near them. Added after the bar's other ball landed on the
+forearm in 4 of 10 development throws (seed 100) with the fixed heading."""
+#: Where the object's origin may be caught (m, world; the table top is z = 0): in front
+#: of the base, where the palm-up hand reaches (set before any run).
+ZONE = CatchZone((0.35, -0.25, 0.15), (0.65, 0.25, 0.50))
+#: Hold point of the palm-up hand at the ready pose (m), below the zone's centre.
+READY = np.array([0.5, 0.0, 0.20])
+#: Throw distribution (set before any run): release origin (m), origin velocity (m/s),
+#: tilt (rad, about the bar's normal) and world angular velocity (rad/s).
+RELEASE_LOW, RELEASE_HIGH = np.array([0.40, -0.15, 0.60]), np.array([0.60, 0.15, 1.10])
+VELOCITY_LOW, VELOCITY_HIGH = np.array([-0.3, -0.3, -1.0]), np.array([0.3, 0.3, 1.5])
+MAX_TILT = 0.3
+SPIN_HIGH = np.array([1.0, 1.0, 4.0])
+#: Demonstrations toward each ball: from below, tilted 30 degrees outward (so the two
+#: classes' starts do not overlap), 5 x 15 points per class as experiment 3; a fast
+#: reach (normal rate 5 / s: 1.5 m/s at 30 cm), set before any run.
+APPROACH_TILT = np.deg2rad(30.0)
+DEMO = dict(n_trajectories=5, points_per_trajectory=15, start_distance=(0.15, 0.3), cone_deg=25.0,
+            tangential_rate=8.0, normal_rate=5.0, duration=1.2)
+GAMMAS = [25.0, 100.0, 400.0]
+"""RBF gamma candidates (1/m^2), those of experiment 3."""
+ROA = dict(n_levels=4, resolution=24, max_points=16, dt=0.02, max_steps=600, tol=1e-2)
+MAX_ERROR_PCT = 5.0
+CLOSE_LEAD = 0.15
+"""s before the catch time the fingers start closing (they reach ~0.3 mean curl in
+0.18 s and ~0.5 in 0.31 s, measured open -> closed without an object)."""
+SETTLE = 0.6
+"""s after the catch time before the lift test."""
+CLOSED = np.full(6, 0.8)
+"""Finger target of the catch: the cds bench's power-grasp posture (squeezes a 3-4.5 cm
+ball with the actuators' force limit)."""
+TRIALS, QUICK_TRIALS = 50, 4
+RATE_HZ = 100.0
+
+
+@dataclass(frozen=True)
+class Throw:
+    """One randomized throw: the object at its release (time 0)."""
+
+    release: FlightState
+
+    @property
+    def quat(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in self.release.quat)
+
+
+def grasp_orientation(catch: FlightState, base_position=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Palm-up grasp orientation (3, 3) for the object's predicted catch state: the
+    fingers across the bar (the bar along the grasp frame's y axis, out of the hand's
+    side, not over the fingers or onto the forearm), of the two such headings the one
+    nearest the palm-up heading, turned at most MAX_TURN from it."""
+    rel = catch.position - np.asarray(base_position, float)
+    default = np.arctan2(rel[1], rel[0]) + PALM_UP_TURN
+    bar = quat_to_matrix(catch.quat)[:, 0]
+    across = np.arctan2(bar[1], bar[0]) + np.pi / 2
+    turn = (across - default + np.pi / 2) % np.pi - np.pi / 2  # nearest of across, across + pi
+    psi = default + np.clip(turn, -MAX_TURN, MAX_TURN)
+    return quat_to_matrix(quat_from_axes((np.cos(psi), np.sin(psi), 0.0), (0.0, 0.0, 1.0)))
+
+
+def draw_throw(rng: np.random.Generator) -> Throw:
+    """A throw from the distribution above (uniform in each range, yaw uniform)."""
+    p = rng.uniform(RELEASE_LOW, RELEASE_HIGH)
+    v = rng.uniform(VELOCITY_LOW, VELOCITY_HIGH)
+    yaw = quat_exp([0.0, 0.0, rng.uniform(-np.pi, np.pi)])
+    tilt = quat_exp([0.0, rng.uniform(-MAX_TILT, MAX_TILT), 0.0])
+    omega = rng.uniform(-SPIN_HIGH, SPIN_HIGH)
+    return Throw(FlightState(p, quat_multiply(yaw, tilt), v, omega))
+
+
+def demonstrations(rng: np.random.Generator) -> list:
+    """Object-frame approaches of the hand's hold point toward the two balls."""
+    s, c = np.sin(APPROACH_TILT), np.cos(APPROACH_TILT)
+    normals = np.array([[-s, 0.0, -c], [s, 0.0, -c]])
+    sets, _ = synthetic_grasp_approaches(GRASP_POINTS, normals, **DEMO, random_state=int(rng.integers(2**31)))
+    return sets
+
+
+def fit_models(rng: np.random.Generator) -> tuple[MultiAttractorDS, SVMSwitchingDS, list, list[dict[str, Any]]]:
+    """ASVM and naive switching on the same demos, base DS and width (experiment 3's choice)."""
+    sets = demonstrations(rng)
+    bases = [SEDS(n_init=1, random_state=int(rng.integers(2**31))).fit(s) for s in sets]
+    X = np.concatenate([s.positions() for s in sets])
+    lo, hi = X.min(axis=0) - 0.05, X.max(axis=0) + 0.05
+    choice, rows = choose("catch", MultiAttractorDS(base_ds=bases), sets, GAMMAS, lo, hi, ROA, rng, "base",
+                          MAX_ERROR_PCT)
+    asvm = MultiAttractorDS(gamma=choice.gamma, base_ds=bases).fit(sets)
+    naive = SVMSwitchingDS(gamma=choice.gamma, base_ds=bases).fit(sets)
+    return asvm, naive, sets, rows
+
+
+@dataclass
+class Robot:
+    """The ready configuration and what the catch planning needs of the arm."""
+
+    q_ready: np.ndarray
+    hold_position: np.ndarray
+    jacobian: np.ndarray
+    joint_speed_limit: np.ndarray
+    base_position: np.ndarray
+
+
+def ready_robot() -> Robot:
+    """Solve the ready pose (palm up, hold point at READY) and its Jacobian."""
+    scene = build_scene("panda", "inspire", objects=[OBJECT.__class__("bell", position=(0.5, 0.0, 0.8), hold=True)])
+    kin = Kinematics(scene)
+    base = scene.data.xpos[scene.model.body("base").id].copy()
+    R = grasp_orientation(FlightState(READY, (1.0, 0.0, 0.0, 0.0), np.zeros(3), np.zeros(3)), base)
+    ik = solve_ik(kin, READY - R @ HOLD_POINT, matrix_to_quat(R))
+    if not ik.success:
+        raise RuntimeError(f"ready pose out of reach: IK error {ik.position_error * 1e3:.1f} mm")
+    J = kin.jacobian(ik.q)[:3]
+    return Robot(ik.q, READY.copy(), J, scene.joint_speed_limit.copy(), base)
+
+
+def plan(throw: Throw, robot: Robot, inertia: BodyInertia, lead_time: float = 0.0):
+    """The catch of ``throw`` (:func:`graspds.sim.flight.plan_interception`) with the hand
+    there ``lead_time`` s early."""
+    return plan_interception(throw.release, ZONE, robot.hold_position, robot.jacobian, robot.joint_speed_limit,
+                             gravity=GRAVITY, grasp_points=GRASP_POINTS, inertia=inertia, lead_time=lead_time)
+
+
+def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode, ObjectFrameCatchPolicy]:
+    """One catch attempt of ``field`` on ``throw`` (module docstring)."""
+    obj = Dumbbell("bell", position=tuple(throw.release.position), quat=throw.quat, hold=True)
+    scene = build_scene("panda", "inspire", objects=[obj], target="bell")
+    scene.reset(robot.q_ready)
+    kin = Kinematics(scene)
+    catch = interception.state if interception.state is not None else throw.release
+    t_catch = interception.time if np.isfinite(interception.time) else 0.0
+    policy = ObjectFrameCatchPolicy(field, "bell", catch, t_catch, HOLD_POINT,
+                                    lambda c: grasp_orientation(c, robot.base_position), kin,
+                                    scene.joint_speed_limit, CLOSED, CLOSE_LEAD,
+                                    frame="predicted" if interception.state is not None else "current")
+    events = [ThrowObject(0.0, "bell", tuple(throw.release.linear_velocity), tuple(throw.release.angular_velocity))]
+    episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=t_catch + SETTLE, perturbations=events,
+                          q0=robot.q_ready, lift_test=True,
+                          controller_options={"max_joint_speed": scene.joint_speed_limit})
+    return episode, policy

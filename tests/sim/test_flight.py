@@ -11,7 +11,7 @@ from graspds.errors import ParameterError
 from graspds.geometry import quat_exp, quat_to_matrix, relative_rotation_vector
 from graspds.sim import Dumbbell, build_scene
 from graspds.sim.flight import (BodyInertia, CatchZone, FlightState, fall_time, max_hand_speed,
-                                plan_interception, predict_flight)
+                                plan_interception, predict_flight, travel_time)
 
 START = (0.3, -0.6, 1.2)  # m: away from the arm, high above the table
 
@@ -87,6 +87,20 @@ def test_max_hand_speed_is_the_joint_limit_bound():
     assert max_hand_speed(J, [0, 3, 0], np.array([2.0, 0.5])) == pytest.approx(1.0)
 
 
+def test_travel_time_ramps_then_cruises():
+    assert travel_time(1.0, 2.0) == pytest.approx(0.5)
+    assert travel_time(1.0, 2.0, 4.0) == pytest.approx(0.5 + 0.25)  # ramp 0.5 m in 0.5 s
+    assert travel_time(0.02, 2.0, 4.0) == pytest.approx(0.1)  # never reaches 2 m/s
+    assert travel_time(0.0, 2.0, 4.0) == 0.0
+
+
+def test_acceleration_limit_makes_a_catch_later():
+    free = plan_interception(drop(0.8), ZONE, (0.5, 0.0, 0.3), J_ARM, LIMIT, gravity=9.81)
+    slow = plan_interception(drop(0.8), ZONE, (0.5, 0.0, 0.3), J_ARM, LIMIT, gravity=9.81,
+                             joint_acceleration_limit=np.full(3, 3.0))
+    assert slow.time > free.time and slow.time_needed > free.time_needed - 1e-12
+
+
 ZONE = CatchZone((0.3, -0.3, 0.1), (0.7, 0.3, 0.5))
 J_ARM = np.array([[0.5, 0.0, 0.1], [0.0, 0.5, 0.0], [0.1, 0.0, 0.5]])
 LIMIT = np.full(3, 2.0)
@@ -116,6 +130,16 @@ def test_a_later_hand_catches_lower_or_not_at_all():
     assert far.state.position[2] < near.state.position[2]
     assert far.time_needed >= 0.15 and far.time_needed <= far.time
     assert not never.reachable and never.time_needed > never.time
+
+
+def test_speed_cap_moves_the_catch_to_a_toss_apex():
+    toss = FlightState((0.5, 0.0, 0.2), (1, 0, 0, 0), (0, 0, 2.0), (0, 0, 0))
+    hand = (0.5, 0.0, 0.3)
+    fast = plan_interception(toss, ZONE, hand, J_ARM, LIMIT, gravity=9.81)
+    slow = plan_interception(toss, ZONE, hand, J_ARM, LIMIT, gravity=9.81, max_object_speed=0.5)
+    assert slow.time > fast.time
+    assert np.linalg.norm(slow.state.linear_velocity) <= 0.5
+    assert slow.time == pytest.approx(2.0 / 9.81, abs=0.06)  # around the apex
 
 
 def test_path_outside_the_zone():

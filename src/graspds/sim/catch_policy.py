@@ -12,9 +12,11 @@ attractors are the object's grasp points), through
 where ``(p, R, v_o)`` is the *attractor frame*:
 
 ``"predicted"``
-    until the planned catch time ``t_c``, the object's predicted pose at ``t_c``
-    (:func:`graspds.sim.flight.plan_interception`), at rest (``v_o = 0``): the hand goes
-    to where the object will be; from ``t_c`` on, its current pose and velocity;
+    until ``t_c - follow_lead`` (``t_c`` the planned catch time), the object's predicted
+    pose at ``t_c`` (:func:`graspds.sim.flight.plan_interception`), at rest
+    (``v_o = 0``): the hand goes to where the object will be; from then on its current
+    pose and velocity, so the hand moves with the arriving object (the feed-forward
+    ``v_o``) while the DS closes the gap, and meets it slower than it flies;
 ``"current"``
     always the current pose and velocity (the thesis' choice: the attractors move with
     the object).
@@ -71,6 +73,8 @@ class ObjectFrameCatchPolicy:
     close_lead : float
         How long (s) before ``catch_time`` the fingers start closing.
     frame : {"predicted", "current"}
+    follow_lead : float
+        How long (s) before ``catch_time`` a ``"predicted"`` frame turns to the current pose.
     rotation_gain : float
         k_R, 1/s.
     max_angular_speed : float
@@ -79,26 +83,26 @@ class ObjectFrameCatchPolicy:
 
     def __init__(self, field, target: str, catch: FlightState, catch_time: float, hold_point,
                  grasp_orientation, kinematics: Kinematics, joint_speed_limit, closed, close_lead: float,
-                 frame: str = "predicted", rotation_gain: float = 8.0,
+                 frame: str = "predicted", follow_lead: float = 0.0, rotation_gain: float = 8.0,
                  max_angular_speed: float = 3.0) -> None:
         if frame not in FRAMES:
             raise ParameterError(f"frame={frame!r} is unknown; choose one of {FRAMES}")
-        if close_lead < 0 or rotation_gain <= 0 or max_angular_speed <= 0:
-            raise ParameterError("close_lead must be >= 0, rotation_gain and max_angular_speed > 0")
+        if close_lead < 0 or follow_lead < 0 or rotation_gain <= 0 or max_angular_speed <= 0:
+            raise ParameterError("close_lead and follow_lead must be >= 0, rotation_gain and max_angular_speed > 0")
         self.field, self.target, self.catch, self.catch_time = field, target, catch, float(catch_time)
         self.hold_point = np.asarray(hold_point, float)
         self.grasp_quat = matrix_to_quat(np.asarray(grasp_orientation(catch), float))
         self.kinematics = kinematics
         self.limit = np.asarray(joint_speed_limit, float)
         self.closed = np.asarray(closed, float)
-        self.close_lead, self.frame = float(close_lead), frame
+        self.close_lead, self.frame, self.follow_lead = float(close_lead), frame, float(follow_lead)
         self.rotation_gain, self.max_angular_speed = rotation_gain, max_angular_speed
         self._catch_R = quat_to_matrix(catch.quat)
         self.regions: list[int] = []
 
     def attractor_frame(self, state: RobotState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centre (3,) m, rotation (3, 3) and velocity (3,) m/s of the attractor frame now."""
-        if self.frame == "predicted" and state.time < self.catch_time:
+        if self.frame == "predicted" and state.time < self.catch_time - self.follow_lead:
             return self.catch.position, self._catch_R, np.zeros(3)
         o = state.objects[self.target]
         return o.position, quat_to_matrix(o.quat), o.linear_velocity

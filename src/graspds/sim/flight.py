@@ -15,7 +15,8 @@ constant and ``R(t) = exp(omega_0 t) R_0`` exactly). The body origin is
 
 Interception (:func:`plan_interception`): of the predicted path sampled every ``dt``,
 the catch point is the earliest sample inside the catch zone (an axis-aligned box, the
-part of the workspace the arm can catch in) that the hand can reach in time. The time
+part of the workspace the arm can catch in; optionally only where the object is slower
+than a hand can hold) that the hand can reach in time. The time
 the hand needs is bounded below with the arm's real joint-speed limits through the
 Jacobian at the current configuration: moving the hand straight along the unit direction
 ``u`` needs joint rates ``s J^+ u`` (``J`` the linear Jacobian (3, n), ``J^+`` its
@@ -23,10 +24,19 @@ least-norm pseudo-inverse), so its fastest speed is
 
     s_max(u) = min_j  qdot_max_j / |(J^+ u)_j|          (:func:`max_hand_speed`),
 
-and a distance ``d`` takes at least ``d / s_max(u)``. A sample at time ``t`` is
-reachable when ``d / s_max + lead_time <= t``. The bound ignores acceleration limits
-and the change of ``J`` along the way, so a point it calls reachable may still be
-missed; one it calls unreachable cannot be caught by any controller of that arm.
+and a distance ``d`` takes at least ``d / s_max(u)``. With joint acceleration limits
+``qddot_max`` the hand's acceleration along ``u`` is bounded the same way,
+``a_max(u) = min_j qddot_max_j / |(J^+ u)_j|``, and a start from rest
+takes at least the time of the fastest speed-and-acceleration-limited profile,
+
+    T(d) = d / s_max + s_max / (2 a_max)   if d >= s_max^2 / (2 a_max),
+    T(d) = sqrt(2 d / a_max)               otherwise
+
+(accelerate at ``a_max`` up to ``s_max``, then cruise; arriving at speed is allowed).
+A sample at time ``t`` is reachable when ``T(d) + lead_time <= t``. The bound ignores
+the change of ``J`` along the way and the controller's own lag, so a point it calls
+reachable may still be missed; one it calls unreachable cannot be caught by any
+controller of that arm.
 """
 
 from __future__ import annotations
@@ -220,6 +230,20 @@ def fall_time(drop: np.ndarray | float, gravity: float) -> np.ndarray | float:
     return np.sqrt(2.0 * np.maximum(drop, 0.0) / gravity)
 
 
+def travel_time(distance: float, max_speed: float, max_acceleration: float = float("inf")) -> float:
+    """Least time (s) to move ``distance`` m from rest with speed and acceleration
+    bounds ``max_speed`` (m/s) and ``max_acceleration`` (m/s^2), arriving at any speed
+    (module docstring)."""
+    if distance <= 0.0:
+        return 0.0
+    if not np.isfinite(max_acceleration):
+        return distance / max_speed
+    ramp = max_speed * max_speed / (2.0 * max_acceleration)
+    if distance >= ramp:
+        return distance / max_speed + max_speed / (2.0 * max_acceleration)
+    return float(np.sqrt(2.0 * distance / max_acceleration))
+
+
 def max_hand_speed(jacobian: np.ndarray, direction: np.ndarray, joint_speed_limit: np.ndarray) -> float:
     """Fastest speed (m/s) of a straight hand motion along ``direction`` (3,) that keeps
     every joint rate within ``joint_speed_limit`` (n,) rad/s, with the linear Jacobian
@@ -285,9 +309,10 @@ class Interception:
 
 
 def plan_interception(release: FlightState, zone: CatchZone, hand_position, jacobian,
-                      joint_speed_limit, *, gravity=GRAVITY, grasp_points=None,
+                      joint_speed_limit, *, joint_acceleration_limit=None, gravity=GRAVITY, grasp_points=None,
                       inertia: BodyInertia | None = None, lead_time: float = 0.0,
-                      dt: float = 0.005, horizon: float = 2.0) -> Interception:
+                      max_object_speed: float = float("inf"), dt: float = 0.005,
+                      horizon: float = 2.0) -> Interception:
     """The catch point and time of a thrown object (module docstring).
 
     Parameters
@@ -302,6 +327,8 @@ def plan_interception(release: FlightState, zone: CatchZone, hand_position, jaco
         Linear Jacobian of that hand point at the arm's current configuration, m/rad.
     joint_speed_limit : array-like (n,)
         The arm's joint-speed limits, rad/s.
+    joint_acceleration_limit : array-like (n,), optional
+        The arm's joint-acceleration limits, rad/s^2 (default: none, speed bound only).
     gravity : array-like (3,) or float
         See :func:`predict_flight`.
     grasp_points : array-like (k, 3), optional
@@ -312,6 +339,9 @@ def plan_interception(release: FlightState, zone: CatchZone, hand_position, jaco
     lead_time : float
         Time (s) the hand must be at the grasp point before the object is (e.g. the
         fingers' pre-closing).
+    max_object_speed : float
+        Only samples where the object flies at most this fast (m/s) count as in the zone
+        (a hand that cannot hold an object arriving faster; default: any speed).
     dt, horizon : float
         Sampling step and length (s) of the predicted path.
 
@@ -323,8 +353,9 @@ def plan_interception(release: FlightState, zone: CatchZone, hand_position, jaco
     """
     if dt <= 0 or horizon <= dt:
         raise ParameterError(f"plan_interception: need 0 < dt < horizon, got dt={dt}, horizon={horizon}")
-    if lead_time < 0:
-        raise ParameterError(f"plan_interception: lead_time={lead_time} must be >= 0 s")
+    if lead_time < 0 or not max_object_speed > 0:
+        raise ParameterError(f"plan_interception: lead_time={lead_time} must be >= 0 s and "
+                             f"max_object_speed={max_object_speed} > 0 m/s")
     J = np.asarray(jacobian, float)
     limit = np.asarray(joint_speed_limit, float)
     if J.ndim != 2 or J.shape[0] != 3 or limit.shape != (J.shape[1],) or np.any(limit <= 0):
@@ -333,15 +364,21 @@ def plan_interception(release: FlightState, zone: CatchZone, hand_position, jaco
     G = np.zeros((1, 3)) if grasp_points is None else np.asarray(grasp_points, float).reshape(-1, 3)
     hand = np.asarray(hand_position, float)
     flight = predict_flight(release, np.arange(0.0, horizon + 0.5 * dt, dt), gravity, inertia)
-    inside = np.flatnonzero(zone.contains(flight.position))
+    slow = np.linalg.norm(flight.linear_velocity, axis=1) <= max_object_speed
+    inside = np.flatnonzero(zone.contains(flight.position) & slow)
     if inside.size == 0:
         return Interception(None, float("nan"), False, float("nan"), float("nan"), -1)
     R = quat_to_matrix(flight.quat[inside])
     points = flight.position[inside, None, :] + np.einsum("nij,kj->nki", R, G)  # (n, k, 3)
     offsets = points - hand
     dist = np.linalg.norm(offsets, axis=-1)
-    speed = np.array([[max_hand_speed(J, o, limit) for o in row] for row in offsets])
-    needed = np.where(dist > 0, dist / speed, 0.0) + lead_time  # (n, k)
+    acc_limit = (None if joint_acceleration_limit is None
+                 else np.asarray(joint_acceleration_limit, float))
+    if acc_limit is not None and (acc_limit.shape != limit.shape or np.any(acc_limit <= 0)):
+        raise ParameterError(f"plan_interception: joint_acceleration_limit must be ({J.shape[1]},) > 0")
+    needed = np.array([[travel_time(d, max_hand_speed(J, o, limit),
+                                    float("inf") if acc_limit is None else max_hand_speed(J, o, acc_limit))
+                        for d, o in zip(drow, orow)] for drow, orow in zip(dist, offsets)]) + lead_time
     best = needed.argmin(axis=1)
     need = needed[np.arange(inside.size), best]
     t = flight.time[inside]

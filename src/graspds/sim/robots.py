@@ -68,6 +68,8 @@ class ArmSpec:
     joint_speed_limit : tuple of float
         Largest joint speeds (rad/s), base to flange, from the maker's datasheet (the
         MJCF files carry no velocity limits).
+    joint_acceleration_limit : tuple of float
+        Largest joint accelerations (rad/s^2) from the datasheet (empty: not published).
     """
 
     name: str
@@ -78,6 +80,7 @@ class ArmSpec:
     self_collision: bool = False
     excluded_pairs: tuple[tuple[str, str], ...] = ()
     joint_speed_limit: tuple[float, ...] = ()
+    joint_acceleration_limit: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -181,6 +184,7 @@ ARMS: dict[str, ArmSpec] = {
         excluded_pairs=(("link0", "link1"),),
         # Franka Emika Panda datasheet: 150 deg/s (joints 1-4), 180 deg/s (joints 5-7).
         joint_speed_limit=(2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61),
+        joint_acceleration_limit=(15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0),
     ),
     "iiwa": ArmSpec(
         name="iiwa",

@@ -222,6 +222,8 @@ class Scene:
     joint_speed_limit : ndarray, shape (7,)
         The arm's joint-speed limits (rad/s, :attr:`ArmSpec.joint_speed_limit`; inf if
         the spec gives none).
+    joint_acceleration_limit : ndarray, shape (7,)
+        Its joint-acceleration limits (rad/s^2; inf if the spec gives none).
     home : ndarray, shape (7,)
     ee_site : int
         Id of the grasp site (the controlled end-effector frame).
@@ -255,6 +257,8 @@ class Scene:
         self.torque_limit = np.abs(model.actuator_ctrlrange[self.arm_act]).min(axis=1)
         self.joint_speed_limit = (np.array(arm.joint_speed_limit, dtype=float) if arm.joint_speed_limit
                                   else np.full(len(joints), np.inf))
+        self.joint_acceleration_limit = (np.array(arm.joint_acceleration_limit, dtype=float)
+                                         if arm.joint_acceleration_limit else np.full(len(joints), np.inf))
         self.home = np.array(arm.home, dtype=float)
         if np.any(self.home < self.lower) or np.any(self.home > self.upper):
             raise ParameterError(f"arm {arm.name!r}: home pose outside the joint limits")

@@ -13,7 +13,8 @@ hand waits palm up at a ready pose below the catch zone.
 * Catch point and time (:func:`graspds.sim.flight.plan_interception`, at the release):
   the earliest point of the predicted flight (parabola + torque-free rotation with the
   body's inertia) whose object origin lies in :data:`ZONE` and which the hand can reach
-  in time under the Panda's datasheet joint-speed limits (Jacobian bound). A throw
+  in time under the Panda's datasheet joint-speed and -acceleration limits (Jacobian
+  bound). A throw
   for which no such point exists is *unreachable*: it is run and judged like any other,
   and reported apart (``catch_success_asvm_reachable`` is the rate over the reachable
   ones).
@@ -36,6 +37,7 @@ the report seed is the CLI default 0. Constants chosen from outcomes say so belo
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,7 +60,8 @@ from .selection import choose
 
 GRAVITY = 9.81  # m/s^2: real gravity
 HAND = HANDS["inspire"]
-OBJECT = Dumbbell("bell", position=(0.5, 0.0, 0.8))
+HALF_LENGTH = 0.09
+OBJECT = Dumbbell("bell", position=(0.5, 0.0, 0.8), half_length=HALF_LENGTH)
 SITES = OBJECT.grasp_sites()
 GRASP_POINTS = np.array([SITES["a"], SITES["b"]])
 HOLD_POINT = sphere_hold_point(HAND, OBJECT.handle_radius)
@@ -70,17 +73,23 @@ MAX_TURN = np.deg2rad(50.0)
 """Largest turn (rad) of the fingers' heading away from PALM_UP_TURN to put the bar
 across the hand (:func:`grasp_orientation`): the palm-up headings the Panda reaches span
 about 30-145 degrees left of the base-to-object direction (cds bench), +-50 degrees
-about 150 degrees stays near them. Added after the bar's other ball landed on the
-forearm in 4 of 10 development throws (seed 100) with the fixed heading."""
+about 150 degrees stays near them. Added after the bar's other ball hit the forearm in
+development throw 4 (seed 100) with the fixed palm-up heading."""
 #: Where the object's origin may be caught (m, world; the table top is z = 0): in front
-#: of the base, where the palm-up hand reaches (set before any run).
-ZONE = CatchZone((0.35, -0.25, 0.15), (0.65, 0.25, 0.50))
+#: of the base, where the palm-up hand reaches. The top was 0.5 m at first; no
+#: development toss (seed 100) then had its apex in the zone, and the Panda reaches
+#: palm-up hold points up to 0.8 m (IK at x = 0.4-0.6 m), so it is 0.75 m.
+ZONE = CatchZone((0.35, -0.25, 0.15), (0.65, 0.25, 0.75))
 #: Hold point of the palm-up hand at the ready pose (m), below the zone's centre.
 READY = np.array([0.5, 0.0, 0.20])
-#: Throw distribution (set before any run): release origin (m), origin velocity (m/s),
-#: tilt (rad, about the bar's normal) and world angular velocity (rad/s).
-RELEASE_LOW, RELEASE_HIGH = np.array([0.40, -0.15, 0.60]), np.array([0.60, 0.15, 1.10])
-VELOCITY_LOW, VELOCITY_HIGH = np.array([-0.3, -0.3, -1.0]), np.array([0.3, 0.3, 1.5])
+#: Throw distribution: release origin (m), origin velocity (m/s), tilt (rad, about the
+#: bar's normal) and world angular velocity (rad/s). Releases first drew z in 0.6-1.1 m
+#: and v_z in -1.0-1.5 m/s: all 10 development throws (seed 100) reached the zone at
+#: 2.5-3.6 m/s and none was caught (a dumbbell dropped 10 cm into the still palm-up hand,
+#: 1.4 m/s, is not caught either); the range now reaches down to 0.35 m with tosses up
+#: to 2 m/s, so slow arrivals (near a toss's apex) are drawn beside the fast ones.
+RELEASE_LOW, RELEASE_HIGH = np.array([0.40, -0.15, 0.35]), np.array([0.60, 0.15, 0.90])
+VELOCITY_LOW, VELOCITY_HIGH = np.array([-0.3, -0.3, -0.5]), np.array([0.3, 0.3, 2.0])
 MAX_TILT = 0.3
 SPIN_HIGH = np.array([1.0, 1.0, 4.0])
 #: Demonstrations toward each ball: from below, tilted 30 degrees outward (so the two
@@ -91,11 +100,24 @@ DEMO = dict(n_trajectories=5, points_per_trajectory=15, start_distance=(0.15, 0.
             tangential_rate=8.0, normal_rate=5.0, duration=1.2)
 GAMMAS = [25.0, 100.0, 400.0]
 """RBF gamma candidates (1/m^2), those of experiment 3."""
+QUICK_GAMMA = 25.0
+"""The width the full choice picked on development seed 100 (``quick`` skips the choice)."""
 ROA = dict(n_levels=4, resolution=24, max_points=16, dt=0.02, max_steps=600, tol=1e-2)
 MAX_ERROR_PCT = 5.0
-CLOSE_LEAD = 0.15
+CLOSE_LEAD = 0.0
 """s before the catch time the fingers start closing (they reach ~0.3 mean curl in
-0.18 s and ~0.5 in 0.31 s, measured open -> closed without an object)."""
+0.18 s and ~0.5 in 0.31 s, measured open -> closed without an object). 0.15 s at first;
+on development seed 100, 12 throws, 0.0 caught 1 and 0.15 none (at every FOLLOW_LEAD of
+0, 0.1, 0.2 s), and a dumbbell dropped 2-10 cm into the still hand is held only with
+0.0 (fingers closed early, it rolls off them)."""
+FOLLOW_LEAD = 0.1
+"""s before the catch time the attractor frame turns from the predicted catch pose to
+the object's current pose (ObjectFrameCatchPolicy.follow_lead). 0, 0.1 and 0.2 s caught
+the same 1 of 12 development throws (seed 100); the middle value is kept."""
+HOLDABLE_SPEED = 1.0
+"""m/s: arrival speed the palm-up hand can hold, for ``catch_slow_reachable_fraction``
+(a dumbbell dropped 2 cm into the still hand, 0.6 m/s, was held; 10 cm, 1.4 m/s, was
+not, with the fingers closing at the arrival)."""
 SETTLE = 0.6
 """s after the catch time before the lift test."""
 CLOSED = np.full(6, 0.8)
@@ -148,16 +170,22 @@ def demonstrations(rng: np.random.Generator) -> list:
     return sets
 
 
-def fit_models(rng: np.random.Generator) -> tuple[MultiAttractorDS, SVMSwitchingDS, list, list[dict[str, Any]]]:
-    """ASVM and naive switching on the same demos, base DS and width (experiment 3's choice)."""
+def fit_models(rng: np.random.Generator, quick: bool = False
+               ) -> tuple[MultiAttractorDS, SVMSwitchingDS, list, list[dict[str, Any]]]:
+    """ASVM and naive switching on the same demos, base DS and width (experiment 3's
+    choice on the training data; QUICK_GAMMA when ``quick``)."""
     sets = demonstrations(rng)
     bases = [SEDS(n_init=1, random_state=int(rng.integers(2**31))).fit(s) for s in sets]
-    X = np.concatenate([s.positions() for s in sets])
-    lo, hi = X.min(axis=0) - 0.05, X.max(axis=0) + 0.05
-    choice, rows = choose("catch", MultiAttractorDS(base_ds=bases), sets, GAMMAS, lo, hi, ROA, rng, "base",
-                          MAX_ERROR_PCT)
-    asvm = MultiAttractorDS(gamma=choice.gamma, base_ds=bases).fit(sets)
-    naive = SVMSwitchingDS(gamma=choice.gamma, base_ds=bases).fit(sets)
+    rows: list[dict[str, Any]] = []
+    gamma = QUICK_GAMMA
+    if not quick:
+        X = np.concatenate([s.positions() for s in sets])
+        lo, hi = X.min(axis=0) - 0.05, X.max(axis=0) + 0.05
+        choice, rows = choose("catch", MultiAttractorDS(base_ds=bases), sets, GAMMAS, lo, hi, ROA, rng, "base",
+                              MAX_ERROR_PCT)
+        gamma = choice.gamma
+    asvm = MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets)
+    naive = SVMSwitchingDS(gamma=gamma, base_ds=bases).fit(sets)
     return asvm, naive, sets, rows
 
 
@@ -169,12 +197,13 @@ class Robot:
     hold_position: np.ndarray
     jacobian: np.ndarray
     joint_speed_limit: np.ndarray
+    joint_acceleration_limit: np.ndarray
     base_position: np.ndarray
 
 
 def ready_robot() -> Robot:
     """Solve the ready pose (palm up, hold point at READY) and its Jacobian."""
-    scene = build_scene("panda", "inspire", objects=[OBJECT.__class__("bell", position=(0.5, 0.0, 0.8), hold=True)])
+    scene = build_scene("panda", "inspire", objects=[OBJECT])
     kin = Kinematics(scene)
     base = scene.data.xpos[scene.model.body("base").id].copy()
     R = grasp_orientation(FlightState(READY, (1.0, 0.0, 0.0, 0.0), np.zeros(3), np.zeros(3)), base)
@@ -182,19 +211,21 @@ def ready_robot() -> Robot:
     if not ik.success:
         raise RuntimeError(f"ready pose out of reach: IK error {ik.position_error * 1e3:.1f} mm")
     J = kin.jacobian(ik.q)[:3]
-    return Robot(ik.q, READY.copy(), J, scene.joint_speed_limit.copy(), base)
+    return Robot(ik.q, READY.copy(), J, scene.joint_speed_limit.copy(), scene.joint_acceleration_limit.copy(), base)
 
 
-def plan(throw: Throw, robot: Robot, inertia: BodyInertia, lead_time: float = 0.0):
-    """The catch of ``throw`` (:func:`graspds.sim.flight.plan_interception`) with the hand
-    there ``lead_time`` s early."""
+def plan(throw: Throw, robot: Robot, inertia: BodyInertia, max_object_speed: float = float("inf")):
+    """The catch of ``throw`` (:func:`graspds.sim.flight.plan_interception`) among the
+    points where the object flies at most ``max_object_speed`` m/s."""
     return plan_interception(throw.release, ZONE, robot.hold_position, robot.jacobian, robot.joint_speed_limit,
-                             gravity=GRAVITY, grasp_points=GRASP_POINTS, inertia=inertia, lead_time=lead_time)
+                             joint_acceleration_limit=robot.joint_acceleration_limit, gravity=GRAVITY, grasp_points=GRASP_POINTS, inertia=inertia,
+                             max_object_speed=max_object_speed)
 
 
 def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode, ObjectFrameCatchPolicy]:
     """One catch attempt of ``field`` on ``throw`` (module docstring)."""
-    obj = Dumbbell("bell", position=tuple(throw.release.position), quat=throw.quat, hold=True)
+    obj = Dumbbell("bell", position=tuple(throw.release.position), quat=throw.quat, hold=True,
+                   half_length=HALF_LENGTH)
     scene = build_scene("panda", "inspire", objects=[obj], target="bell")
     scene.reset(robot.q_ready)
     kin = Kinematics(scene)
@@ -203,9 +234,98 @@ def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode,
     policy = ObjectFrameCatchPolicy(field, "bell", catch, t_catch, HOLD_POINT,
                                     lambda c: grasp_orientation(c, robot.base_position), kin,
                                     scene.joint_speed_limit, CLOSED, CLOSE_LEAD,
-                                    frame="predicted" if interception.state is not None else "current")
+                                    frame="predicted" if interception.state is not None else "current",
+                                    follow_lead=FOLLOW_LEAD)
     events = [ThrowObject(0.0, "bell", tuple(throw.release.linear_velocity), tuple(throw.release.angular_velocity))]
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=t_catch + SETTLE, perturbations=events,
                           q0=robot.q_ready, lift_test=True,
                           controller_options={"max_joint_speed": scene.joint_speed_limit})
     return episode, policy
+
+
+def _attempt(name: str, field, throw: Throw, robot: Robot, phys, slow, k: int) -> tuple[dict[str, Any], Episode]:
+    episode, policy = run_throw(field, throw, robot, phys)
+    g = episode.grasp
+    regions = np.asarray(policy.regions)
+    state = phys.state
+    return {"experiment": "catch", "kind": "throw", "method": name, "throw": k,
+            "success": bool(g.success), "reachable": bool(phys.reachable),
+            "in_zone": state is not None, "slow_reachable": bool(slow.reachable),
+            "flight_time": float(phys.time), "time_needed": float(phys.time_needed),
+            "catch_speed": float(np.linalg.norm(state.linear_velocity)) if state is not None else float("nan"),
+            "catch_z": float(state.position[2]) if state is not None else float("nan"),
+            "release_z": float(throw.release.position[2]), "release_vz": float(throw.release.linear_velocity[2]),
+            "region_switches": int(np.count_nonzero(np.diff(regions))) if regions.size else 0,
+            "final_region": int(regions[-1]) if regions.size else -1,
+            "enclosure_margin_mm": 1000.0 * float(g.enclosure_margin), "fingers": len(g.fingers),
+            "object_rise": float(g.object_rise),
+            "policy_step_us_p50": 1e6 * float(np.nanmedian(episode.policy_time))}, episode
+
+
+def _rate(rows: list[dict[str, Any]], method: str, only=None) -> float | None:
+    sel = [r["success"] for r in rows if r["method"] == method and (only is None or r[only])]
+    return float(np.mean(sel)) if sel else None
+
+
+def mj_step_us(robot: Robot, steps: int = 2000) -> float:
+    """Median-of-rounds cost (us) of one plain ``mj_step`` of the catching scene: the
+    in-run reference of the policy's step cost."""
+    import mujoco
+
+    from ..timing import per_call_us
+
+    scene = build_scene("panda", "inspire", objects=[OBJECT], target="bell")
+    scene.reset(robot.q_ready)
+    return per_call_us(lambda: mujoco.mj_step(scene.model, scene.data), calls=steps, rounds=5)
+
+
+def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, quick: bool = False
+        ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Experiment 4 (module docstring): ``n_trials`` throws, each caught by the ASVM and
+    by the naive switching; rows per attempt, summary keys ``catch_*``."""
+    t0 = time.perf_counter()
+    model_rng, throw_rng = rng.spawn(2)
+    asvm, naive, sets, rows = fit_models(model_rng, quick)
+    robot = ready_robot()
+    scene = build_scene("panda", "inspire", objects=[OBJECT])
+    inertia = BodyInertia.of_body(scene.model, scene.model.body("bell").id)
+    throws = [draw_throw(throw_rng) for _ in range(n_trials)]
+    shown: tuple[Episode, dict, Throw, Any] | None = None
+    attempts = []
+    for k, throw in enumerate(throws):
+        phys = plan(throw, robot, inertia)
+        slow = plan(throw, robot, inertia, HOLDABLE_SPEED)
+        for name, field in (("asvm", asvm), ("naive", naive)):
+            row, episode = _attempt(name, field, throw, robot, phys, slow, k)
+            attempts.append(row)
+            if name == "asvm" and (shown is None or (row["success"] and not shown[1]["success"])):
+                shown = (episode, row, throw, phys)
+    rows += attempts
+    asvm_rows = [r for r in attempts if r["method"] == "asvm"]
+    step_us = float(np.median([r["policy_step_us_p50"] for r in asvm_rows]))
+    ref_us = mj_step_us(robot)
+    summary = {
+        "catch_trials": n_trials, "catch_gravity": GRAVITY, "catch_gamma": float(asvm.gamma),
+        "catch_n_sv": int(asvm.n_support_.sum()),
+        "catch_success_asvm": _rate(attempts, "asvm"), "catch_success_naive": _rate(attempts, "naive"),
+        "catch_success_asvm_reachable": _rate(attempts, "asvm", "reachable"),
+        "catch_success_naive_reachable": _rate(attempts, "naive", "reachable"),
+        "catch_reachable_fraction": float(np.mean([r["reachable"] for r in asvm_rows])),
+        "catch_in_zone_fraction": float(np.mean([r["in_zone"] for r in asvm_rows])),
+        "catch_slow_reachable_fraction": float(np.mean([r["slow_reachable"] for r in asvm_rows])),
+        "catch_flight_time_median_s": float(np.nanmedian([r["flight_time"] for r in asvm_rows])),
+        "catch_speed_median": float(np.nanmedian([r["catch_speed"] for r in asvm_rows])),
+        "catch_region_switches_mean_asvm": float(np.mean([r["region_switches"] for r in asvm_rows])),
+        "catch_region_switches_mean_naive": float(np.mean([r["region_switches"] for r in attempts
+                                                           if r["method"] == "naive"])),
+        "catch_policy_step_us_p50": step_us, "catch_mj_step_us_p50": ref_us,
+        "catch_policy_step_us_p50_vs_mj_step": step_us / ref_us,
+        "catch_wall_s": time.perf_counter() - t0,
+    }
+    if plots is not None and shown is not None:
+        from .plots import plot_catch_success, plot_catch_trial
+
+        plot_catch_success(plots / "multi_catch_success.png", attempts, GRAVITY)
+        episode, row, throw, phys = shown
+        plot_catch_trial(plots / "multi_catch_trial.png", episode, HOLD_POINT, GRASP_POINTS, phys, row)
+    return rows, summary

@@ -129,3 +129,93 @@ def plot_object_3d(path: Path, title: str, surfaces: list[tuple[np.ndarray, np.n
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def plot_catch_success(path: Path, attempts: list[dict[str, Any]], gravity: float) -> None:
+    """Catch success against the time the arm had (the predicted flight time to the catch
+    point): (a) per throw, ASVM and naive side by side, unreachable throws hollow;
+    (b) success rate per flight-time bin for both methods (reachable throws only)."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), dpi=110)
+    styles = {"asvm": ("tab:blue", 0.06), "naive": ("tab:orange", -0.06)}
+    for name, (color, dy) in styles.items():
+        rows = [r for r in attempts if r["method"] == name and r["in_zone"]]
+        t = np.array([r["flight_time"] for r in rows])
+        ok = np.array([r["success"] for r in rows], dtype=float)
+        reach = np.array([r["reachable"] for r in rows])
+        y = ok + dy
+        axes[0].scatter(t[reach], y[reach], color=color, s=22, label=f"{name}: reachable")
+        axes[0].scatter(t[~reach], y[~reach], facecolors="none", edgecolors=color, s=22,
+                        label=f"{name}: unreachable in time")
+    axes[0].set_yticks([0, 1], ["dropped", "held"])
+    axes[0].set_xlabel("time the arm had: predicted flight time to the catch point [s]")
+    axes[0].set_title(f"(a) every throw at g = {gravity} m/s^2 (throws never in the zone left out)", fontsize=9)
+    axes[0].legend(fontsize=7, loc="center right")
+    times = np.array([r["flight_time"] for r in attempts if r["in_zone"]])
+    if times.size:
+        edges = np.arange(np.floor(times.min() * 10) / 10, times.max() + 0.1, 0.1)
+        centres = 0.5 * (edges[:-1] + edges[1:])
+        width = 0.04
+        for name, (color, _) in styles.items():
+            rate, counts = [], []
+            for lo, hi in zip(edges[:-1], edges[1:]):
+                sel = [r["success"] for r in attempts if r["method"] == name and r["reachable"]
+                       and lo <= r["flight_time"] < hi]
+                rate.append(np.mean(sel) if sel else np.nan)
+                counts.append(len(sel))
+            shift = -width / 2 if name == "asvm" else width / 2
+            axes[1].bar(centres + shift, np.nan_to_num(rate), width, color=color, label=name)
+            for c, v, n in zip(centres + shift, rate, counts):
+                axes[1].text(c, (0 if np.isnan(v) else v) + 0.02, f"n={n}", ha="center", fontsize=6)
+    axes[1].set_ylim(0, 1.1)
+    axes[1].set_xlabel("flight time to the catch point [s] (0.1 s bins)")
+    axes[1].set_ylabel("success rate (reachable throws)")
+    axes[1].set_title("(b) success against the time the arm had", fontsize=9)
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_catch_trial(path: Path, episode: Any, hold_point: np.ndarray, grasp_points: np.ndarray,
+                     interception: Any, row: dict[str, Any]) -> None:
+    """One throw: (a) heights over time of the hand's hold point and the two grasp points
+    (balls), the planned catch time marked; (b) the same paths seen from the side (x-z),
+    the predicted catch point starred."""
+    from ...geometry import quat_to_matrix
+
+    R_ee = quat_to_matrix(episode.ee_quat)
+    hold = episode.ee_position + np.einsum("nij,j->ni", R_ee, hold_point)
+    pose = episode.objects["bell"]
+    R_o = quat_to_matrix(pose[:, 3:])
+    balls = pose[:, None, :3] + np.einsum("nij,kj->nki", R_o, grasp_points)
+    t = episode.time
+    policy = (episode.phase == "policy") & (np.min(balls[:, :, 2], axis=1) > -0.05)  # side view: above the table
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), dpi=110)
+    axes[0].plot(t, hold[:, 2], color="k", lw=1.6, label="hand hold point")
+    for k in range(len(grasp_points)):
+        axes[0].plot(t, balls[:, k, 2], color=CLASS_COLORS[k], lw=1.2, label=f"grasp point {k + 1}")
+    axes[0].axvline(interception.time, color="tab:red", ls=":", label="planned catch time")
+    if np.any(~policy):
+        axes[0].axvspan(t[~policy][0], t[-1], color="0.9", label="lift test")
+    axes[0].set_xlabel("time since release [s]")
+    axes[0].set_ylabel("height above the table [m]")
+    axes[0].legend(fontsize=7)
+    verdict = "held" if row["success"] else "dropped"
+    axes[0].set_title(f"(a) throw {row['throw']} ({row['method']}): {verdict}, flight "
+                      f"{row['flight_time']:.2f} s, arrives at {row['catch_speed']:.1f} m/s", fontsize=9)
+    axes[1].plot(hold[policy, 0], hold[policy, 2], color="k", lw=1.6, label="hand hold point")
+    for k in range(len(grasp_points)):
+        axes[1].plot(balls[policy, k, 0], balls[policy, k, 2], color=CLASS_COLORS[k], lw=1.2,
+                     label=f"grasp point {k + 1}")
+    if interception.state is not None:
+        c = interception.state
+        pts = c.position[:, None] + quat_to_matrix(c.quat) @ grasp_points.T
+        axes[1].plot(pts[0], pts[2], "*", color="tab:red", ms=12, label="predicted grasp points at the catch")
+    axes[1].set_xlabel("x [m]")
+    axes[1].set_ylabel("z [m]")
+    axes[1].set_aspect("equal", adjustable="datalim")
+    axes[1].legend(fontsize=7)
+    axes[1].set_title("(b) side view of the policy phase (until the object falls below the table)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)

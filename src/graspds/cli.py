@@ -311,12 +311,15 @@ def bench_multi(
     json_path: Annotated[Path, typer.Option("--json", help="Report to write.")],
     plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
     seed: Annotated[int, typer.Option(help="Report seed (0); constants were tuned on seeds 100-102.")] = 0,
+    catch_trials: Annotated[int, typer.Option(help="Randomized throws of the catching experiment.")] = 50,
 ) -> None:
-    """Multi-attractor DS with the Augmented-SVM: four spirals, eight LASA shapes, 3-D grasp points."""
+    """Multi-attractor DS with the Augmented-SVM: four spirals, eight LASA shapes, 3-D grasp points, catching."""
     from .bench import multi
 
-    with console.status("multi bench: four attractors, eight LASA shapes, pitcher and glass (~10 min)..."):
-        report = multi.run(json_path, plots, seed=seed)
+    if catch_trials < 1:
+        raise typer.BadParameter(f"--catch-trials {catch_trials}: give at least 1")
+    with console.status("multi bench: four attractors, eight LASA shapes, pitcher and glass, catching (~15 min)..."):
+        report = multi.run(json_path, plots, seed=seed, catch_trials=catch_trials)
     _print_summary(report, json_path)
 
 

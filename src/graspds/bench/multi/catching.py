@@ -87,9 +87,12 @@ READY = np.array([0.5, 0.0, 0.20])
 #: and v_z in -1.0-1.5 m/s: all 10 development throws (seed 100) reached the zone at
 #: 2.5-3.6 m/s and none was caught (a dumbbell dropped 10 cm into the still palm-up hand,
 #: 1.4 m/s, is not caught either); the range now reaches down to 0.35 m with tosses up
-#: to 2 m/s, so slow arrivals (near a toss's apex) are drawn beside the fast ones.
-RELEASE_LOW, RELEASE_HIGH = np.array([0.40, -0.15, 0.35]), np.array([0.60, 0.15, 0.90])
-VELOCITY_LOW, VELOCITY_HIGH = np.array([-0.3, -0.3, -0.5]), np.array([0.3, 0.3, 2.0])
+#: to 2 m/s, so slow arrivals (near a toss's apex) are drawn beside the fast ones. The
+#: lateral ranges (release y +-0.35 m, beyond the zone's +-0.25 m, and horizontal speeds
+#: up to 0.6 m/s) were widened after every development throw had a reachable catch
+#: point, so that some throws leave or miss the zone (unreachable, reported as such).
+RELEASE_LOW, RELEASE_HIGH = np.array([0.40, -0.35, 0.35]), np.array([0.60, 0.35, 0.90])
+VELOCITY_LOW, VELOCITY_HIGH = np.array([-0.6, -0.6, -0.5]), np.array([0.6, 0.6, 2.0])
 MAX_TILT = 0.3
 SPIN_HIGH = np.array([1.0, 1.0, 4.0])
 #: Demonstrations toward each ball: from below, tilted 30 degrees outward (so the two
@@ -123,7 +126,7 @@ SETTLE = 0.6
 CLOSED = np.full(6, 0.8)
 """Finger target of the catch: the cds bench's power-grasp posture (squeezes a 3-4.5 cm
 ball with the actuators' force limit)."""
-TRIALS, QUICK_TRIALS = 50, 4
+TRIALS = 50
 RATE_HZ = 100.0
 
 

@@ -5,7 +5,8 @@ closed-form spiral; the base DS are those closed forms (``graspds.ds.LinearDS``)
 e_m measures the error the modulation introduces (Sec. 3.5.2). The kernel width is
 chosen on the training data by :func:`graspds.multi.choose_kernel_width` (largest mean
 r_ROA with every class's 5-fold, 2:3 CV error <= 1 %); the model then gets its SV
-count, training time (median of 5 fits of all four h_m), r_ROA per class and the
+count, training time (median of 5 fits of all four h_m; ``train_s_4attr_vs_libsvm``
+against libsvm's value-only one-vs-all fits, :mod:`.references`), r_ROA per class and the
 boundary-crossing rate of flows from a 100 x 100 grid of starts (Euler, dt = 0.01 s;
 starts that cross are re-integrated at dt / 4 and count when the crossing persists,
 see :func:`graspds.multi.boundary_crossings`; the first-pass rates are reported too),
@@ -34,6 +35,7 @@ from ...multi import (
 )
 from ..timing import median_seconds
 from .plots import plot_cv, plot_fields
+from .references import libsvm_one_vs_all_seconds
 from .selection import choose, sigma_of
 
 TURN = 2.5
@@ -68,6 +70,7 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
     cv = choice.cv[k]
     asvm = MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets)
     train_s = median_seconds(lambda: MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets), repeats=5)
+    libsvm_s = libsvm_one_vs_all_seconds(sets, gamma)
     naive = SVMSwitchingDS(gamma=gamma, base_ds=bases).fit(sets)
     clf = ClassifierModulatedDS(gamma=gamma, base_ds=bases).fit(sets)
     P = sum(s.n_samples for s in sets)
@@ -99,6 +102,7 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
         "train_error_pct_4attr": float(np.mean(velocity_error_pct(asvm, sets))),
         "n_sv_4attr": int(asvm.n_support_.sum()), "n_points_4attr": P,
         "n_sv_fraction_4attr": float(asvm.n_support_.sum() / P), "train_s_4attr": train_s,
+        "train_s_4attr_libsvm": libsvm_s, "train_s_4attr_vs_libsvm": train_s / libsvm_s,
         "crossing_rate_naive": crossings["naive"].rate, "crossing_rate_classifier_only": crossings["classifier"].rate,
         "crossing_rate_asvm": crossings["asvm"].rate,
         "crossing_rate_asvm_no_guard": crossings["asvm_no_guard"].rate,

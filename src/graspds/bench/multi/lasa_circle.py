@@ -6,7 +6,9 @@ circle; each class gets a SEDS base DS fitted on its demos. The kernel width is 
 on the training demos (largest mean r_ROA with every class's CV modulation error
 <= 5 %); the modulation error e_m is measured against the base DS (``reference="base"``,
 the base DS fixed across folds), the error against the demonstrations is reported
-beside it with the base DS' own error, so the two parts are visible.
+beside it with the base DS' own error, so the two parts are visible. The training time
+(median of 3 fits of all eight h_m) has its libsvm reference
+(``train_s_lasa8_vs_libsvm``, :mod:`.references`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ import numpy as np
 from ...data.synthetic_multi_attractor import lasa_on_circle
 from ...ds import SEDS
 from ...multi import MultiAttractorDS, SVMSwitchingDS, boundary_crossings, region_of_attraction, velocity_error_pct
+from ..timing import median_seconds
 from .plots import plot_fields
+from .references import libsvm_one_vs_all_seconds
 from .selection import choose, sigma_of
 
 SHAPES = ("Angle", "CShape", "GShape", "JShape", "LShape", "NShape", "Sshape", "WShape")
@@ -46,9 +50,9 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
         r["seds_fit_s_total"] = seds_s
     gamma = choice.gamma
     cv = choice.cv[list(choice.gammas).index(gamma)]
-    t0 = time.perf_counter()
     asvm = MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets)
-    train_s = time.perf_counter() - t0
+    train_s = median_seconds(lambda: MultiAttractorDS(gamma=gamma, base_ds=bases).fit(sets), repeats=3)
+    libsvm_s = libsvm_one_vs_all_seconds(sets, gamma, repeats=3)
     naive = SVMSwitchingDS(gamma=gamma, base_ds=bases).fit(sets)
     roa = [region_of_attraction(asvm, m, *BOX, **ROA) for m in range(len(sets))]
     g = np.linspace(BOX[0][0], BOX[1][0], GRID)
@@ -64,7 +68,7 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
     summary = {
         "gamma_lasa8": gamma, "sigma_lasa8": float(sigma_of(gamma)), "kernel_width_feasible_lasa8": choice.feasible,
         "n_sv_lasa8": int(asvm.n_support_.sum()), "n_points_lasa8": int(sum(s.n_samples for s in sets)),
-        "train_s_lasa8": train_s, "cv_error_pct_lasa8_modulation": float(cv.test_mean.mean()),
+        "train_s_lasa8": train_s, "train_s_lasa8_libsvm": libsvm_s, "train_s_lasa8_vs_libsvm": train_s / libsvm_s,
         "error_pct_lasa8_vs_data": float(e_data.mean()), "error_pct_lasa8_base_ds_vs_data": float(e_base_only.mean()),
         "r_roa_mean_lasa8": float(np.mean([r.r_roa for r in roa])),
         "crossing_rate_naive_lasa8": cross["naive"].rate, "crossing_rate_asvm_lasa8": cross["asvm"].rate,

@@ -11,7 +11,9 @@ gets a SEDS base DS. The kernel width is chosen as in experiment 2 (CV modulatio
 error <= 5 %, largest mean r_ROA). The single-state query of the pitcher's full
 modulated field (``step``: h_m of every class, the active gradient, SEDS, Eqs. 3.1-3.2)
 is timed against the same field evaluated by the NumPy reference
-(``_velocity_batch`` on one state): ``query_us_p50_3d_vs_numpy``.
+(``_velocity_batch`` on one state): ``query_us_p50_3d_vs_numpy``; the world-frame query
+through an object pose (:func:`graspds.multi.world_velocity`) against the same NumPy
+reference: ``query_us_p50_3d_object_pose_vs_numpy``.
 """
 
 from __future__ import annotations
@@ -107,6 +109,7 @@ def run(rng: np.random.Generator, plots: Path | None) -> tuple[list[dict[str, An
     pose = per_call_us(lambda: world_velocity(pitcher, x + p, p, R), calls=2000)
     summary.update({"query_us_p50_3d": fast, "query_us_p50_3d_numpy": numpy_ref,
                     "query_us_p50_3d_vs_numpy": fast / numpy_ref, "query_us_p50_3d_object_pose": pose,
+                    "query_us_p50_3d_object_pose_vs_numpy": pose / numpy_ref,
                     "query_n_sv_3d": int(pitcher.n_support_.sum()),
                     "query_base_components_3d": [int(b.n_components_) for b in pitcher.base_ds_]})
     return rows, summary

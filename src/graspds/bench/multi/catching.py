@@ -28,6 +28,8 @@ hand waits palm up at a ready pose below the catch zone.
   rates are clipped to the datasheet limits (the arm controller's ``max_joint_speed``)
   and the hand's speed is bounded along its direction; the fingers close
   :data:`CLOSE_LEAD` s before the catch time.
+* Ablations on the same throws (full mode): the current-pose frame throughout and the
+  fixed palm-up heading.
 * Success: the lift test of :mod:`graspds.sim.lift` (held, two fingers, rises with the
   hand 10 cm) after :data:`SETTLE` s past the catch time.
 
@@ -141,17 +143,18 @@ class Throw:
         return tuple(float(v) for v in self.release.quat)
 
 
-def grasp_orientation(catch: FlightState, base_position=(0.0, 0.0, 0.0)) -> np.ndarray:
+def grasp_orientation(catch: FlightState, base_position=(0.0, 0.0, 0.0), max_turn: float = MAX_TURN) -> np.ndarray:
     """Palm-up grasp orientation (3, 3) for the object's predicted catch state: the
     fingers across the bar (the bar along the grasp frame's y axis, out of the hand's
     side, not over the fingers or onto the forearm), of the two such headings the one
-    nearest the palm-up heading, turned at most MAX_TURN from it."""
+    nearest the palm-up heading, turned at most ``max_turn`` rad from it (0: the fixed
+    palm-up heading)."""
     rel = catch.position - np.asarray(base_position, float)
     default = np.arctan2(rel[1], rel[0]) + PALM_UP_TURN
     bar = quat_to_matrix(catch.quat)[:, 0]
     across = np.arctan2(bar[1], bar[0]) + np.pi / 2
     turn = (across - default + np.pi / 2) % np.pi - np.pi / 2  # nearest of across, across + pi
-    psi = default + np.clip(turn, -MAX_TURN, MAX_TURN)
+    psi = default + np.clip(turn, -max_turn, max_turn)
     return quat_to_matrix(quat_from_axes((np.cos(psi), np.sin(psi), 0.0), (0.0, 0.0, 1.0)))
 
 
@@ -225,8 +228,11 @@ def plan(throw: Throw, robot: Robot, inertia: BodyInertia, max_object_speed: flo
                              max_object_speed=max_object_speed)
 
 
-def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode, ObjectFrameCatchPolicy]:
-    """One catch attempt of ``field`` on ``throw`` (module docstring)."""
+def run_throw(field, throw: Throw, robot: Robot, interception, frame: str = "predicted",
+              max_turn: float = MAX_TURN) -> tuple[Episode, ObjectFrameCatchPolicy]:
+    """One catch attempt of ``field`` on ``throw`` (module docstring) with the attractor
+    frame ``frame`` (ObjectFrameCatchPolicy; "current" for a throw never in the zone)
+    and the grasp heading's largest turn ``max_turn`` (:func:`grasp_orientation`)."""
     obj = Dumbbell("bell", position=tuple(throw.release.position), quat=throw.quat, hold=True,
                    half_length=HALF_LENGTH)
     scene = build_scene("panda", "inspire", objects=[obj], target="bell")
@@ -235,9 +241,9 @@ def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode,
     catch = interception.state if interception.state is not None else throw.release
     t_catch = interception.time if np.isfinite(interception.time) else 0.0
     policy = ObjectFrameCatchPolicy(field, "bell", catch, t_catch, HOLD_POINT,
-                                    lambda c: grasp_orientation(c, robot.base_position), kin,
+                                    lambda c: grasp_orientation(c, robot.base_position, max_turn), kin,
                                     scene.joint_speed_limit, CLOSED, CLOSE_LEAD,
-                                    frame="predicted" if interception.state is not None else "current",
+                                    frame=frame if interception.state is not None else "current",
                                     follow_lead=FOLLOW_LEAD)
     events = [ThrowObject(0.0, "bell", tuple(throw.release.linear_velocity), tuple(throw.release.angular_velocity))]
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=t_catch + SETTLE, perturbations=events,
@@ -246,8 +252,9 @@ def run_throw(field, throw: Throw, robot: Robot, interception) -> tuple[Episode,
     return episode, policy
 
 
-def _attempt(name: str, field, throw: Throw, robot: Robot, phys, slow, k: int) -> tuple[dict[str, Any], Episode]:
-    episode, policy = run_throw(field, throw, robot, phys)
+def _attempt(name: str, field, throw: Throw, robot: Robot, phys, slow, k: int, **options
+             ) -> tuple[dict[str, Any], Episode]:
+    episode, policy = run_throw(field, throw, robot, phys, **options)
     g = episode.grasp
     regions = np.asarray(policy.regions)
     state = phys.state
@@ -285,7 +292,11 @@ def mj_step_us(robot: Robot, steps: int = 2000) -> float:
 def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, quick: bool = False
         ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Experiment 4 (module docstring): ``n_trials`` throws, each caught by the ASVM and
-    by the naive switching; rows per attempt, summary keys ``catch_*``."""
+    by the naive switching and (unless ``quick``) by two ASVM ablations on the same
+    throws: the attractor frame on the object's current pose throughout (the thesis'
+    choice, ``catch_success_asvm_current_frame``) and the fixed palm-up heading
+    (``max_turn = 0``, ``catch_success_asvm_fixed_heading``); rows per attempt, summary
+    keys ``catch_*`` (None for a method not run)."""
     t0 = time.perf_counter()
     model_rng, throw_rng = rng.spawn(2)
     asvm, naive, sets, rows = fit_models(model_rng, quick)
@@ -293,13 +304,17 @@ def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, qu
     scene = build_scene("panda", "inspire", objects=[OBJECT])
     inertia = BodyInertia.of_body(scene.model, scene.model.body("bell").id)
     throws = [draw_throw(throw_rng) for _ in range(n_trials)]
+    methods = [("asvm", asvm, {}), ("naive", naive, {})]
+    if not quick:  # ablations on the same throws
+        methods += [("asvm_current_frame", asvm, {"frame": "current"}),
+                    ("asvm_fixed_heading", asvm, {"max_turn": 0.0})]
     shown: tuple[Episode, dict, Throw, Any] | None = None
     attempts = []
     for k, throw in enumerate(throws):
         phys = plan(throw, robot, inertia)
         slow = plan(throw, robot, inertia, HOLDABLE_SPEED)
-        for name, field in (("asvm", asvm), ("naive", naive)):
-            row, episode = _attempt(name, field, throw, robot, phys, slow, k)
+        for name, field, options in methods:
+            row, episode = _attempt(name, field, throw, robot, phys, slow, k, **options)
             attempts.append(row)
             if name == "asvm" and (shown is None or (row["success"] and not shown[1]["success"])):
                 shown = (episode, row, throw, phys)
@@ -312,6 +327,8 @@ def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, qu
         "catch_n_sv": int(asvm.n_support_.sum()),
         "catch_success_asvm": _rate(attempts, "asvm"), "catch_success_naive": _rate(attempts, "naive"),
         "catch_success_asvm_reachable": _rate(attempts, "asvm", "reachable"),
+        "catch_success_asvm_current_frame": _rate(attempts, "asvm_current_frame"),
+        "catch_success_asvm_fixed_heading": _rate(attempts, "asvm_fixed_heading"),
         "catch_success_naive_reachable": _rate(attempts, "naive", "reachable"),
         "catch_reachable_fraction": float(np.mean([r["reachable"] for r in asvm_rows])),
         "catch_in_zone_fraction": float(np.mean([r["in_zone"] for r in asvm_rows])),

@@ -21,9 +21,9 @@ hand waits palm up at a ready pose below the catch zone.
 * Run time (:class:`graspds.sim.catch_policy.ObjectFrameCatchPolicy`): the attractor
   frame is the object's *predicted* pose at the catch time until that time, then its
   current pose (``frame="predicted"``). Not the current pose throughout, as the thesis
-  does on the KUKA: the object falls at 2-4 m/s, faster than the arm can move the hand
-  (about 1-2 m/s within the joint limits), so a hand chasing the object's current
-  pose trails it; going to where it will be is what the prediction is for. The hand
+  does on the KUKA: the object falls at 2-4 m/s, faster than the arm moves the hand
+  (1.3 m/s by the Jacobian bound at the ready pose, about 1 m/s measured), so a hand
+  chasing the object's current pose trails it (the ablation measures it); going to where it will be is what the prediction is for. The hand
   follows the modulated DS toward whichever attractor region it is in; commanded joint
   rates are clipped to the datasheet limits (the arm controller's ``max_joint_speed``)
   and the hand's speed is bounded along its direction; the fingers close
@@ -74,21 +74,22 @@ PALM_UP_TURN = np.pi / 2 - HAND.top_grasp_yaw
 MAX_TURN = np.deg2rad(50.0)
 """Largest turn (rad) of the fingers' heading away from PALM_UP_TURN to put the bar
 across the hand (:func:`grasp_orientation`): the palm-up headings the Panda reaches span
-about 30-145 degrees left of the base-to-object direction (cds bench), +-50 degrees
-about 150 degrees stays near them. Added after the bar's other ball hit the forearm in
+about 30-145 degrees left of the base-to-object direction (cds bench); 150 +- 50
+degrees overlaps most of that range (set before any run). Added after the bar's other ball hit the forearm in
 development throw 4 (seed 100) with the fixed palm-up heading."""
 #: Where the object's origin may be caught (m, world; the table top is z = 0): in front
 #: of the base, where the palm-up hand reaches. The top was 0.5 m at first; no
-#: development toss (seed 100) then had its apex in the zone, and the Panda reaches
-#: palm-up hold points up to 0.8 m (IK at x = 0.4-0.6 m), so it is 0.75 m.
+#: development throw (seed 100) then had a reachable point where it flew slower than
+#: HOLDABLE_SPEED, and the Panda reaches palm-up hold points up to 0.8 m (IK at
+#: x = 0.4-0.6 m), so it is 0.75 m.
 ZONE = CatchZone((0.35, -0.25, 0.15), (0.65, 0.25, 0.75))
 #: Hold point of the palm-up hand at the ready pose (m), below the zone's centre.
 READY = np.array([0.5, 0.0, 0.20])
 #: Throw distribution: release origin (m), origin velocity (m/s), tilt (rad, about the
 #: bar's normal) and world angular velocity (rad/s). Releases first drew z in 0.6-1.1 m
 #: and v_z in -1.0-1.5 m/s: all 10 development throws (seed 100) reached the zone at
-#: 2.5-3.6 m/s and none was caught (a dumbbell dropped 10 cm into the still palm-up hand,
-#: 1.4 m/s, is not caught either); the range now reaches down to 0.35 m with tosses up
+#: 2.5-3.6 m/s and none was caught (HOLDABLE_SPEED: the still hand holds drops
+#: arriving at 0.6 m/s, not at 2.4 m/s); the range now reaches down to 0.35 m with tosses up
 #: to 2 m/s, so slow arrivals (near a toss's apex) are drawn beside the fast ones. The
 #: lateral ranges (release y +-0.35 m, beyond the zone's +-0.25 m, and horizontal speeds
 #: up to 0.6 m/s) were widened after every development throw had a reachable catch
@@ -105,24 +106,26 @@ DEMO = dict(n_trajectories=5, points_per_trajectory=15, start_distance=(0.15, 0.
             tangential_rate=8.0, normal_rate=5.0, duration=1.2)
 GAMMAS = [25.0, 100.0, 400.0]
 """RBF gamma candidates (1/m^2), those of experiment 3."""
-QUICK_GAMMA = 25.0
-"""The width the full choice picked on development seed 100 (``quick`` skips the choice)."""
+QUICK_GAMMA = 100.0
+"""The width the full choice picks on development seed 100 (``quick`` skips the choice)."""
 ROA = dict(n_levels=4, resolution=24, max_points=16, dt=0.02, max_steps=600, tol=1e-2)
 MAX_ERROR_PCT = 5.0
 CLOSE_LEAD = 0.0
 """s before the catch time the fingers start closing (they reach ~0.3 mean curl in
 0.18 s and ~0.5 in 0.31 s, measured open -> closed without an object). 0.15 s at first;
-on development seed 100, 12 throws, 0.0 caught 1 and 0.15 none (at every FOLLOW_LEAD of
-0, 0.1, 0.2 s), and a dumbbell dropped 2-10 cm into the still hand is held only with
-0.0 (fingers closed early, it rolls off them)."""
+on development seed 100, 12 throws, 0.0 caught 1 and 0.15 none (at each FOLLOW_LEAD of
+0, 0.1, 0.2 s); dumbbells dropped 2 and 10 cm into the still hand, the bar out of
+either side of it: closing at the arrival held 3 of 4, closing 0.15 s early 1 of 4
+(closed early, the fingers let the ball roll off)."""
 FOLLOW_LEAD = 0.1
 """s before the catch time the attractor frame turns from the predicted catch pose to
-the object's current pose (ObjectFrameCatchPolicy.follow_lead). 0, 0.1 and 0.2 s caught
-the same 1 of 12 development throws (seed 100); the middle value is kept."""
+the object's current pose (ObjectFrameCatchPolicy.follow_lead). 0, 0.1 and 0.2 s each
+caught 1 of 12 development throws (seed 100); the middle value is kept."""
 HOLDABLE_SPEED = 1.0
-"""m/s: arrival speed the palm-up hand can hold, for ``catch_slow_reachable_fraction``
-(a dumbbell dropped 2 cm into the still hand, 0.6 m/s, was held; 10 cm, 1.4 m/s, was
-not, with the fingers closing at the arrival)."""
+"""m/s: arrival speed the palm-up hand can hold, for ``catch_slow_reachable_fraction``:
+dumbbells dropped into the still hand, the bar out of either side, fingers closing at
+the arrival, were held from 2 cm (0.6 m/s) on both sides, from 10 cm (1.4 m/s) on one,
+from 30 cm (2.4 m/s) on neither."""
 SETTLE = 0.6
 """s after the catch time before the lift test."""
 CLOSED = np.full(6, 0.8)

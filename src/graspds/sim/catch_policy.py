@@ -16,7 +16,7 @@ where ``(p, R, v_o)`` is the *attractor frame*:
     pose at ``t_c`` (:func:`graspds.sim.flight.plan_interception`), at rest
     (``v_o = 0``): the hand goes to where the object will be; from then on its current
     pose and velocity, so the hand moves with the arriving object (the feed-forward
-    ``v_o``) while the DS closes the gap, and meets it slower than it flies;
+    ``v_o``) while the DS closes the gap;
 ``"current"``
     always the current pose and velocity (the thesis' choice: the attractors move with
     the object).
@@ -27,8 +27,8 @@ at the current configuration). The grasp frame is servoed to the grasp orientati
 ``R*`` the caller derives from the predicted catch pose (``grasp_orientation(catch)``,
 fixed for the whole catch), ``omega = k_R log(R* R_ee^T)`` clipped to
 ``max_angular_speed`` (the grasp frame's origin gets ``xdot - omega x R_ee h``), and the
-fingers are commanded closed from ``t_c - close_lead`` on (they take a few
-hundred ms to close, so they start before the object arrives).
+fingers are commanded closed from ``t_c - close_lead`` on (a lead lets slow fingers
+start before the object arrives).
 """
 
 from __future__ import annotations
@@ -79,6 +79,12 @@ class ObjectFrameCatchPolicy:
         k_R, 1/s.
     max_angular_speed : float
         rad/s.
+
+    Attributes
+    ----------
+    regions : list of int
+        The region (``field.region``, the active attractor) of the hold point at every
+        step, for fields that have regions.
     """
 
     def __init__(self, field, target: str, catch: FlightState, catch_time: float, hold_point,

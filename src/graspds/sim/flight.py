@@ -17,7 +17,7 @@ Interception (:func:`plan_interception`): of the predicted path sampled every ``
 the catch point is the earliest sample inside the catch zone (an axis-aligned box, the
 part of the workspace the arm can catch in; optionally only where the object is slower
 than a hand can hold) that the hand can reach in time. The time
-the hand needs is bounded below with the arm's real joint-speed limits through the
+the hand needs is estimated from the arm's real joint-speed limits through the
 Jacobian at the current configuration: moving the hand straight along the unit direction
 ``u`` needs joint rates ``s J^+ u`` (``J`` the linear Jacobian (3, n), ``J^+`` its
 least-norm pseudo-inverse), so its fastest speed is
@@ -33,10 +33,11 @@ takes at least the time of the fastest speed-and-acceleration-limited profile,
     T(d) = sqrt(2 d / a_max)               otherwise
 
 (accelerate at ``a_max`` up to ``s_max``, then cruise; arriving at speed is allowed).
-A sample at time ``t`` is reachable when ``T(d) + lead_time <= t``. The bound ignores
-the change of ``J`` along the way and the controller's own lag, so a point it calls
-reachable may still be missed; one it calls unreachable cannot be caught by any
-controller of that arm.
+A sample at time ``t`` is reachable when ``T(d) + lead_time <= t``. This is an
+estimate from the limits at the current configuration, not a proof either way: it
+ignores the controller's lag and the orientation the hand must also reach (so a point
+it calls reachable may be missed), and the change of ``J`` along the way and joint
+rates other than the least-norm ones (a redundant arm could sometimes do better).
 """
 
 from __future__ import annotations

@@ -13,9 +13,9 @@ hand waits palm up at a ready pose below the catch zone.
 * Catch point and time (:func:`graspds.sim.flight.plan_interception`, at the release):
   the earliest point of the predicted flight (parabola + torque-free rotation with the
   body's inertia) whose object origin lies in :data:`ZONE` and which the hand can reach
-  in time under the Panda's datasheet joint-speed and -acceleration limits (Jacobian
-  bound). A throw
-  for which no such point exists is *unreachable*: it is run and judged like any other,
+  in time under the Panda's datasheet joint-speed and -acceleration limits (a Jacobian
+  estimate, see :mod:`graspds.sim.flight`). A throw for which no such point exists is
+  *unreachable*: it is run and judged like any other,
   and reported apart (``catch_success_asvm_reachable`` is the rate over the reachable
   ones).
 * Run time (:class:`graspds.sim.catch_policy.ObjectFrameCatchPolicy`): the attractor

@@ -329,7 +329,8 @@ def bench_cds(
     plots: Annotated[Path | None, typer.Option(help="Folder for PNGs.")] = None,
     trials: Annotated[int | None, typer.Option(help="Randomized simulated trials per experiment and method.")] = None,
     quick: Annotated[bool, typer.Option(help="Fewer demos, coarse grids, few trials.")] = False,
-    seed: Annotated[int, typer.Option(help="Seed of every random draw.")] = 0,
+    seed: Annotated[int | None, typer.Option(
+        help="Seed of every draw (default: the report seed 2027; constants were chosen on seed 0).")] = None,
 ) -> None:
     """Coupled dynamical system (thesis Ch. 2): minimal example, alpha/beta fit, robot experiments."""
     from .bench import cds
@@ -337,7 +338,8 @@ def bench_cds(
     if trials is not None and trials < 1:
         raise typer.BadParameter(f"--trials {trials}: give at least 1")
     with console.status("cds bench: minimal example, alpha/beta fit, simulated grasps..."):
-        report = cds.run(json_path, plots, quick=quick, trials=trials, seed=seed)
+        report = cds.run(json_path, plots, quick=quick, trials=trials,
+                         seed=cds.REPORT_SEEDS[0] if seed is None else seed)
     _print_summary(report, json_path)
 
 

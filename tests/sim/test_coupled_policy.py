@@ -127,6 +127,57 @@ def test_speeds_are_clipped_and_the_trace_records_every_step():
     np.testing.assert_allclose(trace.finger_state, trace.fingers - 0.8)
 
 
+def test_grasp_postures_set_the_finger_zero_of_their_targets_only():
+    model = LayoutDS(posture=0.8)
+    policy = CoupledPolicy(model, {"ball": np.zeros(3), "ball2": np.zeros(3)},
+                           grasp_postures={"ball": np.full(6, 0.55)}, record=True)
+    fingers = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    first = policy.step(make_state(fingers=fingers), 0.01)
+    np.testing.assert_allclose(model.calls[-1][6:], fingers - 0.55, atol=1e-12)
+    np.testing.assert_allclose(first.finger_target, fingers - 1.5 * (fingers - 0.55) * 0.01)
+    policy.step(make_state(fingers=fingers, target="ball2", t=0.01), 0.01)
+    np.testing.assert_allclose(model.calls[-1][6:], first.finger_target - 0.8, atol=1e-12)
+    trace = policy.trace()
+    np.testing.assert_allclose(trace.posture[:, 0], [0.55, 0.8])
+    np.testing.assert_allclose(trace.finger_state, trace.fingers - trace.posture)
+    for bad in (np.full(5, 0.5), np.full(6, 1.2)):
+        with pytest.raises(ParameterError, match="grasp_postures"):
+            CoupledPolicy(model, {"ball": np.zeros(3)}, grasp_postures={"ball": bad})
+
+
+@pytest.fixture(scope="module")
+def reach_models():
+    """A CDS and the single-GMM baseline fitted on the same synthetic reaches (posture
+    0.8), small enough for a unit test."""
+    from graspds.coupled import CDS, ImplicitCouplingDS
+    from graspds.data.synthetic_reach_to_grasp import synthetic_reach_to_grasp
+
+    demos = synthetic_reach_to_grasp(4, random_state=0, n_subjects=2, orientation=True,
+                                     grasp_posture=0.8, grasp_quat=top_grasp_quat(0.0),
+                                     duration=(1.5, 2.0))
+    small = dict(n_init=1, max_iter=60)
+    return (CDS(2, 2, 2, n_components_orientation=2, alpha=10.0, seds_options=small,
+                random_state=0).fit(demos),
+            ImplicitCouplingDS(2, seds_options=small, random_state=0).fit(demos))
+
+
+@pytest.mark.parametrize("which", ["cds", "single_gmm"])
+def test_fingers_of_both_models_come_to_rest_at_the_objects_posture(reach_models, which):
+    model = reach_models[0 if which == "cds" else 1]
+    hold = {"ball": np.zeros(3)}
+    target = np.array([0.55, 0.6, 0.5, 0.6, 0.5, 0.55])
+    for postures, expected in ((None, model.grasp_posture_), ({"ball": target}, target)):
+        policy = CoupledPolicy(model, hold, grasp_postures=postures)
+        state = make_state(fingers=np.zeros(6))
+        p_g, _, R_g = policy.grasp_frame(state, model)
+        fingers = np.zeros(6)
+        for k in range(800):  # 8 s with the hand held at the grasp (x = 0, o = 0)
+            state = make_state(ee=p_g, quat=matrix_to_quat(R_g), fingers=fingers, t=0.01 * k)
+            fingers = policy.step(state, 0.01).finger_target
+        np.testing.assert_allclose(fingers, expected, atol=0.02)
+    assert not np.allclose(model.grasp_posture_, target, atol=0.1)
+
+
 def test_finger_substeps_follow_the_models_euler_limit():
     model = LayoutDS()
     policy = CoupledPolicy(model, {"ball": np.zeros(3)}, substeps=4)

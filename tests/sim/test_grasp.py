@@ -7,7 +7,8 @@ from graspds.sim import HANDS, Sphere, Stand, build_scene
 from graspds.sim.episode import run_episode
 from graspds.sim.grasp import enclosure_margin, hand_hull_points, is_enclosed
 from graspds.sim.objects import Cylinder
-from graspds.sim.grasp_planner import TopGraspPlanner
+from graspds.sim.grasp_planner import (TopGraspPlanner, sphere_contact_curl,
+                                       sphere_grasp_posture)
 from graspds.sim.grasp_pose import sphere_hold_point, sphere_top_grasp, top_grasp_quat
 from graspds.sim.grasp_trials import (HAND_GAP, RADIUS_RANGE, TRIAL_KINDS, BallTrial,
                                       ball_scene, run_trial, sample_trials)
@@ -134,6 +135,21 @@ def test_planner_turns_the_wrist_away_from_the_other_ball():
     assert planner.is_clear("ball2", target.centre, target.radius, offset)
     alone = TopGraspPlanner(ball_scene([target]))
     assert alone.yaw_offset("ball", target.centre, target.radius, {}) == default
+
+
+def test_the_fingers_touch_a_larger_sphere_at_a_smaller_curl():
+    radii = np.linspace(RADIUS_RANGE[0], RADIUS_RANGE[1], 4)
+    curls = [sphere_contact_curl("inspire", r) for r in radii]
+    assert np.all(np.diff(curls) < 0) and 0.2 < curls[-1] < curls[0] < 0.5
+    assert sphere_contact_curl("inspire", 0.045, "pinch") < curls[-1]  # the thumb swings in
+    posture = sphere_grasp_posture(HANDS["inspire"], radii[0], 0.25)
+    np.testing.assert_allclose(posture, np.full(6, curls[0] + 0.25))
+    np.testing.assert_allclose(sphere_grasp_posture("inspire", radii[0], 0.9), np.ones(6))
+    for bad in (dict(radius=-0.01, squeeze=0.2), dict(radius=0.04, squeeze=-0.1)):
+        with pytest.raises(ParameterError, match="radius|squeeze"):
+            sphere_grasp_posture("inspire", **bad)
+    with pytest.raises(ParameterError, match="grasp type"):
+        sphere_contact_curl("inspire", 0.04, "hook")
 
 
 def test_reach_grasp_policy_validates_its_inputs():

@@ -26,7 +26,12 @@ and turns the model's ``sdot`` into the command::
     v = R_f xdot,   omega = R_g J_l(o) odot,   phi <- clip(phi + fdot dt, 0, 1)
 
 with ``J_l`` the left Jacobian of SO(3), so that ``d/dt log(R_g^T R_ee) = odot``
-exactly. ``phi`` is the policy's own finger reference (the commanded finger target,
+exactly. The finger zero ``grasp_posture_`` is the model's (the posture of its demos)
+unless ``grasp_postures`` gives the target its own: the finger state of thesis Eq. 2.8 is
+relative to the final posture, so the learned closure then ends at the object's posture,
+e.g. :func:`graspds.sim.grasp_planner.sphere_grasp_posture` for a sphere's size (any
+model with the layout, the CDS and the single-GMM baseline alike). ``phi`` is the
+policy's own finger reference (the commanded finger target,
 started at the measured finger state): the fingers are position controlled, as on the
 iCub, so the model sees the state it commands even when the fingers are stopped by the
 object they close on, and the clip is the hand's joint range (the same clip
@@ -156,7 +161,10 @@ class CoupledTrace:
     fingers : ndarray (n, 6)
         Absolute finger reference ``phi`` the step started from.
     finger_state : ndarray (n, 6)
-        Model finger state ``f = phi - grasp_posture_``.
+        Model finger state ``f = phi - posture``.
+    posture : ndarray (n, 6)
+        Final finger posture in use (the finger zero: the model's ``grasp_posture_`` or
+        the target's ``grasp_postures`` entry), curl units.
     """
 
     time: np.ndarray
@@ -165,6 +173,7 @@ class CoupledTrace:
     orientation: np.ndarray
     fingers: np.ndarray
     finger_state: np.ndarray
+    posture: np.ndarray
 
 
 #: Default clip (m/s) of the commanded linear speed of :class:`CoupledPolicy`.
@@ -204,6 +213,10 @@ class CoupledPolicy:
     grasp_types : mapping of key to str, optional
         Grasp type (``"pinch"``, ``"power"``) commanded while the model of that key is
         in use (default: leave the hand's grasp type alone).
+    grasp_postures : mapping of str to array-like (6,), optional
+        Final finger posture (curl units, in [0, 1]) by target object name, used as the
+        finger zero ``f = phi - posture`` in place of the model's ``grasp_posture_``
+        (module docstring); targets without an entry keep the model's.
     max_speed : float
         Clip of the commanded linear speed (m/s).
     min_speed : float
@@ -228,7 +241,9 @@ class CoupledPolicy:
 
     def __init__(self, model, hold_points: Mapping[str, object], frame: Callable | None = None,
                  *, select: str | Callable | None = None,
-                 grasp_types: Mapping[object, str] | None = None, max_speed: float = DEFAULT_MAX_SPEED,
+                 grasp_types: Mapping[object, str] | None = None,
+                 grasp_postures: Mapping[str, object] | None = None,
+                 max_speed: float = DEFAULT_MAX_SPEED,
                  min_speed: float = 0.0, min_speed_radius: float = 0.05,
                  max_angular_speed: float = 3.0, substeps: int = 1,
                  record: bool = False) -> None:
@@ -257,6 +272,11 @@ class CoupledPolicy:
             if h.shape != (3,) or not np.all(np.isfinite(h)):
                 raise ParameterError(f"hold_points[{name!r}] must be a finite (3,) point, "
                                      f"got {h}")
+        self.grasp_postures = {k: np.asarray(v, float) for k, v in (grasp_postures or {}).items()}
+        for name, p in self.grasp_postures.items():
+            if p.shape != (FINGER_DIM,) or not np.all((p >= 0.0) & (p <= 1.0)):
+                raise ParameterError(f"grasp_postures[{name!r}] must be a ({FINGER_DIM},) posture "
+                                     f"with curls in [0, 1], got {p}")
         self.frame = HeadingFrame() if frame is None else frame
         self.select = "target" if select is None else select
         self.grasp_types = dict(grasp_types or {})
@@ -302,6 +322,12 @@ class CoupledPolicy:
         R_g = R_f @ quat_to_matrix(np.asarray(model.grasp_quat_, float))
         return centre - R_g @ self.hold_points[target], R_f, R_g
 
+    def posture(self, state: RobotState, model) -> np.ndarray:
+        """Final finger posture (6,) of the current target: its ``grasp_postures`` entry,
+        else ``model.grasp_posture_``."""
+        p = self.grasp_postures.get(state.target)
+        return np.asarray(model.grasp_posture_, float) if p is None else p
+
     def model_state(self, state: RobotState, model) -> tuple[np.ndarray, np.ndarray,
                                                               np.ndarray]:
         """The model's joint state ``s`` (dim,), with ``R_f`` and ``R_g`` (3, 3)."""
@@ -313,7 +339,7 @@ class CoupledPolicy:
         if model.orientation_slice is not None:
             s[model.orientation_slice] = relative_rotation_vector(matrix_to_quat(R_g),
                                                                   state.ee_quat)
-        s[model.finger_slice] = self._phi - model.grasp_posture_
+        s[model.finger_slice] = self._phi - self.posture(state, model)
         return s, R_f, R_g
 
     def step(self, state: RobotState, dt: float) -> Command:
@@ -331,12 +357,14 @@ class CoupledPolicy:
             o = s[model.orientation_slice] if model.orientation_slice is not None else \
                 np.full(3, np.nan)
             self._log.append((state.time, key, s[model.hand_slice].copy(), o.copy(),
-                              self._phi.copy(), s[model.finger_slice].copy()))
+                              self._phi.copy(), s[model.finger_slice].copy(),
+                              self.posture(state, model).copy()))
         n = self.finger_substeps(model, dt)
         h = dt / n
         phi = np.clip(self._phi + sdot[model.finger_slice] * h, 0.0, 1.0)
+        posture = self.posture(state, model)
         for _ in range(n - 1):
-            s[model.finger_slice] = phi - model.grasp_posture_
+            s[model.finger_slice] = phi - posture
             phi = np.clip(phi + np.asarray(model.step(s, h), float)[model.finger_slice] * h,
                           0.0, 1.0)
         self._phi = phi
@@ -365,11 +393,12 @@ class CoupledPolicy:
         if not self.record:
             raise ParameterError("CoupledPolicy: build it with record=True to keep a trace")
         n = len(self._log)
-        cols = list(zip(*self._log)) if n else [()] * 6
+        cols = list(zip(*self._log)) if n else [()] * 7
         key = np.empty(n, dtype=object)
         key[:] = list(cols[1])
         return CoupledTrace(np.array(cols[0], float), key,
                             np.array(cols[2], float).reshape(n, 3),
                             np.array(cols[3], float).reshape(n, 3),
                             np.array(cols[4], float).reshape(n, FINGER_DIM),
-                            np.array(cols[5], float).reshape(n, FINGER_DIM))
+                            np.array(cols[5], float).reshape(n, FINGER_DIM),
+                            np.array(cols[6], float).reshape(n, FINGER_DIM))

@@ -42,6 +42,27 @@ def test_side_by_side_pairs_and_pushes_stay_in_their_ranges():
             assert pushes[1].time - pushes[0].time >= 0.8
 
 
+def test_success_by_radius_counts_each_trial_in_one_bucket():
+    from types import SimpleNamespace
+
+    from graspds.bench.cds.trials import success_by_radius
+
+    runs = [SimpleNamespace(success=ok) for ok in (True, False, True, True, False)]
+    out = success_by_radius(runs, [0.03, 0.034, 0.035, 0.045, 0.0449])
+    assert out == {"3.0-3.5": {"success_rate": 0.5, "trials": 2},
+                   "3.5-4.0": {"success_rate": 1.0, "trials": 1},
+                   "4.0-4.5": {"success_rate": 0.5, "trials": 2}}
+    assert np.isnan(success_by_radius(runs[:1], [0.03])["4.0-4.5"]["success_rate"])
+
+
+@pytest.mark.sim
+def test_each_ball_gets_a_posture_from_its_size_the_larger_the_more_open():
+    from graspds.bench.cds.models import ball_posture
+
+    small, large = ball_posture(0.03), ball_posture(0.045)
+    assert small.shape == (6,) and np.all(large < small) and np.all(large > 0.4)
+
+
 @pytest.mark.sim
 def test_robot_demos_start_at_the_home_pose_and_end_at_the_grasp():
     from graspds.bench.cds.demos import robot_demos
@@ -75,6 +96,20 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
     assert set(summary["dT_fingers_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert len(summary["dT_adapt_by_alpha"]) == 5
     assert summary["switch_trials"] == 4 and summary["push_trials"] == 2
+    from graspds.bench.cds.ablations import ABLATIONS
+
+    measures = {r["measure"]: r for r in rows}
+    for name in ABLATIONS:
+        for method in ("cds", "gmm"):
+            for kind in ("switch", "push"):
+                row = measures[f"{method}_success_{kind}_{name}"]
+                assert row["trials"] == 1 and 0.0 <= row["value"] <= 1.0
+                assert summary[f"{method}_success_rate_{kind}_{name}"] == row["value"]
+                assert summary["ablation_table"][name][f"{method}_{kind}"] == row["value"]
+    for key in ("cds_success_switch_by_radius", "gmm_success_push_by_radius"):
+        buckets = summary[key]
+        assert list(buckets) == ["3.0-3.5", "3.5-4.0", "4.0-4.5"]
+        assert sum(b["trials"] for b in buckets.values()) == (4 if "switch" in key else 2)
     assert all(isinstance(r["measure"], str) for r in rows)
     assert sorted(p.name for p in tmp_path.glob("*.png")) == [
         "cds_sim_alpha.png", "cds_sim_falling.png", "cds_sim_grasp_switch.png",

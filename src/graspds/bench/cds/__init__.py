@@ -1,7 +1,7 @@
 """The cds bench: the coupled dynamical system of thesis Ch. 2 against the single-GMM
 baseline.
 
-``graspds bench cds --json PATH [--plots DIR] [--trials N]`` runs :func:`run`:
+``graspds bench cds --json PATH [--plots DIR] [--trials N] [--seed S]`` runs :func:`run`:
 
 1. the 2-D minimal example (Figs. 2.3-2.8): streamlines for two ``alpha``, premature
    finger closure of CDS and single GMM from a grid of initial states
@@ -11,13 +11,25 @@ baseline.
    (:mod:`.fitting`);
 3. the robot experiments in simulation, when the ``sim`` extra is installed: two-ball
    target switch, pinch -> power grasp switch, random pushes, falling object
-   (:mod:`.experiments`).
+   (:mod:`.experiments`), each power grasp of a ball ending at that ball's own final
+   finger posture (``models.ball_posture``) over the 3-4.5 cm balls the simulation's
+   grasps support, with success by radius (``*_by_radius``);
+4. the ablations beside them (:mod:`.ablations`): without the hand speed floor, with K
+   fixed, and with one final posture for every ball, for the CDS and the baseline.
 
-Constants chosen from bench outcomes (each states its outcome where it is defined):
-``trials.MIN_SPEED``/``MIN_SPEED_RADIUS`` (push success), ``models.PRESS`` (unperturbed
-grasp success), ``models.RADIUS_RANGE`` and ``DEMO_RADIUS_RANGE`` (switch and push
-success), ``models.SEDS_OPTIONS`` (reach time, finger SEDS eigenvalues),
-``demos.PINCH_TOP`` (pinch success), ``experiments.PUSH_POLICY_TIME`` (push success),
+Seeds (DESIGN.md "Honest benchmarks"): constants were chosen on the development seed
+:data:`DEV_SEED` (0) only; the CLI's default is the first report seed of
+:data:`REPORT_SEEDS` (2027, 2028, 2029), which no constant was chosen on. Pass
+``--seed 0`` for the development figures.
+
+Constants chosen from bench outcomes on seed 0 (each states its outcome where it is
+defined): ``trials.MIN_SPEED``/``MIN_SPEED_RADIUS`` (push success; ablation
+``no_speed_floor``), ``models.PRESS`` (unperturbed grasp success), ``models.SQUEEZE``
+(the final posture's squeeze beyond first contact: grasp success at 3-4.5 cm; ablation
+``one_posture``), ``models.DEMO_RADIUS_RANGE`` (switch and push success),
+``models.CDS_COMPONENTS`` and ``GMM_COMPONENTS``, candidates instead of BIC (the reach
+from home; ablation ``fixed_k``), ``models.SEDS_OPTIONS`` (reach time, finger SEDS
+eigenvalues), ``demos.PINCH_TOP`` (pinch success), ``experiments.PUSH_POLICY_TIME`` (push success),
 ``falling.FALL_GRAVITY``, ``CATCH_CURL`` and ``B_MIN_AZIMUTH`` (catch success), and
 :mod:`graspds.sim.contact`'s contact parameters (ball penetration).
 
@@ -35,6 +47,8 @@ import numpy as np
 
 from ..report import write_report
 
+DEV_SEED = 0  # the seed every constant was chosen on
+REPORT_SEEDS = (2027, 2028, 2029)  # the report's seeds: never used to choose a constant
 STEP_US_TARGET = 50.0  # us per CDS step, 3-D position + orientation + 6 fingers
 SUCCESS_TARGET = 0.98  # CDS grasp success in the switch and push experiments
 DT_ADAPT_SPREAD_TARGET = 0.05  # relative spread of dT_adapt across T_p
@@ -60,7 +74,8 @@ def target_checks(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
-        quick: bool = False, trials: int | None = None, seed: int = 0) -> dict[str, Any]:
+        quick: bool = False, trials: int | None = None,
+        seed: int = REPORT_SEEDS[0]) -> dict[str, Any]:
     """Run the cds experiments and write the report.
 
     Parameters
@@ -76,7 +91,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         Randomized simulated trials per experiment and method (default: the sim
         module's, >= 50 for the switch and push experiments).
     seed : int
-        Seed of every random draw.
+        Seed of every random draw (default the first report seed; :data:`DEV_SEED` for
+        the development figures).
 
     Returns
     -------

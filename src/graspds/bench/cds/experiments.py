@@ -34,9 +34,10 @@ from .demos import HAND
 from .models import (PINCH_POINT, RADIUS_RANGE, TOOL_HALF_HEIGHT, TOOL_RADIUS,
                              SimModels,
                              fit_sim_models, side_by_side_pair, tool_offset)
-from .trials import (ADAPT_TOL, CoupledRun, adaptation_measures, ball_object,
+from .trials import (ADAPT_TOL, CoupledRun, adaptation_measures, ball_object, ball_postures,
                      failure_summary, hold_points, inferred_reference, mean_curl_reopening,
-                     object_frame_positions, run_coupled, success_rate, with_alpha)
+                     object_frame_positions, run_coupled, success_by_radius, success_rate,
+                     with_alpha)
 
 SWITCH_TIMES = (1.2, 1.5, 1.8, 2.1)  # s
 SWITCH_POLICY_TIME = 7.5  # s before the lift test
@@ -78,10 +79,23 @@ def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
     return {**adaptation_measures(run, ref, t_p), "reference": ref}
 
 
-def _switch_run(model, pair, t_p: float) -> CoupledRun:
+def _switch_run(model, pair, t_p: float, *, object_posture: bool = True,
+                **options) -> CoupledRun:
+    """A two-ball switch at ``t_p``; each ball's final posture from its size unless
+    ``object_posture`` is False; ``options`` go to run_coupled (e.g. ``min_speed``)."""
     balls = {"ball": pair[0], "ball2": pair[1]}
     return run_coupled(model, [ball_object(n, b) for n, b in balls.items()], hold_points(balls),
-                       SWITCH_POLICY_TIME, [SwapTarget(t_p, "ball2")], target="ball")
+                       SWITCH_POLICY_TIME, [SwapTarget(t_p, "ball2")], target="ball",
+                       grasp_postures=ball_postures(balls) if object_posture else None,
+                       **options)
+
+
+def _push_run(model, ball, pushes, *, object_posture: bool = True, **options) -> CoupledRun:
+    """A reach for ``ball`` displaced by ``pushes``; options as :func:`_switch_run`."""
+    balls = {"ball": ball}
+    return run_coupled(model, [ball_object("ball", ball)], hold_points(balls), PUSH_POLICY_TIME,
+                       pushes, grasp_postures=ball_postures(balls) if object_posture else None,
+                       **options)
 
 
 def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
@@ -111,11 +125,13 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
     rows, summary = [], {}
     for method in ("cds", "gmm"):
         rate = success_rate(runs[method])
+        by_radius = success_by_radius(runs[method], [p[1].radius for p in pairs])
         rows.append({"measure": f"{method}_success_switch", "value": rate, "unit": "fraction",
-                     "trials": n_trials,
+                     "trials": n_trials, "by_radius": by_radius,
                      "what": f"two-ball switch at T_p in {list(SWITCH_TIMES)} s, seed {seed}; "
                              f"failures: {failure_summary(runs[method], labels)}"})
         summary[f"{method}_success_rate_switch"] = rate
+        summary[f"{method}_success_switch_by_radius"] = by_radius
         summary[f"{method}_reopening_switch"] = float(np.mean(
             [m["reopening"] for m in measures[method]]))
         by_tp, react_by_tp, reach_by_tp, fingers_by_tp = {}, {}, {}, {}
@@ -232,20 +248,22 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
     runs: dict[str, list] = {"cds": [], "gmm": []}
     for ball, pushes in setups:
         for method, model in (("cds", models.power), ("gmm", models.power_gmm)):
-            runs[method].append(run_coupled(model, [ball_object("ball", ball)],
-                                            hold_points({"ball": ball}), PUSH_POLICY_TIME, pushes))
+            runs[method].append(_push_run(model, ball, pushes))
     labels = [f"r={b.radius * 100:.1f} cm, pushes at {[round(p.time, 2) for p in ps]} s"
               for b, ps in setups]
     rows, summary = [], {}
     for method in ("cds", "gmm"):
         rate = success_rate(runs[method])
+        by_radius = success_by_radius(runs[method], [b.radius for b, _ in setups])
         reopen = [mean_curl_reopening(r, ps[0].time)
                   for r, (_, ps) in zip(runs[method], setups)]
         rows.append({"measure": f"{method}_success_push", "value": rate, "unit": "fraction",
                      "trials": n_trials, "reopening": float(np.mean(reopen)),
+                     "by_radius": by_radius,
                      "what": f"1-2 displacements of {PUSH_DISTANCE} m during the reach, seed "
                              f"{seed}; failures: {failure_summary(runs[method], labels)}"})
         summary[f"{method}_success_rate_push"] = rate
+        summary[f"{method}_success_push_by_radius"] = by_radius
         summary[f"{method}_reopening_push"] = float(np.mean(reopen))
     summary["push_trials"] = n_trials
     if plots_dir is not None:
@@ -275,6 +293,7 @@ def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> Coupl
     events = [] if t_p is None else [SwapTarget(t_p, "ball")]
     return run_coupled(models_by_target, objects, hold, SWITCH_POLICY_TIME, events,
                        target="tool", grasp_type="pinch", select="target",
+                       grasp_postures=ball_postures({"ball": ball}),
                        grasp_types={"tool": "pinch", "ball": "power"}, frame=TOOL_FRAME)
 
 
@@ -316,23 +335,31 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
     if plots_dir is not None:
         pick = list(range(len(switch_times)))
         tool_ball = placements[0]
-        others = {"tool": (models.pinch, np.array(PINCH_POINT)),
-                  "ball": (models.power, hold_points({"ball": tool_ball[1]})["ball"])}
+        others = {"tool": (models.pinch, np.array(PINCH_POINT), models.pinch.grasp_posture_),
+                  "ball": (models.power, hold_points({"ball": tool_ball[1]})["ball"],
+                           ball_postures({"ball": tool_ball[1]})["ball"])}
         inferred = []
         for i in pick:
             both = {}
-            for name, (cds, hold) in others.items():
+            for name, (cds, hold, posture) in others.items():
                 x = object_frame_positions(runs[i], name, cds.grasp_quat_, hold, TOOL_FRAME)
-                both[name] = cds.grasp_posture_ + cds.inferred_fingers(x)
+                both[name] = posture + cds.inferred_fingers(x)
             inferred.append(both)
         plots.plot_grasp_switch(plots_dir / "cds_sim_grasp_switch.png",
                                 [runs[i] for i in pick], inferred, [t_ps[i] for i in pick])
     return rows, summary
 
 
+def _ablations(models: SimModels, seed: int, quick: bool) -> tuple[list[dict], dict]:
+    from .ablations import run_ablations
+
+    return run_ablations(models, seed, quick=quick)
+
+
 def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None = None,
                         seed: int = 0) -> tuple[list[dict], dict]:
-    """Run experiments 2-5; returns report rows and summary entries.
+    """Run experiments 2-5 and the ablations (:mod:`.ablations`); returns report rows and
+    summary entries.
 
     Parameters
     ----------
@@ -369,6 +396,7 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
             switch_times=(ALPHA_SWITCH_TIME,) if quick else SWITCH_TIMES,
             pinch_trials=QUICK_PINCH_TRIALS if quick else PINCH_TRIALS,
             plots_dir=plots_path)),
+        ("ablations", lambda: _ablations(models, seed, quick)),
         ("falling", lambda: experiment_falling(
             models, QUICK_FALL_TRIALS if quick else FALL_TRIALS, seed,
             dt_react=summary["dT_react_by_alpha"].get(f"{models.power.alpha:.3g}",
@@ -391,5 +419,9 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
                               summary["gmm_success_rate_switch"]),
             "pushes": (summary["cds_success_rate_push"], summary["gmm_success_rate_push"]),
             "pinch -> power": (summary["grasp_switch_success_rate"], None),
-            "falling ball": (summary["falling_success_rate"], None)})
+            "falling ball": (summary["falling_success_rate"], None),
+            **{f"{kind}\n{name.replace('_', ' ')}": (
+                summary[f"cds_success_rate_{kind}_{name}"],
+                summary[f"gmm_success_rate_{kind}_{name}"])
+               for name in summary["ablation_table"] for kind in ("switch", "push")}})
     return rows, summary

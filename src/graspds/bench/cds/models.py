@@ -10,6 +10,7 @@ demos, by a :class:`graspds.coupled.CDS` and by the single-GMM baseline
 from __future__ import annotations
 
 import time
+from functools import lru_cache
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,12 +26,21 @@ from .demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp
 #: attractor must be reachable (chosen by unperturbed grasp success: with 0.01 the palm
 #: stalled 1 cm short of it and the fingers stayed at the posture inferred there).
 PRESS = 0.0
-#: Ball radii (m) of the CDS trials. One power-grasp CDS has one finger closure per
-#: distance, whatever the ball's size: on larger balls the closing fingers touch the
-#: upper hemisphere before the palm arrives and hold the hand up (chosen by the switch
-#: experiment's failures). Larger balls need their own model (demos with a wider
-#: aperture).
-RADIUS_RANGE = (0.03, 0.036)
+#: Ball radii (m) of the CDS trials: the whole range the simulation's grasps support
+#: (graspds.sim.grasp_trials.RADIUS_RANGE). With one final posture for every ball the
+#: closing fingers touch the upper hemisphere of the larger balls before the palm
+#: arrives; each ball's posture comes from its size (ball_posture), and the ablation
+#: with one posture shows what that buys.
+RADIUS_RANGE = TRIAL_RADIUS_RANGE
+#: Squeeze (curl units) of the power grasp's final posture beyond the fingers' first
+#: contact with the ball (graspds.sim.grasp_planner.sphere_grasp_posture): 0.55-0.64 for
+#: 4.5-3 cm. Chosen on seed 0 by unperturbed reaches to 3, 3.5, 4, 4.25 and 4.5 cm balls
+#: (all lifted and enclosed at 0.2 and 0.25, enclosure margin 1 mm at 4.5 cm; 0.3
+#: leaves the 4.5 cm ball 2 mm outside the hand; 0.45, the demos' 0.8 at 3.3 cm, leaves
+#: the >= 3.8 cm balls lifted but 1 cm outside; >= 0.55 closes the fingers onto the top
+#: of the larger balls during the approach and knocks them away), then 16/16 seed-0
+#: switches over 3-4.5 cm.
+SQUEEZE = 0.25
 #: Ball radii (m) the demo targets are drawn from: the grasp-trial workspace's (chosen
 #: over RADIUS_RANGE by switch and push success).
 DEMO_RADIUS_RANGE = TRIAL_RADIUS_RANGE
@@ -56,6 +66,9 @@ SEDS_OPTIONS = {"stability_margin": 0.3}
 #: Gaussians of the single-GMM baseline over the 12-D joint state: candidates, chosen
 #: as the CDS hand's.
 GMM_COMPONENTS = (3, 4, 5)
+#: The one K of the ablation without a choice among candidates (the CDS hand's and the
+#: baseline's): the middle candidate, not an outcome.
+FIXED_K = 4
 #: Reaction speed on the robot. The finger SEDS fitted on these demos answers a finger
 #: error slowly (it averages the long still phase of the open hand with the closure),
 #: so with alpha = 1 the fingers would lag the inferred posture by seconds; robots may
@@ -135,6 +148,20 @@ def ball_targets(n: int, rng: np.random.Generator) -> list[tuple]:
     return out
 
 
+@lru_cache(maxsize=256)
+def _posture(radius: float) -> tuple[float, ...]:
+    from ...sim.grasp_planner import sphere_grasp_posture
+
+    return tuple(sphere_grasp_posture(HAND, radius, SQUEEZE, "power").tolist())
+
+
+def ball_posture(radius: float) -> np.ndarray:
+    """Final finger posture (6,) of the power grasp of a ball of ``radius`` m: first
+    contact of the closing fingers plus :data:`SQUEEZE`
+    (:func:`graspds.sim.grasp_planner.sphere_grasp_posture`; cached by radius)."""
+    return np.array(_posture(float(radius)))
+
+
 def tool_offset() -> np.ndarray:
     """Offset (3,) m from the tool's body origin (its centre) to the pinched point."""
     return np.array([0.0, 0.0, TOOL_HALF_HEIGHT - PINCH_DEPTH])
@@ -180,13 +207,29 @@ def make_cds(seed: int, **params):
     return CDS(orientation=True, random_state=seed, **options)
 
 
-def make_gmm(seed: int):
+def make_gmm(seed: int, n_components=GMM_COMPONENTS):
     """The single-GMM baseline for the robot experiments: one SEDS over the joint state
-    with :data:`GMM_COMPONENTS` Gaussians (fixed for the reason given in make_cds)."""
+    with ``n_components`` Gaussians (default the candidates :data:`GMM_COMPONENTS`,
+    not BIC for the reason given in make_cds)."""
     from ...coupled import ImplicitCouplingDS
 
-    return ImplicitCouplingDS(GMM_COMPONENTS, orientation=True, seds_options=dict(SEDS_OPTIONS),
+    return ImplicitCouplingDS(n_components, orientation=True, seds_options=dict(SEDS_OPTIONS),
                               random_state=seed)
+
+
+_FIXED_K_CACHE: dict[tuple[bool, int], tuple] = {}
+
+
+def fit_fixed_k_models(quick: bool = False, seed: int = 0) -> tuple:
+    """The power-grasp CDS and baseline refitted on the same demos with :data:`FIXED_K`
+    Gaussians (hand SEDS and joint SEDS; no choice among candidates), for the
+    ablation; cached by ``(quick, seed)``. Returns ``(cds, gmm)``."""
+    key = (bool(quick), int(seed))
+    if key not in _FIXED_K_CACHE:
+        demos = fit_sim_models(quick, seed).demos["power_top"]
+        _FIXED_K_CACHE[key] = (make_cds(seed, n_components_hand=FIXED_K).fit(demos),
+                               make_gmm(seed, FIXED_K).fit(demos))
+    return _FIXED_K_CACHE[key]
 
 
 def fit_sim_models(quick: bool = False, seed: int = 0) -> SimModels:

@@ -158,8 +158,8 @@ def plot_push(path, cds_run: CoupledRun, gmm_run: CoupledRun, push_times: list[f
 
 
 def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
-    """Success rates per experiment: ``bars[label] = (cds, gmm or None)``."""
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    """Success rates per experiment (and ablation): ``bars[label] = (cds, gmm or None)``."""
+    fig, ax = plt.subplots(figsize=(max(8.0, 1.1 * len(bars)), 4.5))
     x = np.arange(len(bars))
     cds = [v[0] for v in bars.values()]
     gmm = [np.nan if v[1] is None else v[1] for v in bars.values()]
@@ -173,7 +173,7 @@ def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
     ax.set_xticks(x, list(bars))
     ax.set_ylim(0, 1.12)
     ax.set_ylabel("grasp success (lift test)")
-    ax.set_title("Simulated robot: grasp success per experiment")
+    ax.set_title("Simulated robot: grasp success per experiment and ablation")
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
     return _save(fig, path)
 

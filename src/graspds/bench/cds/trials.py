@@ -56,7 +56,7 @@ from ...sim.objects import SceneObject, Sphere
 from ...sim.perturbations import Perturbation
 from ...sim.scene import Scene, build_scene
 from .demos import FRAME, HAND
-from .models import PRESS
+from .models import PRESS, ball_posture
 
 RATE_HZ = 100.0
 SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPolicy)
@@ -99,7 +99,8 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
                 target: str | None = None, grasp_type: str = "power",
                 select: str | Callable | None = None,
                 grasp_types: Mapping[object, str] | None = None,
-                frame=FRAME) -> CoupledRun:
+                grasp_postures: Mapping[str, np.ndarray] | None = None,
+                min_speed: float = MIN_SPEED, frame=FRAME) -> CoupledRun:
     """Run ``model`` (CDS-like or keyed models) for ``duration`` s, then the lift test.
 
     Parameters
@@ -119,13 +120,18 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
         Initial grasp type of the hand.
     select, grasp_types :
         Model selection, see CoupledPolicy.
+    grasp_postures : mapping of str to (6,), optional
+        Final finger postures by object name (CoupledPolicy; :func:`ball_postures`);
+        default the model's posture for every object.
+    min_speed : float
+        Hand speed floor, m/s (default :data:`MIN_SPEED`; 0 is the ablation without it).
     frame : callable
         Object frames.
     """
     scene: Scene = build_scene("panda", "inspire", objects=objects, grasp_type=grasp_type,
                                target=target)
     policy = CoupledPolicy(model, hold_points, frame, select=select, grasp_types=grasp_types,
-                           substeps=SUBSTEPS, min_speed=MIN_SPEED,
+                           grasp_postures=grasp_postures, substeps=SUBSTEPS, min_speed=min_speed,
                            min_speed_radius=MIN_SPEED_RADIUS, record=True)
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=duration,
                           perturbations=perturbations, lift_test=True)
@@ -143,9 +149,34 @@ def hold_points(balls: dict) -> dict:
     return sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
 
 
+def ball_postures(balls: dict) -> dict:
+    """Final finger postures (6,) of drawn balls by name, from each ball's size
+    (:func:`.models.ball_posture`)."""
+    return {n: ball_posture(b.radius) for n, b in balls.items()}
+
+
 def success_rate(runs: list[CoupledRun]) -> float:
     """Fraction of successful trials (nan for none)."""
     return float(np.mean([r.success for r in runs])) if runs else float("nan")
+
+
+#: Radius buckets (m) of the success-by-size figures (the grasp trials' 3-4.5 cm in thirds).
+RADIUS_BUCKETS = ((0.03, 0.035), (0.035, 0.04), (0.04, 0.045))
+
+
+def success_by_radius(runs: list[CoupledRun], radii: Sequence[float]) -> dict[str, dict]:
+    """Success rate and trial count by :data:`RADIUS_BUCKETS` of the final target's
+    radius ``radii`` (m, one per run); keys ``"3.0-3.5"`` (cm), rates nan for an empty
+    bucket. Lower edges are inside a bucket, upper edges only the last's."""
+    r = np.asarray(radii, float)
+    ok = np.array([run.success for run in runs], bool)
+    out = {}
+    for k, (lo, hi) in enumerate(RADIUS_BUCKETS):
+        sel = (r >= lo) & ((r < hi) | ((k == len(RADIUS_BUCKETS) - 1) & (r <= hi)))
+        out[f"{100 * lo:.1f}-{100 * hi:.1f}"] = {
+            "success_rate": float(np.mean(ok[sel])) if sel.any() else float("nan"),
+            "trials": int(sel.sum())}
+    return out
 
 
 def failure_summary(runs: list[CoupledRun], labels: list[str]) -> str:
@@ -203,11 +234,12 @@ def object_frame_positions(run: CoupledRun, name: str, grasp_quat: np.ndarray,
 
 def inferred_reference(trace: CoupledTrace, cds_of_key: Callable[[object], object]) -> np.ndarray:
     """Absolute finger posture (n, 6) the inference model of the model in use assigns to
-    each traced hand position: ``grasp_posture_ + inferred_fingers(x)``."""
+    each traced hand position: ``posture + inferred_fingers(x)``, with the final posture
+    the policy used at each step (``trace.posture``)."""
     out = np.empty_like(trace.fingers)
     keys = trace.key
     for key in dict.fromkeys(keys.tolist()):
         rows = np.flatnonzero(keys == key) if key is not None else np.arange(len(keys))
         cds = cds_of_key(key)
-        out[rows] = np.asarray(cds.grasp_posture_) + cds.inferred_fingers(trace.x[rows])
+        out[rows] = trace.posture[rows] + cds.inferred_fingers(trace.x[rows])
     return out

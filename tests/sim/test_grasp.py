@@ -137,6 +137,7 @@ def test_planner_turns_the_wrist_away_from_the_other_ball():
     assert alone.yaw_offset("ball", target.centre, target.radius, {}) == default
 
 
+@pytest.mark.sim
 def test_the_fingers_touch_a_larger_sphere_at_a_smaller_curl():
     radii = np.linspace(RADIUS_RANGE[0], RADIUS_RANGE[1], 4)
     curls = [sphere_contact_curl("inspire", r) for r in radii]

@@ -159,7 +159,7 @@ def plot_push(path, cds_run: CoupledRun, gmm_run: CoupledRun, push_times: list[f
 
 def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
     """Success rates per experiment (and ablation): ``bars[label] = (cds, gmm or None)``."""
-    fig, ax = plt.subplots(figsize=(max(8.0, 1.1 * len(bars)), 4.5))
+    fig, ax = plt.subplots(figsize=(max(8.0, 1.4 * len(bars)), 4.8))
     x = np.arange(len(bars))
     cds = [v[0] for v in bars.values()]
     gmm = [np.nan if v[1] is None else v[1] for v in bars.values()]
@@ -170,11 +170,11 @@ def plot_success(path, bars: dict[str, tuple[float, float | None]]) -> Path:
         if np.isfinite(g):
             ax.text(xi + 0.2, g + 0.02, f"{g:.0%}", ha="center", fontsize=9)
     ax.axhline(0.98, color="gray", ls="--", lw=0.8, label="target 98 %")
-    ax.set_xticks(x, list(bars))
+    ax.set_xticks(x, list(bars), fontsize=8)
     ax.set_ylim(0, 1.12)
     ax.set_ylabel("grasp success (lift test)")
     ax.set_title("Simulated robot: grasp success per experiment and ablation")
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
     return _save(fig, path)
 
 

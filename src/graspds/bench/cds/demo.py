@@ -5,8 +5,8 @@ synthetic human-like demonstrations placed in the Panda's workspace (the robot b
 models, :mod:`.models`, quick size). The Panda + Inspire hand then reaches for
 one of two balls side by side; at ``SWITCH_TIME`` the target switches to the other ball
 (the thesis' two-ball experiment, Sec. 2.5.3). The fingers reopen for the new hand-ball
-distance and close again in step with the hand; the grasp is judged by the 10 cm lift
-test.
+distance and close again in step with the hand, to each ball's own final posture
+(:func:`.models.ball_posture`); the grasp is judged by the 10 cm lift test.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], b
     from ...sim.perturbations import SwapTarget
     from .demos import FRAME, HAND, POWER_TOP
     from .models import PRESS, grasp_demos, make_cds, side_by_side_pair
-    from .trials import MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SUBSTEPS
+    from .trials import MIN_SPEED, MIN_SPEED_RADIUS, RATE_HZ, SUBSTEPS, ball_postures
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -47,7 +47,8 @@ def render_cds_demo_episode(out_dir: Path, seed: int = 0) -> tuple[list[Path], b
     scene = build_scene("panda", "inspire", grasp_type="power", target="ball",
                         objects=[Sphere(n, position=b.centre, radius=b.radius) for n, b in balls.items()])
     hold = sphere_hold_points(HAND, {n: b.radius for n, b in balls.items()}, PRESS)
-    policy = CoupledPolicy(cds, hold, FRAME, substeps=SUBSTEPS, min_speed=MIN_SPEED,
+    policy = CoupledPolicy(cds, hold, FRAME, grasp_postures=ball_postures(balls),
+                           substeps=SUBSTEPS, min_speed=MIN_SPEED,
                            min_speed_radius=MIN_SPEED_RADIUS, record=True)
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=POLICY_TIME,
                           perturbations=[SwapTarget(SWITCH_TIME, "ball2")], lift_test=True,

@@ -64,6 +64,7 @@ SUBSTEPS = 4  # finger-reference Euler steps per 10 ms control period (CoupledPo
 #: (CoupledPolicy.min_speed), for both the CDS and the single-GMM baseline: the hand
 #: SEDS fitted on minimum-jerk demos is nearly still where the demos never went (where
 #: a push leaves the hand); chosen by the push experiment's success of both methods.
+#: The ablation ``no_speed_floor`` (:mod:`.ablations`) runs both without it.
 MIN_SPEED, MIN_SPEED_RADIUS = 0.08, 0.05
 ADAPT_TOL = 0.05  # curl units (inf-norm): the demos' finger tolerance at the grasp
 REACT_FRACTION = 0.1  # dT_react: error down to 10 % of its peak ...

@@ -55,6 +55,20 @@ def test_success_by_radius_counts_each_trial_in_one_bucket():
     assert np.isnan(success_by_radius(runs[:1], [0.03])["4.0-4.5"]["success_rate"])
 
 
+def test_inferred_reference_adds_the_policys_posture_and_stays_in_the_hands_range():
+    from types import SimpleNamespace
+
+    from graspds.bench.cds.trials import inferred_reference
+
+    x = np.array([[0.3, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    trace = SimpleNamespace(key=np.array([None, None], dtype=object), x=x,
+                            posture=np.full((2, 6), 0.55), fingers=np.zeros((2, 6)))
+    model = SimpleNamespace(inferred_fingers=lambda X: -np.linalg.norm(X, axis=1)[:, None]
+                            * np.full(6, 3.0))
+    ref = inferred_reference(trace, lambda key: model)
+    np.testing.assert_allclose(ref, [[0.0] * 6, [0.55] * 6])
+
+
 @pytest.mark.sim
 def test_each_ball_gets_a_posture_from_its_size_the_larger_the_more_open():
     from graspds.bench.cds.models import ball_posture

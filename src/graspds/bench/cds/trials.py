@@ -236,11 +236,13 @@ def object_frame_positions(run: CoupledRun, name: str, grasp_quat: np.ndarray,
 def inferred_reference(trace: CoupledTrace, cds_of_key: Callable[[object], object]) -> np.ndarray:
     """Absolute finger posture (n, 6) the inference model of the model in use assigns to
     each traced hand position: ``posture + inferred_fingers(x)``, with the final posture
-    the policy used at each step (``trace.posture``)."""
+    the policy used at each step (``trace.posture``), clipped to the hand's range [0, 1]
+    as the policy clips its finger reference (a ball's posture below the demos' puts
+    the far part of the inferred closure below 0: the fingers wait fully open)."""
     out = np.empty_like(trace.fingers)
     keys = trace.key
     for key in dict.fromkeys(keys.tolist()):
         rows = np.flatnonzero(keys == key) if key is not None else np.arange(len(keys))
         cds = cds_of_key(key)
         out[rows] = trace.posture[rows] + cds.inferred_fingers(trace.x[rows])
-    return out
+    return np.clip(out, 0.0, 1.0)

@@ -348,14 +348,25 @@ def bench_errt(
     seeds: Annotated[int, typer.Option(help="Start states (and planner seeds) per problem.")] = 10,
     seed: Annotated[int, typer.Option(help="Seed of every random draw (default: the report seed).")] = 2026,
     quick: Annotated[bool, typer.Option(help="Two starts, 2 s limit, no sweep.")] = False,
+    kinds: Annotated[str | None, typer.Option(
+        help="Comma-separated parts: simple, wavy, localmin, corridors, replan, patches, window "
+             "(default: all; quick: the 2-D ones).")] = None,
+    window_time_limit: Annotated[float | None, typer.Option(
+        help="Limit per run of the 7-DoF window problem (s; default 180, quick 5).")] = None,
 ) -> None:
     """Energy maps and Energy-RRT against RRT, hRRT, T-RRT, GRRT and OMPL (thesis Ch. 5)."""
     from .bench import errt
 
     if seeds < 1:
         raise typer.BadParameter(f"--seeds {seeds}: give at least 1")
-    with console.status("errt bench: 2-D problems, variance sweep, bar robot, goal regions, replanning..."):
-        report = errt.run(json_path, plots, quick=quick, n_seeds=seeds, seed=seed)
+    parts = None if kinds is None else tuple(k.strip() for k in kinds.split(",") if k.strip())
+    if parts is not None and (not parts or any(k not in errt.PARTS for k in parts)):
+        raise typer.BadParameter(f"--kinds {kinds!r}: choose from {', '.join(errt.PARTS)}")
+    if window_time_limit is not None and not window_time_limit > 0:
+        raise typer.BadParameter(f"--window-time-limit {window_time_limit}: give a positive number of seconds")
+    with console.status("errt bench: 2-D problems, variance sweep, bar robot, goal regions, replanning, window..."):
+        report = errt.run(json_path, plots, quick=quick, n_seeds=seeds, seed=seed, kinds=parts,
+                          window_time_limit=window_time_limit)
     _print_summary(report, json_path)
 
 

@@ -14,11 +14,24 @@
    patches of an object, a cap making one patch unreachable, every 2-D planner with
    the same two-patch goal test, both cap placements;
 5. incremental replanning on the bar robot (:func:`.hybrid_toy.run_replanning`):
-   hybrid eRRT's ``replan`` after the wall or the goal moves 5 cm, against a fresh plan.
+   hybrid eRRT's ``replan`` after the wall or the goal moves 5 cm, against a fresh plan;
+6. the simulated 7-DoF arm through a window of side 0.6-0.25 m (Figs. 5.10-5.12,
+   :mod:`.window`): hybrid eRRT against J+RRT (pGoal 0.4, 0.8) and OMPL's RRTConnect and
+   RRT, 180 s per run (``window_time_limit``).
+
+``kinds`` names the parts to run: the 2-D kinds, ``"corridors"``, ``"replan"``,
+``"patches"`` and ``"window"`` (default: all of them in a full run, the 2-D kinds in a
+quick one).
 
 Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, the
 starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
-never on the report seed. Not yet here: the simulated arm (the thesis' 7-DoF window problem).
+never on the report seed; those of :mod:`.window` on its development seeds.
+
+Timing references (``<name>_vs_<reference>``): energy queries against the NumPy
+expansion; eRRT's median planning time on each 2-D kind against OMPL RRTConnect's on
+the same problem (``errt_median_s_<kind>_vs_ompl_rrtconnect``); the window problem's
+planning times against hybrid eRRT's and against one collision check (see
+:func:`.window.window_summary`).
 """
 
 from __future__ import annotations
@@ -30,11 +43,14 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import ParameterError
 from ..report import write_report
 from .planners import PLANNERS, available, make_planner  # noqa: F401 (re-exported)
 from .problems import KINDS, START_SD, draw_start, fit_maps, problem
 from .runs import run_row, stats
 
+PARTS = KINDS + ("corridors", "replan", "patches", "window")
+"""Every part of the bench (the default ``kinds`` of a full run)."""
 REPORT_SEED = 2026
 """Default seed of the report runs (never used while choosing constants)."""
 VARIANCE_FRACTIONS = (0.05, 0.1, 0.2, 0.35, 0.5)
@@ -73,7 +89,7 @@ def _query_timing(maps) -> dict[str, float]:
 
 def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None,
         quick: bool = False, n_seeds: int = 10, seed: int = REPORT_SEED,
-        kinds: tuple[str, ...] = KINDS) -> dict[str, Any]:
+        kinds: tuple[str, ...] | None = None, window_time_limit: float | None = None) -> dict[str, Any]:
     """Run the errt bench and write the report (see the module docstring).
 
     Parameters
@@ -82,16 +98,22 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         Start states (and planner seeds) per problem.
     quick : bool
         Two starts, 2 s limit, no sweep (a smoke run).
-    kinds : tuple of str
-        The 2-D problems to run (the sweep needs ``"localmin"``); ``"corridors"`` (the bar
-        robot), ``"patches"`` (goal regions) and ``"replan"`` (replanning) run also in a
-        quick run when named (they always run in a full one).
+    kinds : tuple of str, optional
+        Parts of :data:`PARTS` to run (the sweep needs ``"localmin"``); default: all in a
+        full run, the 2-D kinds in a quick one.
+    window_time_limit : float, optional
+        Limit per window run (s; default 180, in a quick run 5).
     """
+    if kinds is None:
+        kinds = KINDS if quick else PARTS
+    unknown = [k for k in kinds if k not in PARTS]
+    if unknown:
+        raise ParameterError(f"kinds: unknown parts {unknown}; choose from {PARTS}")
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
     names = available(PLANNERS)
-    rng_maps, rng_starts, rng_sweep, rng_hybrid, rng_patches, rng_replan = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6))
+    rng_maps, rng_starts, rng_sweep, rng_hybrid, rng_patches, rng_replan, rng_window = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(7))
     rows: list[dict] = []
     summary: dict[str, Any] = {"quick": quick, "seed": seed, "n_seeds": n_seeds, "time_limit_s": time_limit}
     examples: dict[str, dict] = {}
@@ -126,7 +148,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                                      experiment="variance", start_sd_fraction=frac)
                     rows.append(row)
     hybrid_example = None
-    if not quick or "corridors" in kinds:
+    if "corridors" in kinds:
         from .hybrid_toy import HYBRID_PLANNERS, run_corridors
 
         hybrid_rows, hybrid_example = run_corridors(n_seeds, 2 * time_limit, seed, rng_hybrid)
@@ -134,14 +156,14 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         for name in HYBRID_PLANNERS:
             for key, v in stats([r for r in hybrid_rows if r["planner"] == name]).items():
                 summary[f"{key}_corridors_{name}"] = v
-    if not quick or "replan" in kinds:
+    if "replan" in kinds:
         from .hybrid_toy import replan_summary, run_replanning
 
         replan_rows = run_replanning(n_seeds, 2 * time_limit, seed, rng_replan)
         rows.extend(replan_rows)
         summary.update(replan_summary(replan_rows))
     patches = None
-    if not quick or "patches" in kinds:
+    if "patches" in kinds:
         from .goal_regions import patch_summary, run_patches
 
         patch_rows, patch_maps, patch_examples = run_patches(n_seeds, time_limit, seed, rng_patches)
@@ -149,6 +171,16 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         summary.update(patch_summary(patch_rows))
         summary["fit_s_two_patches"] = patch_maps.fit_s
         patches = (patch_maps, patch_examples)
+    window = None
+    if "window" in kinds:
+        from .window import QUICK_SIDES, QUICK_WINDOW_PLANNERS, TIME_LIMIT, run_window
+
+        limit = window_time_limit if window_time_limit is not None else (5.0 if quick else TIME_LIMIT)
+        window_rows, window_summary, window = run_window(
+            n_seeds, limit, seed, rng_window, **({"sides": QUICK_SIDES, "planners": QUICK_WINDOW_PLANNERS}
+                                                 if quick else {}))
+        rows.extend(window_rows)
+        summary.update(window_summary)
     summary.update(_headline(summary, names))
     if maps_by_kind:
         summary.update(_query_timing(next(iter(maps_by_kind.values()))))
@@ -172,6 +204,11 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
             from .plots import plot_patches
 
             plot_patches(*patches, out / "errt_goal_regions.png")
+        if window is not None:
+            from .plots import plot_window_paths, plot_window_summary
+
+            plot_window_paths(*window, out / "errt_window_paths.png")
+            plot_window_summary([r for r in rows if r.get("experiment") == "window"], out / "errt_window.png")
     return write_report("errt", rows, summary, json_path)
 
 
@@ -203,6 +240,10 @@ def _headline(summary: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]
              for k in KINDS if f"path_cost_median_{k}_eRRT" in summary]
     costs = [c for c in costs if c is not None]
     out["errt_cost_ratio_vs_hrrt"] = float(np.median(costs)) if costs else None
+    for kind in KINDS:
+        key = f"errt_median_s_{kind}_vs_ompl_rrtconnect"
+        if t(kind, "OMPL-RRTConnect") is not None and t(kind, "eRRT") is not None:
+            out[key] = ratio(t(kind, "eRRT"), t(kind, "OMPL-RRTConnect"))
     if "OMPL-RRT" in names:
         out["errt_vs_ompl_rrt_time_wavy"] = ratio(t("wavy", "eRRT"), t("wavy", "OMPL-RRT"))
         out["rrt_vs_ompl_rrt_time_wavy"] = ratio(t("wavy", "RRT"), t("wavy", "OMPL-RRT"))

@@ -181,3 +181,91 @@ def plot_patches(maps, examples: dict, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+_WINDOW_COLOURS = {"hybrid eRRT": "tab:red", "J+RRT0.4": "tab:blue", "J+RRT0.8": "tab:cyan",
+                   "OMPL-RRTConnect": "tab:green", "OMPL-RRT": "tab:olive"}
+
+
+def plot_window_paths(demos, examples: dict, path: Path) -> None:
+    """Problem 3 (Figs. 5.10, 5.12): per window, the hand paths of one solution of each
+    planner (and the IK certificate, dashed) seen from the side (x-z, the wall a vertical
+    band with the window gap) and from the front (y-z, the window outline)."""
+    from .window import TARGET, WALL_SIZE, WALL_X, WINDOW_Z
+
+    labels = list(examples)
+    fig, axes = plt.subplots(2, len(labels), figsize=(3.3 * len(labels), 6.4), squeeze=False)
+    width, height, thickness = WALL_SIZE
+    for col, label in enumerate(labels):
+        side = int(label[6:]) / 100
+        lo, hi = WINDOW_Z - side / 2, WINDOW_Z + side / 2
+        ax_side, ax_front = axes[0, col], axes[1, col]
+        for z0, z1 in ((0.0, lo), (hi, height)):
+            ax_side.add_patch(plt.Rectangle((WALL_X - thickness / 2, z0), thickness, z1 - z0, color="0.6"))
+        ax_front.add_patch(plt.Rectangle((-side / 2, lo), side, side, fill=False, ec="0.3", lw=1.5))
+        for d in demos:
+            ax_side.plot(d.x[:, 0], d.x[:, 2], "-", color="0.75", lw=0.8)
+            ax_front.plot(d.x[:, 1], d.x[:, 2], "-", color="0.75", lw=0.8)
+        cert = examples[label]["certificate"]
+        ax_side.plot(cert[:, 0], cert[:, 2], "k--", lw=0.8)
+        for name, (res, hand) in examples[label]["results"].items():
+            if hand is None:
+                continue
+            colour = _WINDOW_COLOURS.get(name, "k")
+            ax_side.plot(hand[:, 0], hand[:, 2], "-", color=colour, lw=1.2, label=f"{name} {res.time_s:.2f} s")
+            ax_front.plot(hand[:, 1], hand[:, 2], "-", color=colour, lw=1.2)
+        for ax in (ax_side, ax_front):
+            ax.plot(TARGET[0] if ax is ax_side else TARGET[1], TARGET[2], "*", color="tab:green", ms=10)
+            ax.set_aspect("equal")
+            ax.tick_params(labelsize=7)
+        ax_side.set_xlim(0.05, 0.75)
+        ax_side.set_ylim(0.1, 0.9)
+        ax_front.set_xlim(-0.4, 0.4)
+        ax_front.set_ylim(0.1, 0.9)
+        ax_side.set_title(f"{side:.2f} m window: side view (x-z)", fontsize=8)
+        ax_front.set_title("front view (y-z), window outline", fontsize=8)
+        ax_side.legend(fontsize=6, loc="lower left")
+    fig.suptitle("Hand paths of the first solution per planner (grey: demonstrations, dashed: IK certificate)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_window_summary(rows: list[dict], path: Path) -> None:
+    """Problem 3 (Fig. 5.11): success rate and planning time (median, IQR) per window and
+    planner; runs at the limit are drawn at the limit, runs not made are left out."""
+    from .window import WINDOW_PLANNERS
+
+    sides = sorted({r["window_m"] for r in rows}, reverse=True)
+    fig, (ax_s, ax_t) = plt.subplots(1, 2, figsize=(10, 3.8))
+    width = 0.8 / len(WINDOW_PLANNERS)
+    for j, name in enumerate(WINDOW_PLANNERS):
+        colour = _WINDOW_COLOURS.get(name, "k")
+        xs, succ, med, lo, hi = [], [], [], [], []
+        for i, side in enumerate(sides):
+            run = [r for r in rows if r["window_m"] == side and r["planner"] == name and r["time_s"] is not None]
+            if not run:
+                continue
+            t = np.array([r["time_s"] for r in run])
+            q25, q50, q75 = np.percentile(t, [25, 50, 75])
+            xs.append(i + (j - (len(WINDOW_PLANNERS) - 1) / 2) * width)
+            succ.append(np.mean([r["success"] for r in run]))
+            med.append(q50)
+            lo.append(q50 - q25)
+            hi.append(q75 - q50)
+        ax_s.bar(xs, succ, width, color=colour, label=name)
+        ax_t.errorbar(xs, med, yerr=[lo, hi], fmt="o", color=colour, capsize=2, label=name)
+    for ax in (ax_s, ax_t):
+        ax.set_xticks(range(len(sides)))
+        ax.set_xticklabels([f"{s:.2f}" for s in sides])
+        ax.set_xlabel("window side (m)")
+    ax_s.set_ylabel("success rate (runs made)")
+    ax_s.set_ylim(0, 1.05)
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel("planning time (s), median and IQR")
+    ax_s.legend(fontsize=7)
+    fig.suptitle("7-DoF arm through a window", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

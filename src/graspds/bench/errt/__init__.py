@@ -208,7 +208,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
             from .plots import plot_window_paths, plot_window_summary
 
             plot_window_paths(*window, out / "errt_window_paths.png")
-            plot_window_summary([r for r in rows if r.get("experiment") == "window"], out / "errt_window.png")
+            plot_window_summary([r for r in rows if r.get("experiment") == "window"], summary["window_time_limit_s"],
+                                out / "errt_window.png")
     return write_report("errt", rows, summary, json_path)
 
 

@@ -83,6 +83,8 @@ def plot_summary(rows: list[dict], names: tuple[str, ...], kinds: tuple[str, ...
         ax.set_xticks(range(len(kinds)))
         ax.set_xticklabels(kinds)
         ax.set_title(title, fontsize=9)
+    ax_t.axhline(time_limit, color="0.5", ls=":", lw=1)
+    ax_t.text(len(sides) - 0.5, time_limit, "time limit", fontsize=7, ha="right", va="bottom", color="0.4")
     ax_t.set_yscale("log")
     ax_c.legend(fontsize=7, ncol=2)
     fig.tight_layout()
@@ -102,6 +104,8 @@ def plot_variance(rows: list[dict], path: Path) -> None:
                         and r["success"]] or [np.nan]) for f in fracs]
         ax_t.plot(np.array(fracs) * 100, t, "o-", label=name)
         ax_c.plot(np.array(fracs) * 100, c, "o-", label=name)
+    ax_t.axhline(time_limit, color="0.5", ls=":", lw=1)
+    ax_t.text(len(sides) - 0.5, time_limit, "time limit", fontsize=7, ha="right", va="bottom", color="0.4")
     ax_t.set_yscale("log")
     ax_t.set_ylabel("median planning time (s)")
     ax_c.set_ylabel("median path cost")
@@ -194,7 +198,7 @@ def plot_window_paths(demos, examples: dict, path: Path) -> None:
     from .window import TARGET, WALL_SIZE, WALL_X, WINDOW_Z
 
     labels = list(examples)
-    fig, axes = plt.subplots(2, len(labels), figsize=(3.3 * len(labels), 6.4), squeeze=False)
+    fig, axes = plt.subplots(2, len(labels), figsize=(max(6.0, 3.3 * len(labels)), 6.4), squeeze=False)
     width, height, thickness = WALL_SIZE
     for col, label in enumerate(labels):
         side = int(label[6:]) / 100
@@ -215,24 +219,24 @@ def plot_window_paths(demos, examples: dict, path: Path) -> None:
             ax_side.plot(hand[:, 0], hand[:, 2], "-", color=colour, lw=1.2, label=f"{name} {res.time_s:.2f} s")
             ax_front.plot(hand[:, 1], hand[:, 2], "-", color=colour, lw=1.2)
         for ax in (ax_side, ax_front):
-            ax.plot(TARGET[0] if ax is ax_side else TARGET[1], TARGET[2], "*", color="tab:green", ms=10)
+            ax.plot(TARGET[0] if ax is ax_side else TARGET[1], TARGET[2], "*", color="k", ms=10)
             ax.set_aspect("equal")
             ax.tick_params(labelsize=7)
         ax_side.set_xlim(0.05, 0.75)
         ax_side.set_ylim(0.1, 0.9)
-        ax_front.set_xlim(-0.4, 0.4)
+        ax_front.set_xlim(-0.45, 0.45)
         ax_front.set_ylim(0.1, 0.9)
         ax_side.set_title(f"{side:.2f} m window: side view (x-z)", fontsize=8)
         ax_front.set_title("front view (y-z), window outline", fontsize=8)
         ax_side.legend(fontsize=6, loc="lower left")
-    fig.suptitle("Hand paths of the first solution per planner (grey: demonstrations, dashed: IK certificate)",
-                 fontsize=9)
+    fig.suptitle("Hand paths of one solution per planner (grey: demonstrations, dashed: IK certificate, "
+                 "star: target)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
-def plot_window_summary(rows: list[dict], path: Path) -> None:
+def plot_window_summary(rows: list[dict], time_limit: float, path: Path) -> None:
     """Problem 3 (Fig. 5.11): success rate and planning time (median, IQR) per window and
     planner; runs at the limit are drawn at the limit, runs not made are left out."""
     from .window import WINDOW_PLANNERS
@@ -262,10 +266,13 @@ def plot_window_summary(rows: list[dict], path: Path) -> None:
         ax.set_xlabel("window side (m)")
     ax_s.set_ylabel("success rate (runs made)")
     ax_s.set_ylim(0, 1.05)
+    ax_t.axhline(time_limit, color="0.5", ls=":", lw=1)
+    ax_t.text(len(sides) - 0.5, time_limit, "time limit", fontsize=7, ha="right", va="bottom", color="0.4")
     ax_t.set_yscale("log")
     ax_t.set_ylabel("planning time (s), median and IQR")
-    ax_s.legend(fontsize=7)
-    fig.suptitle("7-DoF arm through a window", fontsize=9)
-    fig.tight_layout()
+    fig.legend(*ax_s.get_legend_handles_labels(), fontsize=7, loc="upper center", ncol=len(WINDOW_PLANNERS),
+               bbox_to_anchor=(0.5, 0.93))
+    fig.suptitle("7-DoF arm through a window (runs not made after the limit-bound rule are left out)", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.86))
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -9,7 +9,7 @@ height :data:`WINDOW_Z`, and the target :data:`TARGET` behind it. Collision chec
 
 Demonstrations (:func:`window_demos`): hand (grasp-site) paths drawn as a human would
 show them, not recorded: each starts at :data:`NOMINAL_HAND` plus N(0, DEMO_START_SD^2)
-per axis, blends (smoothstep) onto the window axis by :data:`APPROACH_X` and then runs
+per axis, blends (smoothstep) onto the window axis within :data:`APPROACH_SHARE` of the path and then runs
 straight to :data:`TARGET`. They live in task space only (3-D hand position). Whether the
 arm can follow them is certified per window by :func:`ik_certificate`: position and
 orientation IK (the hand pitched :data:`HAND_PITCH_DEG` down from horizontal, the pose
@@ -32,16 +32,28 @@ collision or outside the joint limits (the redraws are counted per window).
 Time (DESIGN.md "Honest benchmarks"): every run has the same limit (default 180 s, the
 thesis'; ``window_time_limit``). Limit-bound rule, fixed before any report run: once a
 planner has hit the limit :data:`LIMIT_BOUND_RUNS` times at one window, its remaining
-seeds there and every smaller window are not run (a smaller window's wall contains the
-larger one's, so its free space is a subset); their rows say ``"reason": "not run
-(limit-bound)"``, success rates count only the runs made (``runs`` key) and
-``<label>_success_<p>_of_seeds`` counts the runs not made as failures.
+seeds there and at the smaller windows are not run (a smaller window's wall contains the
+larger one's, so its free space is a subset), except at the smallest window, the
+headline, where every planner starts afresh under the same rule. Rows not run say
+``"reason": "not run (limit-bound)"``; ``<label>_success_<p>`` counts the runs made
+(``<label>_runs_<p>``), ``<label>_success_<p>_of_seeds`` counts the runs not made as
+failures at the limit. The rule was fixed on development runs to keep the full run
+within about 40 minutes on a shared 2-core machine (without it: 3 limit-bound planners x
+4 windows x 10 seeds x 180 s = 6 h).
 
 Constants chosen from outcomes (development seeds 0-3 of :func:`run_window`, never the
 report seed): the scene geometry (:data:`WALL_X`, :data:`WINDOW_Z`, :data:`TARGET`,
 :data:`HAND_PITCH_DEG`) so that the IK certificate is free at the 0.25 m window (wall at
 0.5 m with the hand level: the certificate stopped 7 cm short of the wall plane; pitches
-30-60 deg compared, 40 deg went deepest). No planner parameter was tuned on the window.
+30-60 deg compared, 40 deg went deepest); :data:`NOMINAL_HAND`: with the nominal hand on
+the window axis in front of it, (0.25, 0, 0.47) m, every planner but OMPL-RRT solved every
+window in < 0.1 s on development seed 1 (4 starts), mostly along the straight joint-space
+segment; 0.3 m aside and 0.27 m lower (like the thesis' Fig. 5.10 start, off the window
+axis) that segment collides at the 0.25 m window for the development starts and J+RRT
+failed there within 20 s. The bench reports the share of starts whose straight segment
+to the IK goal is free (``<label>_straight_free_share``), the difficulty this choice
+sets. No planner parameter was tuned on the window problem: they are the 2-D problems'
+(task step, goal tolerance scaled to metres) and the planners' defaults.
 """
 
 from __future__ import annotations
@@ -67,10 +79,11 @@ WINDOW_Z = 0.5
 """Height of the window centre above the table (m)."""
 TARGET = (0.51, 0.0, 0.47)
 """Hand target behind the wall (m): 6 cm behind the centre plane, 4 cm behind the back face."""
-NOMINAL_HAND = (0.25, 0.0, 0.47)
-"""Hand position of the nominal start pose (m)."""
-APPROACH_X = WALL_X - 0.12
-"""Demonstrations are on the window axis (y = 0, z = TARGET z) from this x on (m)."""
+NOMINAL_HAND = (0.3, 0.3, 0.2)
+"""Hand position of the nominal start pose (m): low and to the side of the window, so that
+the straight joint-space path to the goal collides (see the module docstring)."""
+APPROACH_SHARE = 0.6
+"""Demonstrations are on the window axis (y = 0, z = TARGET z) after this share of the path."""
 HAND_PITCH_DEG = 40.0
 """Hand orientation of the nominal pose and the IK certificate: pointing +x, pitched down."""
 DEMO_START_SD = 0.03
@@ -180,13 +193,16 @@ def nominal_pose(arm: ArmTask) -> np.ndarray:
     return res.q
 
 
-def mean_hand_path(n: int = 60, start=NOMINAL_HAND) -> np.ndarray:
-    """The demonstrations' path shape from ``start`` (3,): along x to the target, the (y, z)
-    offset from the window axis fading out (smoothstep) by :data:`APPROACH_X`. (n, 3) m."""
-    start, target = np.asarray(start, dtype=float), np.asarray(TARGET, dtype=float)
-    x = np.linspace(start[0], target[0], n)
-    u = np.clip((x - start[0]) / (APPROACH_X - start[0]), 0.0, 1.0)
-    fade = 1.0 - u * u * (3.0 - 2.0 * u)
+def mean_hand_path(n: int = 60, start: np.ndarray | None = None) -> np.ndarray:
+    """The demonstrations' path shape from ``start`` (3,; default :data:`NOMINAL_HAND`) to
+    :data:`TARGET`: x linear in the path parameter u in [0, 1], the (y, z) offset from the
+    window axis fading out (smoothstep) by u = :data:`APPROACH_SHARE`. (n, 3) m."""
+    start = np.asarray(NOMINAL_HAND if start is None else start, dtype=float)
+    target = np.asarray(TARGET, dtype=float)
+    u = np.linspace(0.0, 1.0, n)
+    v = np.clip(u / APPROACH_SHARE, 0.0, 1.0)
+    fade = 1.0 - v * v * (3.0 - 2.0 * v)
+    x = start[0] + u * (target[0] - start[0])
     yz = target[1:] + fade[:, None] * (start[1:] - target[1:])
     return np.column_stack([x, yz])
 
@@ -286,6 +302,8 @@ def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Genera
                "window_limit_bound_runs": LIMIT_BOUND_RUNS, "window_n_seeds": n_seeds}
     rows, examples, bound = [], {}, set()
     for side in sides:
+        if side == min(sides):
+            bound = set()
         label = side_label(side)
         scene, arm = window_scene(side)
         q_nom = nominal_pose(arm)
@@ -295,11 +313,12 @@ def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Genera
         summary[f"{label}_ik_goal_hand_error_m"] = float(np.linalg.norm(arm.position(q_goal) - np.asarray(TARGET)))
         summary[f"{label}_collision_check_us"] = collision_check_s(arm, q_nom) * 1e6
         examples[label] = {"certificate": np.array([arm.position(q) for q in cert]), "results": {}}
-        redraws = 0
+        redraws, straight = 0, 0
         at_limit = {name: 0 for name in planners}
         for k in range(n_seeds):
             q0, r = draw_start(arm, q_nom, np.random.default_rng([seed, k]))
             redraws += r
+            straight += arm.motion_is_free(q0, q_goal)
             for name in planners:
                 row = {"experiment": "window", "problem": label, "window_m": side, "planner": name,
                        "seed": seed + k, "start_redraws": r}
@@ -323,6 +342,7 @@ def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Genera
                 if at_limit[name] >= LIMIT_BOUND_RUNS:
                     bound.add(name)
         summary[f"{label}_start_redraws"] = redraws
+        summary[f"{label}_straight_free_share"] = straight / n_seeds
         del scene
     summary.update(window_summary(rows, sides, planners))
     add_check_references(summary, sides, planners)

@@ -72,6 +72,8 @@ def test_fit_the_baselines(method, cls, tmp_path, capsys, monkeypatch):
     (["info", "foreign.npz"], "not a graspds model file"),
     (["bench", "lasa", "--json", "x.json", "--methods", "magic"], "unknown methods"),
     (["bench", "lasa", "--json", "x.json", "--shapes", "Multi_Models_1"], "multi-pattern"),
+    (["bench", "errt", "--json", "x.json", "--kinds", "window,moon"], "moon"),
+    (["bench", "errt", "--json", "x.json", "--kinds", "window", "--window-time-limit", "0"], "window_time_limit"),
     (["fit", "--method", "cds", "--data", "lasa:Angle", "-o", "m.npz"], "reach-to-grasp recordings"),
     (["fit", "--method", "cds", "--data", "foreign.npz", "-o", "m.npz"], "foreign.npz"),
 ])

@@ -360,10 +360,6 @@ def bench_errt(
     if seeds < 1:
         raise typer.BadParameter(f"--seeds {seeds}: give at least 1")
     parts = None if kinds is None else tuple(k.strip() for k in kinds.split(",") if k.strip())
-    if parts is not None and (not parts or any(k not in errt.PARTS for k in parts)):
-        raise typer.BadParameter(f"--kinds {kinds!r}: choose from {', '.join(errt.PARTS)}")
-    if window_time_limit is not None and not window_time_limit > 0:
-        raise typer.BadParameter(f"--window-time-limit {window_time_limit}: give a positive number of seconds")
     with console.status("errt bench: 2-D problems, variance sweep, bar robot, goal regions, replanning, window..."):
         report = errt.run(json_path, plots, quick=quick, n_seeds=seeds, seed=seed, kinds=parts,
                           window_time_limit=window_time_limit)

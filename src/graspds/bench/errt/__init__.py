@@ -107,8 +107,10 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     if kinds is None:
         kinds = KINDS if quick else PARTS
     unknown = [k for k in kinds if k not in PARTS]
-    if unknown:
-        raise ParameterError(f"kinds: unknown parts {unknown}; choose from {PARTS}")
+    if unknown or not kinds:
+        raise ParameterError(f"kinds: unknown or no parts {unknown}; choose from {', '.join(PARTS)}")
+    if window_time_limit is not None and not window_time_limit > 0:
+        raise ParameterError(f"window_time_limit={window_time_limit}: give a positive number of seconds")
     time_limit = 2.0 if quick else 10.0
     n_seeds = 2 if quick else n_seeds
     names = available(PLANNERS)
@@ -173,12 +175,12 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         patches = (patch_maps, patch_examples)
     window = None
     if "window" in kinds:
-        from .window import QUICK_SIDES, QUICK_WINDOW_PLANNERS, TIME_LIMIT, run_window
+        from .window import QUICK_SIDES, QUICK_WINDOW_PLANNERS, TIME_LIMIT, WINDOW_PLANNERS, WINDOW_SIDES, run_window
 
         limit = window_time_limit if window_time_limit is not None else (5.0 if quick else TIME_LIMIT)
         window_rows, window_summary, window = run_window(
-            n_seeds, limit, seed, rng_window, **({"sides": QUICK_SIDES, "planners": QUICK_WINDOW_PLANNERS}
-                                                 if quick else {}))
+            n_seeds, limit, seed, rng_window, sides=QUICK_SIDES if quick else WINDOW_SIDES,
+            planners=available(QUICK_WINDOW_PLANNERS if quick else WINDOW_PLANNERS))
         rows.extend(window_rows)
         summary.update(window_summary)
     summary.update(_headline(summary, names))

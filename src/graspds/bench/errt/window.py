@@ -41,13 +41,13 @@ failures at the limit. The rule was fixed on development runs to keep the full r
 within about 40 minutes on a shared 2-core machine (without it: 3 limit-bound planners x
 4 windows x 10 seeds x 180 s = 6 h).
 
-Constants chosen from outcomes (development seeds 0-3 of :func:`run_window`, never the
-report seed): the scene geometry (:data:`WALL_X`, :data:`WINDOW_Z`, :data:`TARGET`,
+Constants chosen from outcomes (development runs: ``--seed 1`` and ``--seed 3`` and start
+streams ``default_rng([99, k])``, k < 4; never the report seed): the scene geometry (:data:`WALL_X`, :data:`WINDOW_Z`, :data:`TARGET`,
 :data:`HAND_PITCH_DEG`) so that the IK certificate is free at the 0.25 m window (wall at
 0.5 m with the hand level: the certificate stopped 7 cm short of the wall plane; pitches
 30-60 deg compared, 40 deg went deepest); :data:`NOMINAL_HAND`: with the nominal hand on
 the window axis in front of it, (0.25, 0, 0.47) m, every planner but OMPL-RRT solved every
-window in < 0.1 s on development seed 1 (4 starts), mostly along the straight joint-space
+window in < 0.1 s at ``--seed 1`` (4 starts), mostly along the straight joint-space
 segment; 0.3 m aside and 0.27 m lower (like the thesis' Fig. 5.10 start, off the window
 axis) that segment collides at the 0.25 m window for the development starts and J+RRT
 failed there within 20 s. The bench reports the share of starts whose straight segment

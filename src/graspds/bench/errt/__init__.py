@@ -27,11 +27,15 @@ Seeds: ``--seed`` (default :data:`REPORT_SEED`) seeds the demonstration draws, t
 starts and the planners; the constants of :mod:`.problems` were chosen on seeds 0-20,
 never on the report seed; those of :mod:`.window` on its development seeds.
 
-Timing references (``<name>_vs_<reference>``): energy queries against the NumPy
-expansion; eRRT's median planning time on each 2-D kind against OMPL RRTConnect's on
-the same problem (``errt_median_s_<kind>_vs_ompl_rrtconnect``); the window problem's
-planning times against hybrid eRRT's and against one collision check (see
-:func:`.window.window_summary`).
+Timing references (``<name>_vs_<reference>``, measured in the same run): energy queries
+against the NumPy expansion; energy-map fits against scikit-learn's ``OneClassSVM``
+(libsvm) on the same samples and kernel (``fit_s_<kind>_vs_libsvm_oneclass``,
+``window_fit_s_vs_libsvm_oneclass``); eRRT's median planning time on each 2-D kind
+against OMPL RRTConnect's on the same problem (``errt_median_s_<kind>_vs_ompl_rrtconnect``);
+the bar robot's planning times in units of one collision check
+(``time_s_median_corridors_<p>_vs_collision_check``); the window problem's against hybrid
+eRRT's and one collision check (:func:`.window.window_summary`,
+:func:`.window.add_check_references`).
 """
 
 from __future__ import annotations
@@ -46,8 +50,8 @@ import numpy as np
 from ...errors import ParameterError
 from ..report import write_report
 from .planners import PLANNERS, available, make_planner  # noqa: F401 (re-exported)
-from .problems import KINDS, START_SD, draw_start, fit_maps, problem
-from .runs import run_row, stats
+from .problems import KERNEL_SIGMA, KINDS, START_SD, draw_start, fit_maps, problem
+from .runs import check_time_s, oneclass_fit_s, run_row, stats
 
 PARTS = KINDS + ("corridors", "replan", "patches", "window")
 """Every part of the bench (the default ``kinds`` of a full run)."""
@@ -125,6 +129,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
         maps = fit_maps(kind, rng_maps)
         maps_by_kind[kind] = maps
         summary[f"fit_s_{kind}"] = maps.fit_s
+        summary[f"fit_s_{kind}_vs_libsvm_oneclass"] = maps.fit_s / oneclass_fit_s(
+            maps.demos, 1.0 / (2.0 * KERNEL_SIGMA**2))
         starts = [draw_start(maps, START_SD, rng_starts) for _ in range(n_seeds)]
         examples[kind] = {}
         for k, x0 in enumerate(starts):
@@ -155,9 +161,14 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
 
         hybrid_rows, hybrid_example = run_corridors(n_seeds, 2 * time_limit, seed, rng_hybrid)
         rows.extend(hybrid_rows)
+        body = hybrid_example[0]
+        check_s = check_time_s(body, np.array([0.1, 0.5, 0.0]))
+        summary["collision_check_us_corridors"] = check_s * 1e6
         for name in HYBRID_PLANNERS:
             for key, v in stats([r for r in hybrid_rows if r["planner"] == name]).items():
                 summary[f"{key}_corridors_{name}"] = v
+            summary[f"time_s_median_corridors_{name}_vs_collision_check"] = (
+                summary[f"time_s_median_corridors_{name}"] / check_s)
     if "replan" in kinds:
         from .hybrid_toy import replan_summary, run_replanning
 

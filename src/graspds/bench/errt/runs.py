@@ -1,7 +1,9 @@
-"""One planner run as a bench row, and per-planner statistics over runs."""
+"""One planner run as a bench row, per-planner statistics over runs, and the in-run timing
+references the planning and fitting times are divided by (issue 17)."""
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -37,3 +39,32 @@ def stats(rows: list[dict]) -> dict[str, Any]:
         "path_cost_median": float(np.median(costs)) if costs else None,
         "path_length_median": float(np.median([r["path_length"] for r in ok])) if ok else None,
     }
+
+
+def check_time_s(checker, state: np.ndarray, n: int = 2000) -> float:
+    """Median time of one ``checker.is_free(state)`` (s; 5 rounds of ``n`` calls, warm)."""
+    checker.is_free(state)
+    t = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            checker.is_free(state)
+        t.append((time.perf_counter() - t0) / n)
+    return float(np.median(t))
+
+
+def oneclass_fit_s(demos, gamma: float, repeats: int = 3) -> float:
+    """Median fit time (s) of scikit-learn's ``OneClassSVM`` (libsvm) on the same samples
+    with the same RBF kernel: the value-only one-class problem, the reference for an
+    energy map's fit (which adds the gradient constraints of Eq. 5.1)."""
+    from sklearn.svm import OneClassSVM
+
+    from ...energy import demonstration_arrays
+
+    X, _ = demonstration_arrays(demos)
+    t = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        OneClassSVM(kernel="rbf", gamma=gamma).fit(X)
+        t.append(time.perf_counter() - t0)
+    return float(np.median(t))

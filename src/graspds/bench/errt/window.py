@@ -9,8 +9,8 @@ height :data:`WINDOW_Z`, and the target :data:`TARGET` behind it. Collision chec
 
 Demonstrations (:func:`window_demos`): hand (grasp-site) paths drawn as a human would
 show them, not recorded: each starts at :data:`NOMINAL_HAND` plus N(0, DEMO_START_SD^2)
-per axis, blends (smoothstep) onto the window axis within :data:`APPROACH_SHARE` of the path and then runs
-straight to :data:`TARGET`. They live in task space only (3-D hand position). Whether the
+per axis, blends (smoothstep) onto the window axis within :data:`APPROACH_SHARE` of
+the path and then runs straight to :data:`TARGET`. They live in task space only (3-D hand position). Whether the
 arm can follow them is certified per window by :func:`ik_certificate`: position and
 orientation IK (the hand pitched :data:`HAND_PITCH_DEG` down from horizontal, the pose
 the thesis' Fig. 5.12 shows) along the mean path from the nominal pose, every waypoint
@@ -41,25 +41,31 @@ failures at the limit. The rule was fixed on development runs to keep the full r
 within about 40 minutes on a shared 2-core machine (without it: 3 limit-bound planners x
 4 windows x 10 seeds x 180 s = 6 h).
 
-Constants chosen from outcomes (development runs: ``--seed 1`` and ``--seed 3`` and start
-streams ``default_rng([99, k])``, k < 4; never the report seed): the scene geometry (:data:`WALL_X`, :data:`WINDOW_Z`, :data:`TARGET`,
-:data:`HAND_PITCH_DEG`) so that the IK certificate is free at the 0.25 m window (wall at
-0.5 m with the hand level: the certificate stopped 7 cm short of the wall plane; pitches
-30-60 deg compared, 40 deg went deepest); :data:`NOMINAL_HAND`: with the nominal hand on
-the window axis in front of it, (0.25, 0, 0.47) m, every planner but OMPL-RRT solved every
-window in < 0.1 s at ``--seed 1`` (4 starts), mostly along the straight joint-space
-segment; 0.3 m aside and 0.27 m lower (like the thesis' Fig. 5.10 start, off the window
-axis) that segment collides at the 0.25 m window for the development starts and J+RRT
-failed there within 20 s. The bench reports the share of starts whose straight segment
-to the IK goal is free (``<label>_straight_free_share``), the difficulty this choice
-sets. No planner parameter was tuned on the window problem: they are the 2-D problems'
-(task step, goal tolerance scaled to metres) and the planners' defaults.
+Constants chosen from outcomes (development runs: ``--seed 1``, ``--seed 3`` and start
+streams ``default_rng([99, k])``, k < 4; never the report seed):
+
+* scene geometry (:data:`WALL_X`, :data:`WINDOW_Z`, :data:`TARGET`, :data:`HAND_PITCH_DEG`):
+  chosen so that the IK certificate is free at the 0.25 m window, by tracking straight
+  hand lines through it over pitches -20 to 60 deg and heights -6 to +3 cm from the
+  window centre, wall at 0.5 m, then 0.45 m: pitch 40 deg 3 cm below the centre got
+  deepest (7.5 cm behind the wall plane; the target is 6 cm behind it).
+* :data:`NOMINAL_HAND`: with the nominal hand on the window axis in front of it,
+  (0.25, 0, 0.47) m, every planner but OMPL-RRT solved every window in < 0.1 s at
+  ``--seed 1`` (4 starts), mostly along the straight joint-space segment; 0.3 m aside and
+  0.27 m lower (off the window axis, like the thesis' Fig. 5.10 start) that segment
+  collides at the 0.25 m window for the development starts. The bench reports the
+  share of starts whose straight segment to the IK goal is free
+  (``<label>_straight_free_share``), the difficulty this choice sets.
+
+Not tuned (first values, unchanged): :data:`KERNEL_SIGMA`, :data:`ENERGY_MARGIN`,
+:data:`TASK_STEP`, :data:`JOINT_STEP`, :data:`GOAL_TOL`, :data:`OMPL_GOAL_TOL` and every
+planner's defaults.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,6 +74,7 @@ from ...energy import EnergyMap
 from ...metrics import path_length
 from ...planning import HybridERRT, JPlusRRT, PlanningProblem, PointGoal, TaskSpaceGoal
 from ...planning.ompl_adapter import OMPLPlanner
+from .runs import check_time_s, oneclass_fit_s
 
 WINDOW_SIDES = (0.6, 0.45, 0.35, 0.25)
 """Window sides (m), easiest first (thesis Fig. 5.11)."""
@@ -135,7 +142,6 @@ class ArmTask:
 
     robot: object
     resolution: float = CHECK_RESOLUTION
-    n_checks: int = field(default=0, init=False)
 
     def position(self, q: np.ndarray) -> np.ndarray:
         """Hand (grasp-site) position (3,) m."""
@@ -275,18 +281,6 @@ def side_label(side: float) -> str:
     return f"window{int(round(side * 100)):03d}"
 
 
-def collision_check_s(arm: ArmTask, q: np.ndarray, n: int = 2000) -> float:
-    """Median time of one ``is_free`` at ``q`` (s; 5 rounds of ``n``, warm)."""
-    arm.is_free(q)
-    t = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            arm.is_free(q)
-        t.append((time.perf_counter() - t0) / n)
-    return float(np.median(t))
-
-
 def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Generator,
                sides: tuple[float, ...] = WINDOW_SIDES, planners: tuple[str, ...] = WINDOW_PLANNERS):
     """Rows of every planner at every window, the summary keys, and the plot data.
@@ -298,20 +292,23 @@ def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Genera
     demos = window_demos(rng)
     t0 = time.perf_counter()
     energy = fit_energy(demos)
-    summary = {"window_fit_s": time.perf_counter() - t0, "window_time_limit_s": time_limit,
+    fit_s = time.perf_counter() - t0
+    summary = {"window_fit_s": fit_s,
+               "window_fit_s_vs_libsvm_oneclass": fit_s / oneclass_fit_s(demos, 1.0 / (2.0 * KERNEL_SIGMA**2)),
+               "window_time_limit_s": time_limit,
                "window_limit_bound_runs": LIMIT_BOUND_RUNS, "window_n_seeds": n_seeds}
     rows, examples, bound = [], {}, set()
     for side in sides:
         if side == min(sides):
             bound = set()
         label = side_label(side)
-        scene, arm = window_scene(side)
+        _, arm = window_scene(side)
         q_nom = nominal_pose(arm)
         free, cert = ik_certificate(arm, q_nom)
         summary[f"{label}_certificate_free"] = free
         q_goal = cert[-1]
         summary[f"{label}_ik_goal_hand_error_m"] = float(np.linalg.norm(arm.position(q_goal) - np.asarray(TARGET)))
-        summary[f"{label}_collision_check_us"] = collision_check_s(arm, q_nom) * 1e6
+        summary[f"{label}_collision_check_us"] = check_time_s(arm, q_nom) * 1e6
         examples[label] = {"certificate": np.array([arm.position(q) for q in cert]), "results": {}}
         redraws, straight = 0, 0
         at_limit = {name: 0 for name in planners}
@@ -336,14 +333,14 @@ def run_window(n_seeds: int, time_limit: float, seed: int, rng: np.random.Genera
                              "path_length": path_length(hand) if res.success else None,
                              "hand_error_m": float(np.linalg.norm(hand[-1] - np.asarray(TARGET)))
                              if res.success else None})
-                if k == 0 or (res.success and name not in examples[label]["results"]):
+                shown = examples[label]["results"].get(name)
+                if shown is None or (res.success and not shown[0].success):  # the first solution
                     examples[label]["results"][name] = (res, hand)
                 at_limit[name] += res.reason == "time limit"
                 if at_limit[name] >= LIMIT_BOUND_RUNS:
                     bound.add(name)
         summary[f"{label}_start_redraws"] = redraws
         summary[f"{label}_straight_free_share"] = straight / n_seeds
-        del scene
     summary.update(window_summary(rows, sides, planners))
     add_check_references(summary, sides, planners)
     return rows, summary, (demos, examples)
@@ -354,8 +351,7 @@ def window_summary(rows: list[dict], sides=WINDOW_SIDES, planners=WINDOW_PLANNER
     ``<label>_iqr_s_<p>``, ``<label>_nodes_median_<p>``, ``<label>_path_cost_median_<p>``
     (joint-space length, rad), ``<label>_runs_<p>``; ``<label>_success_jrrt`` is the better
     of the two J+RRT settings; ``<label>_median_s_hybrid_errt_vs_<p>`` the ratio of medians
-    (hybrid eRRT over the other), and ``..._vs_collision_check`` the median planning time
-    in units of one collision check measured at that window."""
+    (hybrid eRRT over the other)."""
     out = {}
     for side in sides:
         label = side_label(side)
@@ -391,7 +387,8 @@ def window_summary(rows: list[dict], sides=WINDOW_SIDES, planners=WINDOW_PLANNER
 
 
 def add_check_references(summary: dict, sides=WINDOW_SIDES, planners=WINDOW_PLANNERS) -> None:
-    """``<label>_median_s_<p>_vs_collision_check`` (planning time in collision checks)."""
+    """``<label>_median_s_<p>_vs_collision_check``: the median planning time in units of one
+    collision check (``is_free`` at the nominal pose) measured at that window in the same run."""
     for side in sides:
         label = side_label(side)
         check = summary.get(f"{label}_collision_check_us")

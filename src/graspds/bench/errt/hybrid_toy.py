@@ -20,7 +20,7 @@ also 4 of 4; with the clearance probe 2 of 4. The bench also runs TSRRT without 
 
 Replanning (thesis Sec. 6.2.3, :func:`run_replanning`): hybrid eRRT's ``replan`` after
 the wall moves 5 cm or the goal moves 5 cm, against a fresh plan, on this planar
-problem rather than the 7-DoF window (problem 3 is not built).
+problem (not yet on the 7-DoF window of :mod:`.window`).
 """
 
 from __future__ import annotations

@@ -18,22 +18,31 @@ hand waits palm up at a ready pose below the catch zone.
   *unreachable*: it is run and judged like any other,
   and reported apart (``catch_success_asvm_reachable`` is the rate over the reachable
   ones).
-* Run time (:class:`graspds.sim.catch_policy.ObjectFrameCatchPolicy`): the attractor
-  frame is the object's *predicted* pose at the catch time until that time, then its
-  current pose (``frame="predicted"``). Not the current pose throughout, as the thesis
+* Run time (:class:`graspds.sim.catch_policy.ObjectFrameCatchPolicy`): velocity
+  matching (``frame="matched"``, Kim, Shukla, Billard 2014): the attractor frame rests
+  at the object's predicted pose :data:`MATCH_TIME` s before the catch, then moves along
+  the predicted flight into the catch point with the object's predicted velocity as
+  feed-forward (the moving-target DS ``xdot = f(x - x*(t)) + x*dot(t)``) and brakes to
+  rest :data:`BRAKE_DISTANCE` m past it, so the hand arrives moving with the object and
+  decelerates with it. Ablation on the same throws (``*_no_feedforward``, the previous
+  run time): the frame at rest at the predicted catch pose until :data:`FOLLOW_LEAD` s
+  before the catch, then the object's current pose (``frame="predicted"``). Neither
+  uses the current pose throughout, as the thesis
   does on the KUKA: the object falls at 2-4 m/s, faster than the arm moves the hand
   (1.3 m/s by the Jacobian bound at the ready pose, about 1 m/s measured), so a hand
   chasing the object's current pose trails it (the ablation measures it); going to where it will be is what the prediction is for. The hand
   follows the modulated DS toward whichever attractor region it is in; commanded joint
   rates are clipped to the datasheet limits (the arm controller's ``max_joint_speed``)
   and the hand's speed is bounded along its direction; the fingers close
-  :data:`CLOSE_LEAD` s before the catch time.
-* Ablations on the same throws (full mode): the current-pose frame throughout and the
-  fixed palm-up heading.
+  :data:`CLOSE_LEAD_MATCHED` (:data:`CLOSE_LEAD` without feed-forward) s before the
+  catch time.
+* Ablations on the same throws (full mode): no feed-forward (ASVM and naive), the
+  current-pose frame throughout and the fixed palm-up heading.
 * Success: the lift test of :mod:`graspds.sim.lift` (held, two fingers, rises with the
   hand 10 cm) after :data:`SETTLE` s past the catch time.
 
-Seeds: tuned on development seed 100 (the multi bench's development seeds are 100-102);
+Seeds: tuned on development seed 100, the velocity matching on 100-102 (the multi
+bench's development seeds);
 the report seed is the CLI default 0. Constants chosen from outcomes say so below.
 """
 
@@ -126,6 +135,21 @@ HOLDABLE_SPEED = 1.0
 dumbbells dropped into the still hand, the bar out of either side, fingers closing at
 the arrival, were held from 2 cm (0.6 m/s) on both sides, from 10 cm (1.4 m/s) on one,
 from 30 cm (2.4 m/s) on neither."""
+MATCH_TIME = 0.1
+"""s before the catch time the matched attractor frame starts moving along the predicted
+flight (ObjectFrameCatchPolicy.match_time). Development seeds 100-102, 15 throws each (21
+reachable), ASVM caught (median hold-point gap to the nearer ball at the catch time,
+median speed of the object relative to the hand there): 0.05 s 0 (8.7 cm, 1.65 m/s),
+0.1 s 2 (10.4 cm, 1.43 m/s), 0.15 s 2 (12.7 cm, 1.41 m/s), 0.2 s 2; without the
+feed-forward 3 (14.1 cm, 1.66 m/s). 0.1 s: the first value of the best count."""
+BRAKE_DISTANCE = 0.1
+"""m past the catch point the matched attractor frame stops in
+(ObjectFrameCatchPolicy.brake_distance). Same development throws (MATCH_TIME 0.1 s):
+0.05 m caught 2, 0.1 m 2, 0.2 m 0 of 21."""
+CLOSE_LEAD_MATCHED = 0.0
+"""CLOSE_LEAD of the matched frame: 0.1 s caught 0 of the 21 development throws at
+MATCH_TIME 0.1 s and at 0.2 s (0.0 s: 2 and 2); matching lowers the relative speed by
+~0.2 m/s only (the arm is slower than the object), too little for closing early."""
 SETTLE = 0.6
 """s after the catch time before the lift test."""
 CLOSED = np.full(6, 0.8)
@@ -231,11 +255,17 @@ def plan(throw: Throw, robot: Robot, inertia: BodyInertia, max_object_speed: flo
                              max_object_speed=max_object_speed)
 
 
-def run_throw(field, throw: Throw, robot: Robot, interception, frame: str = "predicted",
-              max_turn: float = MAX_TURN) -> tuple[Episode, ObjectFrameCatchPolicy]:
+def run_throw(field, throw: Throw, robot: Robot, interception, frame: str = "matched",
+              max_turn: float = MAX_TURN, close_lead: float | None = None,
+              match_time: float = MATCH_TIME, brake_distance: float = BRAKE_DISTANCE
+              ) -> tuple[Episode, ObjectFrameCatchPolicy]:
     """One catch attempt of ``field`` on ``throw`` (module docstring) with the attractor
-    frame ``frame`` (ObjectFrameCatchPolicy; "current" for a throw never in the zone)
-    and the grasp heading's largest turn ``max_turn`` (:func:`grasp_orientation`)."""
+    frame ``frame`` (ObjectFrameCatchPolicy; "current" for a throw never in the zone),
+    the grasp heading's largest turn ``max_turn`` (:func:`grasp_orientation`), the
+    fingers' lead ``close_lead`` (default: CLOSE_LEAD_MATCHED for "matched", else
+    CLOSE_LEAD) and the matched frame's ``match_time`` and ``brake_distance``."""
+    if close_lead is None:
+        close_lead = CLOSE_LEAD_MATCHED if frame == "matched" else CLOSE_LEAD
     obj = Dumbbell("bell", position=tuple(throw.release.position), quat=throw.quat, hold=True,
                    half_length=HALF_LENGTH)
     scene = build_scene("panda", "inspire", objects=[obj], target="bell")
@@ -245,9 +275,10 @@ def run_throw(field, throw: Throw, robot: Robot, interception, frame: str = "pre
     t_catch = interception.time if np.isfinite(interception.time) else 0.0
     policy = ObjectFrameCatchPolicy(field, "bell", catch, t_catch, HOLD_POINT,
                                     lambda c: grasp_orientation(c, robot.base_position, max_turn), kin,
-                                    scene.joint_speed_limit, CLOSED, CLOSE_LEAD,
+                                    scene.joint_speed_limit, CLOSED, close_lead,
                                     frame=frame if interception.state is not None else "current",
-                                    follow_lead=FOLLOW_LEAD)
+                                    follow_lead=FOLLOW_LEAD, match_time=match_time,
+                                    brake_distance=brake_distance, gravity=GRAVITY)
     events = [ThrowObject(0.0, "bell", tuple(throw.release.linear_velocity), tuple(throw.release.angular_velocity))]
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=t_catch + SETTLE, perturbations=events,
                           q0=robot.q_ready, lift_test=True,
@@ -295,9 +326,11 @@ def mj_step_us(robot: Robot, steps: int = 2000) -> float:
 def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, quick: bool = False
         ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Experiment 4 (module docstring): ``n_trials`` throws, each caught by the ASVM and
-    by the naive switching and (unless ``quick``) by two ASVM ablations on the same
-    throws: the attractor frame on the object's current pose throughout (the thesis'
-    choice, ``catch_success_asvm_current_frame``) and the fixed palm-up heading
+    by the naive switching with velocity matching and (unless ``quick``) ablations on
+    the same throws: both without the feed-forward (``frame="predicted"``,
+    ``catch_success_{asvm,naive}_no_feedforward``), and the ASVM with the attractor frame
+    on the object's current pose throughout (the thesis' choice,
+    ``catch_success_asvm_current_frame``) and with the fixed palm-up heading
     (``max_turn = 0``, ``catch_success_asvm_fixed_heading``); rows per attempt, summary
     keys ``catch_*`` (None for a method not run)."""
     t0 = time.perf_counter()
@@ -309,7 +342,9 @@ def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, qu
     throws = [draw_throw(throw_rng) for _ in range(n_trials)]
     methods = [("asvm", asvm, {}), ("naive", naive, {})]
     if not quick:  # ablations on the same throws
-        methods += [("asvm_current_frame", asvm, {"frame": "current"}),
+        methods += [("asvm_no_feedforward", asvm, {"frame": "predicted"}),
+                    ("naive_no_feedforward", naive, {"frame": "predicted"}),
+                    ("asvm_current_frame", asvm, {"frame": "current"}),
                     ("asvm_fixed_heading", asvm, {"max_turn": 0.0})]
     shown: tuple[Episode, dict, Throw, Any] | None = None
     attempts = []
@@ -330,6 +365,9 @@ def run(rng: np.random.Generator, plots: Path | None, n_trials: int = TRIALS, qu
         "catch_n_sv": int(asvm.n_support_.sum()),
         "catch_success_asvm": _rate(attempts, "asvm"), "catch_success_naive": _rate(attempts, "naive"),
         "catch_success_asvm_reachable": _rate(attempts, "asvm", "reachable"),
+        "catch_success_asvm_no_feedforward": _rate(attempts, "asvm_no_feedforward"),
+        "catch_success_naive_no_feedforward": _rate(attempts, "naive_no_feedforward"),
+        "catch_success_asvm_no_feedforward_reachable": _rate(attempts, "asvm_no_feedforward", "reachable"),
         "catch_success_asvm_current_frame": _rate(attempts, "asvm_current_frame"),
         "catch_success_asvm_fixed_heading": _rate(attempts, "asvm_fixed_heading"),
         "catch_success_naive_reachable": _rate(attempts, "naive", "reachable"),

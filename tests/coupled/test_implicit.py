@@ -79,3 +79,30 @@ def test_components_chosen_among_candidates(demos3d, small_seds):
 def test_bad_candidates(demos3d, n_components, estimator, match):
     with pytest.raises(ParameterError, match=match):
         ImplicitCouplingDS(n_components, estimator=estimator).fit(demos3d)
+
+
+def test_inferred_fingers_are_the_joint_mixtures_conditional_mean(implicit3d, demos3d):
+    from scipy.stats import multivariate_normal
+
+    S = demos3d.joint_demos().positions()[::11]
+    X = S[:, :3]
+    ds = implicit3d.ds_
+    xs, fs = np.arange(3), np.arange(6, 12)
+    expected = np.zeros((len(X), 6))
+    dens = np.array([p * multivariate_normal(m[xs], c[np.ix_(xs, xs)]).pdf(X)
+                     for p, m, c in zip(ds.priors_, ds.means_, ds.covariances_)])
+    h = dens / dens.sum(axis=0)
+    for k, (m, c) in enumerate(zip(ds.means_, ds.covariances_)):
+        slope = c[np.ix_(fs, xs)] @ np.linalg.inv(c[np.ix_(xs, xs)])
+        expected += h[k][:, None] * (m[fs] + (X - m[xs]) @ slope.T)
+    np.testing.assert_allclose(implicit3d.inferred_fingers(X), expected, atol=1e-8)
+    np.testing.assert_allclose(implicit3d.inferred_fingers(X[0]), expected[0], atol=1e-8)
+
+
+def test_inferred_fingers_bad_input_and_unfitted(implicit3d):
+    with pytest.raises(ParameterError, match="hand positions"):
+        implicit3d.inferred_fingers(np.zeros(4))
+    with pytest.raises(ParameterError, match="hand positions"):
+        implicit3d.inferred_fingers(np.array([0.0, np.nan, 0.0]))
+    with pytest.raises(NotFittedError):
+        ImplicitCouplingDS().inferred_fingers(np.zeros(3))

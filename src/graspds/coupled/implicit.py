@@ -21,6 +21,7 @@ from ..ds.seds_choose_k import K_CANDIDATES, fit_seds_choosing_k
 from ..errors import ParameterError
 from ..fitted_state import Nested
 from ..io import register_model
+from ..mixtures.gmr import GMR
 from ..params import FLAG, POSITIVE_INT, RANDOM_STATE, Options
 from .cds import SEDS_OPTION_CONSTRAINTS
 from .layout import JOINT_STATE_SPEC, JointLayout, check_joint_state, training_set
@@ -162,6 +163,34 @@ class ImplicitCouplingDS(JointLayout, DynamicalSystem):
 
     def _velocity_many(self, X: np.ndarray) -> np.ndarray:
         return self.ds_.velocity(X)
+
+    def inferred_fingers(self, x: Any) -> np.ndarray:
+        """The finger state the joint mixture associates with hand position(s) ``x``
+        (d_x,) or (n, d_x): ``E[f | x]`` under the mixture's marginal over ``[x, f]``
+        (GMR, thesis Eqs. (2.5)-(2.6), with the orientation and velocity dimensions
+        marginalised out); returns (d_f,) or (n, d_f), relative to ``grasp_posture_``.
+
+        The baseline's counterpart of :meth:`graspds.coupled.CDS.inferred_fingers`:
+        the posture its own model holds for where the hand is, which its fingers
+        rejoin after a perturbation if they rejoin at all.
+
+        Raises
+        ------
+        NotFittedError
+            Before ``fit``.
+        ParameterError
+            ``x`` is not finite or not of shape (d_x,) or (n, d_x).
+        """
+        self.check_fitted()
+        X = np.asarray(x, dtype=np.float64)
+        if X.ndim not in (1, 2) or X.shape[-1] != self.hand_dim_ or not np.all(np.isfinite(X)):
+            raise ParameterError(f"ImplicitCouplingDS expects finite hand positions of shape "
+                                 f"({self.hand_dim_},) or (n, {self.hand_dim_}); got {X.shape}")
+        ds = self.ds_
+        gmr = GMR(ds.priors_, ds.means_, ds.covariances_, np.arange(self.hand_dim_),
+                  np.arange(self.finger_slice.start, self.finger_slice.stop))
+        out = gmr.predict(np.atleast_2d(X))
+        return out[0] if X.ndim == 1 else out
 
     def step(self, state: np.ndarray, dt: float) -> np.ndarray:
         """Closed-loop step: ``E[sdot | s]`` (dim,) from the compiled GMR kernel;

@@ -72,10 +72,12 @@ def _spread(values) -> float:
     return float((v.max() - v.min()) / v.mean()) if v.size > 1 and v.mean() > 0 else float("nan")
 
 
-def switch_measures(run: CoupledRun, cds, t_p: float) -> dict:
-    """Reopening amplitude, dT_fingers, dT_reach, dT_adapt and dT_react (reference: the
-    CDS' inference model; :mod:`.trials`)."""
-    ref = inferred_reference(run.trace, lambda key: cds)
+def switch_measures(run: CoupledRun, model, t_p: float) -> dict:
+    """Reopening amplitude, dT_fingers, dT_reach, dT_adapt and dT_react (:mod:`.trials`)
+    of a trial run by ``model``, against its own inference reference: the CDS' inference
+    model, or the single GMM's conditional ``E[f | x]``
+    (:meth:`graspds.coupled.ImplicitCouplingDS.inferred_fingers`)."""
+    ref = inferred_reference(run.trace, lambda key: model)
     return {**adaptation_measures(run, ref, t_p), "reference": ref}
 
 
@@ -119,7 +121,7 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
         for method, model in (("cds", models.power), ("gmm", models.power_gmm)):
             run = _switch_run(model, pair, t_p)
             runs[method].append(run)
-            measures[method].append(switch_measures(run, models.power, t_p))
+            measures[method].append(switch_measures(run, model, t_p))
     labels = [f"T_p={t_p}, A r={p[0].radius * 100:.1f} cm, B r={p[1].radius * 100:.1f} cm "
               f"at {np.round(p[1].centre[:2], 2).tolist()}" for p, t_p in zip(pairs, t_ps)]
     rows, summary = [], {}
@@ -269,7 +271,7 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
     if plots_dir is not None:
         k = int(np.argmax([len(ps) for _, ps in setups]))
         plots.plot_push(plots_dir / "cds_sim_push.png", runs["cds"][k], runs["gmm"][k],
-                        [p.time for p in setups[k][1]], models.power)
+                        [p.time for p in setups[k][1]], models.power, models.power_gmm)
     return rows, summary
 
 

@@ -134,12 +134,14 @@ def plot_alpha(path, examples: dict, dt_by_alpha: dict, react_by_alpha: dict,
 
 
 def plot_push(path, cds_run: CoupledRun, gmm_run: CoupledRun, push_times: list[float],
-              cds) -> Path:
-    """Fig. 2.18: index joints and distance to target of a pushed reach."""
+              cds, gmm) -> Path:
+    """Fig. 2.18: index joints and distance to target of a pushed reach, each method's
+    fingers beside the posture its own model infers (``cds``, ``gmm``)."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
-    for col, (name, run) in enumerate((("CDS", cds_run), ("single GMM", gmm_run))):
+    for col, (name, run, model) in enumerate((("CDS", cds_run, cds),
+                                              ("single GMM", gmm_run, gmm))):
         tr = run.trace
-        ref = inferred_reference(tr, lambda key: cds)
+        ref = inferred_reference(tr, lambda key: model)
         ax = axes[0, col]
         for j, label in ((INDEX_PROXIMAL, "index proximal"), (INDEX_DISTAL, "index distal")):
             line, = ax.plot(tr.time, tr.fingers[:, j], label=label)

@@ -117,3 +117,17 @@ def test_watches_run_every_step_until_they_fire_and_are_logged_once():
     assert len(calls) == 5 and np.all(np.diff(calls) > 0)
     fired = [(t, what) for t, what in ep.events if what == "fired"]
     assert len(fired) == 1 and fired[0][0] == pytest.approx(0.05 + 0.04, abs=0.011)
+
+
+@pytest.mark.sim
+def test_arm_controller_clips_joint_speeds_to_the_arms_per_joint_limits(ball_scene):
+    from graspds.sim.control import ArmController
+
+    limits = ball_scene.joint_speed_limit
+    ball_scene.reset()
+    arm = ArmController(ball_scene, max_joint_speed=limits)
+    arm.set_command(Command(linear_velocity=np.array([0.0, 20.0, 0.0]),
+                            angular_velocity=np.array([0.0, 0.0, 30.0])))
+    assert np.all(np.abs(arm.qdot_ref) <= limits + 1e-12)
+    assert np.any(np.isclose(np.abs(arm.qdot_ref), limits))  # the command saturates a joint
+    assert np.any(np.abs(arm.qdot_ref) > 2.2)  # above the shoulder's 2.175: a wrist limit

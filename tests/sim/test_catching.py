@@ -78,7 +78,8 @@ def test_plan_catch_takes_the_highest_point_the_hand_reaches_in_time():
     ball, ee = np.array([0.5, 0.0, 0.5]), np.array([0.5, 0.0, 0.0])
     heights = tuple(np.round(np.arange(0.45, 0.05, -0.01), 2))
     rule = replace(RULE, gravity=0.15, heights=heights)
-    point, t_ball = plan_catch(StubCDS(), np.zeros(3), ee, ball, rule, frame)
+    point, t_ball, reachable = plan_catch(StubCDS(), np.zeros(3), ee, ball, rule, frame)
+    assert reachable
     np.testing.assert_allclose(point[:2], ball[:2])
     z = point[2]
     # the hand starts z below the grasp point, so its fingers reach 0.3 after ln(z/0.0625) s
@@ -87,6 +88,11 @@ def test_plan_catch_takes_the_highest_point_the_hand_reaches_in_time():
     higher = z + 0.01
     assert curl_time_exact(higher) > fall_time(0.5 - higher, 0.15) - 0.05
     assert 0.06 < z < 0.45
+    # at real gravity, from 0.6 m below, the fall is over before the fingers get there
+    low, t_low, reachable = plan_catch(StubCDS(), np.zeros(3), np.array([0.5, 0.0, -0.6]),
+                                       ball, replace(rule, gravity=9.81), frame)
+    assert not reachable and low[2] == heights[-1]
+    assert t_low == pytest.approx(fall_time(0.5 - heights[-1], 9.81))
     with pytest.raises(ParameterError, match="no catch height below"):
         plan_catch(StubCDS(), np.zeros(3), ee, np.array([0.5, 0.0, 0.04]),
                    replace(RULE, heights=heights), frame)
@@ -115,6 +121,7 @@ def test_catch_planner_plans_once_at_the_release_and_frames_the_catch_point():
     assert point[2] < 0.45 and plan.time_to_intercept == pytest.approx(
         fall_time(0.45 - point[2], 0.15))
     assert plan.models["b"] is models["b"] and plan.alpha == 10.0  # no dt_react: alpha kept
+    assert plan.reachable
     later = state_of("b", [0.45, 0.1, 0.2], {"a": [0.5, -0.2, 0.03], "b": [0.5, 0.2, 0.3]})
     plan.select(later)
     c, R = plan(later, "b")

@@ -111,7 +111,7 @@ def time_to_curl(model, x0: np.ndarray, curl: float, *, dt: float, horizon: floa
 
 def plan_catch(model, hold_point: np.ndarray, ee_position: np.ndarray,
                ball_position: np.ndarray, rule: CatchRule, frame: HeadingFrame,
-               name: str = "") -> tuple[np.ndarray, float]:
+               name: str = "") -> tuple[np.ndarray, float, bool]:
     """Catch point for an object released at rest at ``ball_position`` (3,) m, with the
     hand's grasp frame at ``ee_position`` (3,) m.
 
@@ -129,6 +129,9 @@ def plan_catch(model, hold_point: np.ndarray, ee_position: np.ndarray,
         Object centre at the catch, m (world).
     time_to_intercept : float
         Time (s) the object takes to fall there.
+    reachable : bool
+        Whether the hand gets there in time at some candidate (False: the lowest
+        candidate is returned, and the predicted catch comes too late).
 
     Raises
     ------
@@ -152,7 +155,7 @@ def plan_catch(model, hold_point: np.ndarray, ee_position: np.ndarray,
                          max_speed=rule.max_speed)
     ok = np.flatnonzero(reach <= ball_time)
     k = int(ok[0]) if ok.size else z.size - 1
-    return centres[k], float(ball_time[k])
+    return centres[k], float(ball_time[k]), bool(ok.size)
 
 
 class CatchPlanner:
@@ -162,7 +165,8 @@ class CatchPlanner:
     Used as the policy's model selection (:meth:`select`, called before the model is
     taken) and as its object frames (``__call__``): at the release it predicts the
     catch point with :func:`plan_catch`, sets ``alpha`` of the target's model from
-    the predicted time to intercept (:func:`intercept_alpha`) and from then on places
+    the predicted time to intercept (:func:`intercept_alpha`), keeps whether the catch
+    is predicted in time (``reachable``) and from then on places
     the target's frame at the catch point, turned by that point's heading; the other
     objects keep their frames in ``base``.
 
@@ -189,13 +193,14 @@ class CatchPlanner:
         self.rule, self.base, self.dt_react = rule, base, dt_react
         self.catch_point: np.ndarray | None = None
         self.time_to_intercept = float("nan")
+        self.reachable: bool | None = None
         self.alpha = float(models[name].alpha)
 
     def select(self, state) -> str:
         """Model key of ``state``: its target (planning the catch at the release)."""
         if state.target == self.name and self.catch_point is None:
             model = self.models[self.name]
-            self.catch_point, self.time_to_intercept = plan_catch(
+            self.catch_point, self.time_to_intercept, self.reachable = plan_catch(
                 model, self.hold_point, state.ee_position, state.objects[self.name].position,
                 self.rule, self.base, self.name)
             self.alpha = intercept_alpha(float(model.alpha), self.dt_react,

@@ -101,7 +101,9 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
                 select: str | Callable | None = None,
                 grasp_types: Mapping[object, str] | None = None,
                 grasp_postures: Mapping[str, np.ndarray] | None = None,
-                min_speed: float = MIN_SPEED, frame=FRAME) -> CoupledRun:
+                min_speed: float = MIN_SPEED, frame=FRAME, q0: np.ndarray | None = None,
+                policy_options: Mapping | None = None,
+                controller_options: Mapping | None = None) -> CoupledRun:
     """Run ``model`` (CDS-like or keyed models) for ``duration`` s, then the lift test.
 
     Parameters
@@ -128,14 +130,21 @@ def run_coupled(model, objects: Sequence[SceneObject], hold_points: Mapping[str,
         Hand speed floor, m/s (default :data:`MIN_SPEED`; 0 is the ablation without it).
     frame : callable
         Object frames.
+    q0 : ndarray (7,), optional
+        Start configuration of the arm (default home).
+    policy_options, controller_options : mapping, optional
+        Further keyword arguments of the policy (e.g. its speed clips) and of
+        :class:`~graspds.sim.control.ArmController` (e.g. ``max_joint_speed``).
     """
     scene: Scene = build_scene("panda", "inspire", objects=objects, grasp_type=grasp_type,
                                target=target)
     policy = CoupledPolicy(model, hold_points, frame, select=select, grasp_types=grasp_types,
                            grasp_postures=grasp_postures, substeps=SUBSTEPS, min_speed=min_speed,
-                           min_speed_radius=MIN_SPEED_RADIUS, record=True)
+                           min_speed_radius=MIN_SPEED_RADIUS, record=True,
+                           **(policy_options or {}))
     episode = run_episode(policy, scene, rate_hz=RATE_HZ, duration=duration,
-                          perturbations=perturbations, lift_test=True)
+                          perturbations=perturbations, lift_test=True, q0=q0,
+                          controller_options=dict(controller_options or {}))
     return CoupledRun(episode, policy.trace(), episode.grasp)
 
 

@@ -104,6 +104,10 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
     for key in ("cds_success_rate_switch", "gmm_success_rate_switch", "cds_success_rate_push",
                 "gmm_success_rate_push", "grasp_switch_success_rate", "falling_success_rate"):
         assert 0.0 <= summary[key] <= 1.0, key
+    assert summary["falling_gravity"] == 9.81 and summary["falling_trials"] == 4
+    assert 0.0 <= summary["falling_reachable_fraction"] <= 1.0
+    assert set(summary["falling_success_by_time"]) == {"0.00-0.30", "0.30-0.35", "0.35-0.40",
+                                                       "0.40-0.45", "0.45-0.50", "0.50-0.60"}
     assert set(summary["dT_adapt_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_reach_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_react_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
@@ -126,6 +130,7 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
         assert sum(b["trials"] for b in buckets.values()) == (4 if "switch" in key else 2)
     assert all(isinstance(r["measure"], str) for r in rows)
     assert sorted(p.name for p in tmp_path.glob("*.png")) == [
-        "cds_sim_alpha.png", "cds_sim_falling.png", "cds_sim_grasp_switch.png",
+        "cds_sim_alpha.png", "cds_sim_falling.png", "cds_sim_falling_time.png",
+        "cds_sim_grasp_switch.png",
         "cds_sim_push.png", "cds_sim_success.png", "cds_sim_switch.png",
         "cds_sim_switch_Tp.png"]

@@ -30,7 +30,7 @@ defined): ``trials.MIN_SPEED``/``MIN_SPEED_RADIUS`` (push success; ablation
 ``models.CDS_COMPONENTS`` and ``GMM_COMPONENTS``, candidates instead of BIC (the reach
 from home; ablation ``fixed_k``), ``models.SEDS_OPTIONS`` (reach time, finger SEDS
 eigenvalues), ``demos.PINCH_TOP`` (pinch success), ``experiments.PUSH_POLICY_TIME`` (push success),
-``falling.FALL_GRAVITY``, ``CATCH_CURL`` and ``B_MIN_AZIMUTH`` (catch success), and
+``falling.CATCH_CURL`` (catch success, chosen at the former slowed gravity), and
 :mod:`graspds.sim.contact`'s contact parameters (ball penetration).
 
 Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``; each

@@ -82,8 +82,20 @@ POWER_TOP = RobotGrasp("power_top", "power", top_grasp_quat(0.0), (0.8,) * 6)
 PINCH_TOP = RobotGrasp("pinch_top", "pinch", top_grasp_quat(0.0),
                        (0.95, 0.95, 0.7, 0.95, 0.7, 0.95),
                        generator=dict(rest_posture=0.45, open_posture=0.4))
+#: Catch zone of the palm-up grasp (experiment 5, :mod:`.falling`): the hand waits
+#: palm-up at the ready pose, holding (in the grasp sense) a ball centred at CATCH_READY
+#: (m, world: in front of the arm, where the Panda turns palm-up by IK), and its demos
+#: reach from there to catch points within CATCH_ZONE_HALF (m, per axis) of it.
+CATCH_READY = (0.5, 0.1, 0.25)
+CATCH_ZONE_HALF = (0.15, 0.15, 0.08)
+#: Durations (s) of the catch demos: a human catching movement of a falling object
+#: lasts about half a second (a real 0.3-1.5 m fall lasts 0.25-0.55 s); set from
+#: that, not from catch outcomes. Their pre-catch approach is 5 cm (the 3 s reaches'
+#: 15 cm would be most of a catch).
+CATCH_DURATION = (0.5, 0.7)
 POWER_PALM_UP = RobotGrasp("power_palm_up", "power", PALM_UP_QUAT, (0.8,) * 6,
-                           approach=(0.0, 0.0, 1.0))
+                           approach=(0.0, 0.0, 1.0),
+                           generator=dict(duration=CATCH_DURATION, approach_distance=0.05))
 
 
 @lru_cache(maxsize=4)
@@ -101,6 +113,13 @@ def grasp_pose(grasp: RobotGrasp, centre, hold_point) -> tuple[np.ndarray, np.nd
     c = np.asarray(centre, float)
     R_g = FRAME.rotation(c, "") @ quat_to_matrix(grasp.grasp_quat)
     return c - R_g @ np.asarray(hold_point, float), matrix_to_quat(R_g)
+
+
+def catch_ready_pose(hold_point) -> tuple[np.ndarray, np.ndarray]:
+    """World grasp-frame position (3,) m and quaternion (4,) of the palm-up ready pose:
+    the :data:`POWER_PALM_UP` grasp of a ball centred at :data:`CATCH_READY` held at the
+    grasp-frame point ``hold_point`` (3,)."""
+    return grasp_pose(POWER_PALM_UP, CATCH_READY, hold_point)
 
 
 def start_state(grasp: RobotGrasp, centre, hold_point, start=None) -> tuple[np.ndarray,

@@ -9,9 +9,9 @@ hand, driven by :class:`graspds.sim.coupled_policy.CoupledPolicy`.
    switch to a ball and the power model (a keyed set of two CDS).
 4. Pushes (Fig. 2.18): the hand is displaced once or twice during the reach (a reflex
    moving the arm away, then the model takes over from the new state).
-5. Falling object (Fig. 2.15): palm-down reach for A, then B is released above the
-   table and the palm-up model must catch it; ``alpha`` is set from the time to
-   intercept.
+5. Falling object (Fig. 2.15) at real gravity: a ball released above the catch zone is
+   caught palm-up from the ready pose at the catch point predicted from its free
+   fall; ``alpha`` is set from the time to intercept (:mod:`.falling`).
 
 Models and demos: :mod:`.models`; one trial and its measures:
 :mod:`.trials`; plots: :mod:`.robot_plots`.

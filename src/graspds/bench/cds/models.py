@@ -19,8 +19,8 @@ from ...data.reach_grasp_demos import ReachGraspDemoSet
 from ...sim.coupled_policy import sphere_hold_points
 from ...sim.grasp_trials import AZIMUTH_RANGE, BallTrial, sample_ball_trials
 from ...sim.grasp_trials import RADIUS_RANGE as TRIAL_RADIUS_RANGE
-from .demos import (HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP, RobotGrasp, grasp_pose,
-                            robot_demos)
+from .demos import (CATCH_READY, CATCH_ZONE_HALF, HAND, PINCH_TOP, POWER_PALM_UP, POWER_TOP,
+                    RobotGrasp, catch_ready_pose, grasp_pose, robot_demos)
 
 #: How far (m) the grasp points sit into the ball (sphere_hold_points). 0: the CDS
 #: attractor must be reachable (chosen by unperturbed grasp success: with 0.01 the palm
@@ -81,8 +81,6 @@ PAIR_DISTANCE = (0.45, 0.6)
 PAIR_SEPARATION = (0.35, 0.7)
 #: Heights (m) above another ball's grasp of the switch-like demo starts.
 LOW_START_HEIGHT = (0.03, 0.12)
-#: Catch points of the palm-up grasp: height (m) above the table and their region.
-CATCH_HEIGHT = 0.25
 
 
 @dataclass
@@ -96,7 +94,7 @@ class SimModels:
     pinch : CDS
         Top pinch grasp of the thin tool.
     palm_up : CDS
-        Palm-up power grasp.
+        Palm-up power grasp (the catch, from the palm-up ready pose).
     demos : dict of str to ReachGraspDemoSet
     fit_seconds : dict of str to float
     """
@@ -174,12 +172,17 @@ def tool_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.
             for b in sample_ball_trials(n, rng, radius_range=DEMO_RADIUS_RANGE)]
 
 
-def catch_targets(n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Palm-up catch points above the table, for balls of the workspace' radii."""
+def catch_targets(n: int, rng: np.random.Generator) -> list[tuple]:
+    """Palm-up catch points in the catch zone (uniform within CATCH_ZONE_HALF of
+    CATCH_READY), for balls of the workspace' radii, each reached from the palm-up ready
+    pose (:func:`~graspds.bench.cds.demos.catch_ready_pose`): (centre, hold point,
+    start) triples."""
     out = []
-    for b in sample_ball_trials(n, rng, radius_range=DEMO_RADIUS_RANGE):
-        hold = sphere_hold_points(HAND, {"b": b.radius}, PRESS)["b"]
-        out.append((np.array([b.centre[0], b.centre[1], CATCH_HEIGHT]), hold))
+    for _ in range(n):
+        r = float(rng.uniform(*DEMO_RADIUS_RANGE))
+        hold = sphere_hold_points(HAND, {"b": r}, PRESS)["b"]
+        centre = np.asarray(CATCH_READY) + rng.uniform(-1.0, 1.0, 3) * np.asarray(CATCH_ZONE_HALF)
+        out.append((centre, hold, catch_ready_pose(hold)))
     return out
 
 

@@ -207,36 +207,62 @@ def plot_grasp_switch(path, runs: list[CoupledRun], inferred: list[dict], t_ps: 
     return _save(fig, path)
 
 
-def plot_falling(path, run: CoupledRun, t_p: float, which: str = "") -> Path:
-    """Fig. 2.15: the falling-ball switch: heights, distance to target, fingers and the
-    orientation error, palm-down model before ``t_p``, palm-up after; ``which`` says
-    which trial is shown (in the title)."""
+def plot_falling(path, run: CoupledRun, which: str = "") -> Path:
+    """Fig. 2.15 at real gravity: heights of hand and ball, distance to the catch point,
+    fingers and the orientation error of one catch from the palm-up ready pose (the
+    ball released at 0 s); ``which`` says which trial is shown (in the title)."""
     tr, ep = run.trace, run.episode
     n = len(tr.time)
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
     ax = axes[0, 0]
     ax.plot(tr.time, ep.ee_position[:n, 2], label="hand (grasp frame)")
-    ax.plot(tr.time, ep.objects["ball2"][:n, 2], label="falling ball B")
-    _mark(ax, [t_p], "B released, model switched")
+    ax.plot(tr.time, ep.objects["ball"][:n, 2], label="falling ball")
+    _mark(ax, [0.0], "ball released")
     ax.set_ylabel("height (m)")
-    ax.set_title(f"Falling ball caught palm-up: {_status(run)}"
+    ax.set_title(f"Falling ball (9.81 m/s^2) caught palm-up: {_status(run)}"
                  + (f"\n({which})" if which else ""), fontsize=10)
     ax.legend(fontsize=8)
     ax = axes[0, 1]
     ax.plot(tr.time, np.linalg.norm(tr.x, axis=1), color="tab:purple")
-    _mark(ax, [t_p], None)
-    ax.set_ylabel("distance to target (m)")
+    ax.set_ylabel("distance to the catch point (m)")
     ax = axes[1, 0]
     ax.plot(tr.time, tr.fingers.mean(axis=1), color="tab:green", label="mean finger curl")
     ax.plot(tr.time, tr.fingers[:, INDEX_PROXIMAL], color="black", lw=0.8,
             label="index proximal")
-    _mark(ax, [t_p], None)
     ax.set_ylabel("curl (0 open, 1 closed)")
-    ax.set_xlabel("time (s)")
+    ax.set_xlabel("time since the release (s)")
     ax.legend(fontsize=8)
     ax = axes[1, 1]
     ax.plot(tr.time, np.linalg.norm(tr.orientation, axis=1), color="tab:brown")
-    _mark(ax, [t_p], None)
     ax.set_ylabel("|o|: rotation to the grasp orientation (rad)")
-    ax.set_xlabel("time (s)")
+    ax.set_xlabel("time since the release (s)")
+    return _save(fig, path)
+
+
+def plot_falling_times(path, times: np.ndarray, success: np.ndarray, reachable: np.ndarray,
+                       table: list[dict]) -> Path:
+    """Catch success against the time the arm had (the ball's flight time to the planned
+    catch point): every throw (caught 1, missed 0; filled: reachable by the plan) and the
+    success rate per time bin (``table``, :func:`graspds.bench.cds.falling.time_table`)."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    jitter = np.random.default_rng(0).uniform(-0.04, 0.04, len(times))
+    y = success.astype(float) + jitter
+    ax.scatter(times[reachable], y[reachable], color="tab:blue", s=22,
+               label=f"reachable ({int(reachable.sum())})")
+    ax.scatter(times[~reachable], y[~reachable], facecolors="none", edgecolors="tab:red",
+               s=22, label=f"not reachable ({int((~reachable).sum())})")
+    mids = [0.5 * (b["time_from"] + b["time_to"]) for b in table]
+    rates = [b["success_rate"] for b in table]
+    ax.step([b["time_from"] for b in table] + [table[-1]["time_to"]], rates + rates[-1:],
+            where="post", color="black", lw=1.2, label="success rate per bin")
+    for m, b in zip(mids, table):
+        if b["throws"]:
+            ax.text(m, 1.1, f"{b['caught']}/{b['throws']}", ha="center", fontsize=8)
+    ax.set_xlim(table[0]["time_from"], table[-1]["time_to"])
+    ax.set_ylim(-0.1, 1.18)
+    ax.set_xlabel("time the arm had: flight time to the catch point (s)")
+    ax.set_ylabel("caught (1) / missed (0)")
+    ax.set_title(f"Falling ball at real gravity: {int(success.sum())}/{len(success)} caught, "
+                 f"{int(success[reachable].sum())}/{int(reachable.sum())} of the reachable")
+    ax.legend(fontsize=8, loc="center left")
     return _save(fig, path)

@@ -134,3 +134,20 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
         "cds_sim_grasp_switch.png",
         "cds_sim_push.png", "cds_sim_success.png", "cds_sim_switch.png",
         "cds_sim_switch_Tp.png"]
+
+
+def test_tp_statistics_means_standard_errors_and_a_paired_spread():
+    from graspds.bench.cds.experiments import tp_statistics
+
+    rng = np.random.default_rng(0)
+    placement = rng.normal(2.0, 0.5, size=(200, 1))  # common to every T_p
+    dts = placement + np.array([0.0, 0.0, 0.1, 0.2]) + rng.normal(0.0, 0.01, size=(200, 4))
+    dts[3, 1] = np.nan  # one not recovered
+    stats = tp_statistics(dts, np.random.default_rng(1))
+    assert list(stats["n"]) == [200, 199, 200, 200]
+    np.testing.assert_allclose(stats["mean"], np.nanmean(dts, axis=0))
+    np.testing.assert_allclose(stats["se"][0], np.std(dts[:, 0], ddof=1) / np.sqrt(200))
+    assert stats["spread"] == pytest.approx(0.2 / np.mean(stats["mean"]), rel=0.05)
+    # pairing: the placements' 0.5 s spread cancels, so the spread is resolved to ~0.1 %
+    # although each mean's standard error is ~1.7 %
+    assert stats["spread_se"] < 0.005 < 0.01 < stats["se"][0] / stats["mean"][0]

@@ -116,7 +116,8 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     if sim_available():
         from .experiments import run_sim_experiments
 
-        sim_rows, sim_summary = run_sim_experiments(plots, quick=quick, trials=trials, seed=seed)
+        sim_rows, sim_summary = run_sim_experiments(plots, quick=quick, trials=trials, seed=seed,
+                                                    human_alpha=summary["fit_alpha_human"])
         rows += sim_rows
         summary.update(sim_summary)
     else:

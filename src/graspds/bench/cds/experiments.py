@@ -46,7 +46,11 @@ ALPHA_FACTORS = (0.1, 0.25, 0.5, 1.0, 2.0)  # times the robot's alpha
 ALPHA_SWITCH_TIME = 1.5  # s
 ALPHA_TRIALS, QUICK_ALPHA_TRIALS = 4, 1  # per alpha
 PUSH_TRIALS, QUICK_PUSH_TRIALS = 50, 2
-GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 3, 1  # each at every T_p (quick: 1.5 s)
+#: Placements of the pinch -> power switch (Table 2.1), each run at every T_p (quick: at
+#: 1.5 s only): with 12, the standard error of each T_p's mean dT_adapt is 0.12-0.15 s
+#: (5 % of it; the placements' spread, common to every T_p) and of the spread of the
+#: means 2.8 % (seed 0), in about 3.5 min of the bench's time.
+GRASP_SWITCH_PAIRS, QUICK_GRASP_SWITCH_PAIRS = 12, 1
 PINCH_TRIALS, QUICK_PINCH_TRIALS = 4, 0  # pinch-only control trials
 #: Policy time (s) of a push trial before the lift test: a push at up to 3 s leaves a
 #: re-reach of about the switch's dT_reach and the closure (chosen by push trials that
@@ -70,6 +74,34 @@ def _spread(values) -> float:
     """(max - min) / mean of the finite values (nan with fewer than two)."""
     v = np.array([x for x in values if np.isfinite(x)])
     return float((v.max() - v.min()) / v.mean()) if v.size > 1 and v.mean() > 0 else float("nan")
+
+
+#: Bootstrap resamples (over placements) of the standard error of a dT_adapt spread.
+SPREAD_BOOTSTRAP = 2000
+
+
+def tp_statistics(dts: np.ndarray, rng: np.random.Generator) -> dict:
+    """Table 2.1 statistics of recovery times ``dts`` (n_placements, n_T_p) s, every
+    placement run at every ``T_p`` (nan: not recovered): per ``T_p`` the mean, its
+    standard error ``sd / sqrt(n)`` and the count ``n`` of the finite values, the spread
+    of the means (:func:`_spread`) and its standard error, the standard deviation of
+    the spread over SPREAD_BOOTSTRAP resamples of the placements (paired: a resample
+    keeps a placement's every ``T_p``)."""
+    dts = np.asarray(dts, float)
+    finite = np.isfinite(dts)
+    n = finite.sum(axis=0)
+    means = np.array([_nanmean(col) for col in dts.T])
+    se = np.array([np.nanstd(col, ddof=1) / np.sqrt(k) if k > 1 else np.nan
+                   for col, k in zip(dts.T, n)])
+    boot = []
+    for _ in range(SPREAD_BOOTSTRAP):
+        pick = dts[rng.integers(0, len(dts), len(dts))]
+        with np.errstate(invalid="ignore"):
+            boot.append(_spread([_nanmean(col) for col in pick.T]))
+    boot = np.array(boot)
+    return {"mean": means, "se": se, "n": n, "spread": _spread(means),
+            "spread_se": float(np.nanstd(boot)) if np.sum(np.isfinite(boot)) > 1
+            else float("nan")}
 
 
 def switch_measures(run: CoupledRun, model, t_p: float) -> dict:
@@ -162,6 +194,13 @@ def experiment_switch(models: SimModels, n_trials: int, seed: int = 0, *,
                                  "grasp point), dT_react (90 % of the first finger error "
                                  f"undone), reopening amplitude (curl) at T_p = {t_p} s"})
         prefix = "" if method == "cds" else "gmm_"
+        stats = tp_statistics(np.array([m["dT_adapt"] for m in measures[method]]).reshape(
+            n_pairs, len(SWITCH_TIMES)), np.random.default_rng([seed, 21]))
+        for row, se in zip(rows[-len(SWITCH_TIMES):], stats["se"]):
+            row["dT_adapt_se"] = float(se)
+        summary[f"{prefix}dT_adapt_se_by_Tp"] = {str(t): float(v)
+                                                 for t, v in zip(SWITCH_TIMES, stats["se"])}
+        summary[f"{prefix}dT_adapt_spread_se"] = stats["spread_se"]
         summary[f"{prefix}dT_adapt_by_Tp"] = {str(t): v for t, v in by_tp.items()}
         summary[f"{prefix}dT_react_by_Tp"] = {str(t): v for t, v in react_by_tp.items()}
         summary[f"{prefix}dT_reach_by_Tp"] = {str(t): v for t, v in reach_by_tp.items()}
@@ -278,9 +317,9 @@ def experiment_push(models: SimModels, n_trials: int, seed: int = 0, *,
 TOOL_FRAME = HeadingFrame(yaw_offset=HAND.top_grasp_yaw, offsets={"tool": tool_offset()})
 
 
-def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> CoupledRun:
-    """Reach for the thin tool with the pinch model; at ``t_p`` (None: never) the
-    target becomes the ball and the power model takes over. The tool's enclosure is
+def _grasp_switch_run(pinch, power, tool, ball, t_p: float | None) -> CoupledRun:
+    """Reach for the thin tool with the ``pinch`` CDS; at ``t_p`` (None: never) the
+    target becomes the ball and the ``power`` CDS takes over. The tool's enclosure is
     judged at its pinched point (``grasp_point``), not at its middle 4 cm lower, which no
     pinch encloses."""
     from ...coupled import CDSSet
@@ -291,7 +330,7 @@ def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> Coupl
                         grasp_point=tuple(tool_offset().tolist())),
                ball_object("ball", ball)]
     hold = {"tool": np.array(PINCH_POINT), **hold_points({"ball": ball})}
-    models_by_target = CDSSet({"tool": models.pinch, "ball": models.power})
+    models_by_target = CDSSet({"tool": pinch, "ball": power})
     events = [] if t_p is None else [SwapTarget(t_p, "ball")]
     return run_coupled(models_by_target, objects, hold, SWITCH_POLICY_TIME, events,
                        target="tool", grasp_type="pinch", select="target",
@@ -300,34 +339,61 @@ def _grasp_switch_run(models: SimModels, tool, ball, t_p: float | None) -> Coupl
 
 
 def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
-                            switch_times=SWITCH_TIMES, pinch_trials: int = PINCH_TRIALS,
+                            alpha: float | None = None, switch_times=SWITCH_TIMES,
+                            pinch_trials: int = PINCH_TRIALS,
                             plots_dir: Path | None = None) -> tuple[list[dict], dict]:
-    """Experiment 3: pinch (thin tool) -> power (ball) with a keyed set of two CDS; each
-    random placement at every switch time; plus pinch-only control trials (the tool
-    lifted by the pinch model)."""
+    """Experiment 3 and Table 2.1 as the thesis measured them: pinch (thin tool) ->
+    power (ball) with a keyed set of two CDS, both at ``alpha`` (the one inferred from
+    the human demonstrations, :func:`graspds.bench.cds.fitting.run_fitting`'s
+    ``fit_alpha_human``; None: the robot's); each random placement at every switch
+    time, dT_adapt per ``T_p`` with its standard error and the spread's
+    (:func:`tp_statistics`); plus pinch-only control trials (the tool lifted by the
+    pinch model)."""
     rng = np.random.default_rng([seed, 3])
+    alpha = float(models.power.alpha) if alpha is None else float(alpha)
+    pinch, power = with_alpha(models.pinch, alpha), with_alpha(models.power, alpha)
     placements = [side_by_side_pair(rng) for _ in range(n_pairs)]
-    cds_of = {"tool": models.pinch, "ball": models.power}.get
+    cds_of = {"tool": pinch, "ball": power}.get
     runs, ms, t_ps = [], [], []
     for tool, ball in placements:
         for t_p in switch_times:
-            run = _grasp_switch_run(models, tool, ball, t_p)
+            run = _grasp_switch_run(pinch, power, tool, ball, t_p)
             ref = inferred_reference(run.trace, cds_of)
             runs.append(run)
             t_ps.append(t_p)
             ms.append({"reference": ref, **adaptation_measures(run, ref, t_p)})
-    control = [_grasp_switch_run(models, tool, ball, None)
+    control = [_grasp_switch_run(pinch, power, tool, ball, None)
                for tool, ball in (side_by_side_pair(rng) for _ in range(pinch_trials))]
     rate = success_rate(runs)
     labels = [f"T_p={t}" for t in t_ps]
+    dts = np.array([m["dT_adapt"] for m in ms]).reshape(n_pairs, len(switch_times))
+    stats = tp_statistics(dts, np.random.default_rng([seed, 30]))
+    ok = np.array([r.success for r in runs]).reshape(n_pairs, len(switch_times))
     rows = [{"measure": "cds_success_grasp_switch", "value": rate, "unit": "fraction",
-             "trials": len(runs), "dT_adapt": _nanmean(np.array([m["dT_adapt"] for m in ms])),
+             "trials": len(runs), "alpha": alpha, "dT_adapt": _nanmean(dts.ravel()),
              "reopening": float(np.mean([m["reopening"] for m in ms])),
              "what": f"pinch of a {TOOL_RADIUS * 200:.1f} cm tool switched to a power grasp of "
-                     f"a ball at T_p in {list(switch_times)} s; failures: "
+                     f"a ball at T_p in {list(switch_times)} s, alpha {alpha:.3g}; failures: "
                      f"{failure_summary(runs, labels)}"}]
+    for k, t_p in enumerate(switch_times):
+        rows.append({"measure": f"table_2_1_Tp_{t_p}", "value": float(stats["mean"][k]),
+                     "unit": "s", "dT_adapt_se": float(stats["se"][k]),
+                     "trials": n_pairs, "recovered": int(stats["n"][k]),
+                     "success_rate": float(ok[:, k].mean()), "alpha": alpha,
+                     "what": f"Table 2.1: mean dT_adapt (s) of the pinch -> power switch at "
+                             f"T_p = {t_p} s over {n_pairs} placements (the same at every "
+                             f"T_p), standard error dT_adapt_se; alpha {alpha:.3g} inferred "
+                             f"from the human demonstrations"})
     summary = {"grasp_switch_success_rate": rate, "grasp_switch_trials": len(runs),
-               "grasp_switch_reopening": rows[0]["reopening"]}
+               "grasp_switch_reopening": rows[0]["reopening"], "grasp_switch_alpha": alpha,
+               "table_2_1_dT_adapt_by_Tp": {str(t): float(v)
+                                            for t, v in zip(switch_times, stats["mean"])},
+               "table_2_1_dT_adapt_se_by_Tp": {str(t): float(v)
+                                               for t, v in zip(switch_times, stats["se"])},
+               "table_2_1_not_recovered": int(dts.size - stats["n"].sum()),
+               "table_2_1_dT_adapt_spread": stats["spread"],
+               "table_2_1_dT_adapt_spread_se": stats["spread_se"],
+               "table_2_1_placements": n_pairs}
     if control:
         summary["pinch_success_rate"] = success_rate(control)
         rows.append({"measure": "cds_success_pinch", "value": summary["pinch_success_rate"],
@@ -337,8 +403,8 @@ def experiment_grasp_switch(models: SimModels, n_pairs: int, seed: int = 0, *,
     if plots_dir is not None:
         pick = list(range(len(switch_times)))
         tool_ball = placements[0]
-        others = {"tool": (models.pinch, np.array(PINCH_POINT), models.pinch.grasp_posture_),
-                  "ball": (models.power, hold_points({"ball": tool_ball[1]})["ball"],
+        others = {"tool": (pinch, np.array(PINCH_POINT), pinch.grasp_posture_),
+                  "ball": (power, hold_points({"ball": tool_ball[1]})["ball"],
                            ball_postures({"ball": tool_ball[1]})["ball"])}
         inferred = []
         for i in pick:
@@ -359,7 +425,8 @@ def _ablations(models: SimModels, seed: int, quick: bool) -> tuple[list[dict], d
 
 
 def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None = None,
-                        seed: int = 0) -> tuple[list[dict], dict]:
+                        seed: int = 0, human_alpha: float | None = None
+                        ) -> tuple[list[dict], dict]:
     """Run experiments 2-5 and the ablations (:mod:`.ablations`); returns report rows and
     summary entries.
 
@@ -375,6 +442,10 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
         T_p).
     seed : int
         Seed of demos, fits and trial draws.
+    human_alpha : float, optional
+        ``alpha`` inferred from the human demonstrations (``fit_alpha_human`` of
+        :func:`graspds.bench.cds.fitting.run_fitting`), at which the pinch -> power switch
+        (Table 2.1) runs; None: the robot's.
     """
     plots_path = None if plots_dir is None else Path(plots_dir)
     t0 = time.perf_counter()
@@ -395,6 +466,7 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
         ("push", lambda: experiment_push(models, n_push, seed, plots_dir=plots_path)),
         ("grasp_switch", lambda: experiment_grasp_switch(
             models, QUICK_GRASP_SWITCH_PAIRS if quick else GRASP_SWITCH_PAIRS, seed,
+            alpha=human_alpha,
             switch_times=(ALPHA_SWITCH_TIME,) if quick else SWITCH_TIMES,
             pinch_trials=QUICK_PINCH_TRIALS if quick else PINCH_TRIALS,
             plots_dir=plots_path)),

@@ -16,6 +16,10 @@ unperturbed demos only, then:
    and ``beta`` for the other half from the hand speed alone. Their fit error is
    compared with the optimum and with the default ``alpha = beta = 1``.
 
+``fit_alpha_human``, the median of the per-demo optima of ``alpha``, is the reaction
+speed inferred from the human demonstrations at which the robot's pinch -> power switch
+(Table 2.1) runs.
+
 ``step_us_p50`` times :meth:`graspds.coupled.CDS.step` on one state of the full
 3 + 3 + 6 model (median of rounds of 2,000 calls, compiled path warmed up).
 """
@@ -104,6 +108,7 @@ def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None
         "fit_alpha_speed_r": relation.alpha_r_,
         "fit_beta_speed_r": relation.beta_r_,
         "fit_amplitude_speed_r": float(np.corrcoef(stats.mean_hand_speed, stats.amplitude)[0, 1]),
+        "fit_alpha_human": float(np.median(grid.best_alpha)),
         "cds_fit_s": fit_s,
         "step_us_p50": step_us,
         "implicit_step_us_p50": implicit_step_us,

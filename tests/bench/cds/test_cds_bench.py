@@ -49,3 +49,13 @@ def test_cds_bench_end_to_end_quick(tmp_path):
                     "gmm_success_rate_push", "dT_adapt_by_Tp"):
             assert key in summary
     assert (tmp_path / "plots" / "cds_fit_grid.png").exists()
+    # every timing has an in-run reference beside it, as a <name>_vs_<reference> ratio
+    references = {"step_reference_us", "implicit_step_reference_us", "sklearn_predict_proba_us",
+                  "sklearn_gmm_fit_s", "mj_step_us", "sim_sklearn_gmm_fit_s"}
+    timings = [k for k in summary if k.endswith(("_s", "_us", "_us_p50")) and k not in references]
+    assert {"cds_fit_s", "step_us_p50", "implicit_step_us_p50"} <= set(timings)
+    for key in timings:
+        ratios = [k for k in summary if k.startswith(key + "_vs_")]
+        assert ratios and all(summary[k] > 0 for k in ratios), key
+    assert summary["step_us_p50_vs_numpy_reference"] == pytest.approx(
+        summary["step_us_p50"] / summary["step_reference_us"])

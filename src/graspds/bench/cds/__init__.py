@@ -120,6 +120,7 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
                                                     human_alpha=summary["fit_alpha_human"])
         rows += sim_rows
         summary.update(sim_summary)
+        summary["step_us_p50_vs_mj_step"] = summary["step_us_p50"] / summary["mj_step_us"]
     else:
         summary["sim_skipped"] = "the sim extra (mujoco + robosuite model files) is not installed"
     summary.update(target_checks(summary))

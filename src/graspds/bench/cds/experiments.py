@@ -424,6 +424,40 @@ def _ablations(models: SimModels, seed: int, quick: bool) -> tuple[list[dict], d
     return run_ablations(models, seed, quick=quick)
 
 
+def sim_timings(models: SimModels, seed: int) -> dict:
+    """In-run references of the robot experiments' timings: ``mj_step_us``, one
+    physics step of the two-ball scene (Panda + Inspire hand at home, balls on the
+    table; the reference of every ``sim_<experiment>_s``, as ``sim_<experiment>_s_vs_mj_step``,
+    the wall time in physics steps); ``sim_cds_step_us`` and ``sim_gmm_step_us``, one
+    step of the robot's power-grasp CDS and single GMM on a demo state, with their
+    ratios to ``mj_step_us``; and ``sim_sklearn_gmm_fit_s``, scikit-learn's
+    ``GaussianMixture.fit`` on the power grasp's joint demos with the power CDS hand's ``K``
+    (the reference of ``sim_fit_s``)."""
+    import mujoco
+    from sklearn.mixture import GaussianMixture
+
+    from ...sim.scene import build_scene
+    from ..timing import median_seconds, per_call_us
+
+    pair = side_by_side_pair(np.random.default_rng([seed, 9]))
+    scene = build_scene("panda", "inspire",
+                        objects=[ball_object(n, b) for n, b in zip(("ball", "ball2"), pair)])
+    m, d = scene.model, scene.data
+    step_us = per_call_us(lambda: mujoco.mj_step(m, d), calls=1000)
+    joint = models.demos["power_top"].joint_demos()
+    state = np.ascontiguousarray(joint[0].x[10])
+    X = np.vstack([demo.x for demo in joint])
+    k = int(models.power.hand_ds_.n_components_)
+    out = {"mj_step_us": step_us,
+           "sim_cds_step_us": per_call_us(lambda: models.power.step(state, 0.01)),
+           "sim_gmm_step_us": per_call_us(lambda: models.power_gmm.step(state, 0.01)),
+           "sim_sklearn_gmm_fit_s": median_seconds(
+               lambda: GaussianMixture(k, random_state=seed).fit(X), repeats=3)}
+    out["sim_cds_step_us_vs_mj_step"] = out["sim_cds_step_us"] / step_us
+    out["sim_gmm_step_us_vs_mj_step"] = out["sim_gmm_step_us"] / step_us
+    return out
+
+
 def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None = None,
                         seed: int = 0, human_alpha: float | None = None
                         ) -> tuple[list[dict], dict]:
@@ -456,7 +490,8 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
                      + ", ".join(f"{k} {v:.1f} s" for k, v in models.fit_seconds.items())
                      + f"; robot alpha {models.power.alpha:g}"}]
     summary: dict = {"sim_fit_s": fit_s, "sim_alpha": float(models.power.alpha),
-                     "sim_demos": len(models.demos["power_top"])}
+                     "sim_demos": len(models.demos["power_top"]), **sim_timings(models, seed)}
+    summary["sim_fit_s_vs_sklearn_gmm_fit"] = fit_s / summary["sim_sklearn_gmm_fit_s"]
     n_switch = trials or (QUICK_SWITCH_TRIALS if quick else SWITCH_TRIALS)
     n_push = trials or (QUICK_PUSH_TRIALS if quick else PUSH_TRIALS)
     steps = (
@@ -483,6 +518,8 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
         rows += r
         summary.update(s)
         summary[f"sim_{name}_s"] = time.perf_counter() - t1
+        summary[f"sim_{name}_s_vs_mj_step"] = summary[f"sim_{name}_s"] / (
+            1e-6 * summary["mj_step_us"])
     summary["cds_switch_target_met"] = summary["cds_success_rate_switch"] >= TARGET_SUCCESS
     summary["cds_push_target_met"] = summary["cds_success_rate_push"] >= TARGET_SUCCESS
     summary["sim_trials_per_method"] = {"switch": summary["switch_trials"],

@@ -21,7 +21,12 @@ speed inferred from the human demonstrations at which the robot's pinch -> power
 (Table 2.1) runs.
 
 ``step_us_p50`` times :meth:`graspds.coupled.CDS.step` on one state of the full
-3 + 3 + 6 model (median of rounds of 2,000 calls, compiled path warmed up).
+3 + 3 + 6 model (median of rounds of 2,000 calls, compiled path warmed up). Every timing
+comes with in-run references as ``<name>_vs_<reference>`` ratio keys (:func:`timings`):
+the same model's NumPy reference step, scikit-learn's
+``GaussianMixture.predict_proba`` of one state (what the public Python GMM ports pay
+per query), and for the fit, scikit-learn's ``GaussianMixture.fit`` on the same joint
+training data.
 """
 
 from __future__ import annotations
@@ -55,6 +60,43 @@ def _error(cds: CDS, demos: ReachGraspDemoSet, index: int, alpha: float, beta: f
     return float(replay_error(cds, demos[index], demos.perturbation_times[index], alpha, beta)[0, 0])
 
 
+def timings(cds: CDS, implicit: ImplicitCouplingDS, demos: ReachGraspDemoSet,
+            seed: int) -> dict[str, float]:
+    """Per-step costs (us) of the fitted ``cds`` and ``implicit`` on one state of
+    ``demos`` (their training data) with their in-run references and ratio keys:
+    ``step_us_p50`` (compiled :meth:`~graspds.coupled.CDS.step`) against
+    ``step_reference_us`` (the same model's NumPy reference of the iteration,
+    :func:`graspds.coupled.algorithm.step_reference`) and ``sklearn_predict_proba_us``
+    (``GaussianMixture.predict_proba`` of the state under a mixture fitted on the joint
+    training data with the CDS hand's ``K``); ``implicit_step_us_p50`` against its own
+    NumPy reference (the GMR of :mod:`graspds.mixtures.gmr`) and the same sklearn call;
+    and ``sklearn_gmm_fit_s``, the median time of that sklearn fit (the fit's
+    reference)."""
+    from sklearn.mixture import GaussianMixture
+
+    from ..timing import median_seconds
+
+    joint = demos.joint_demos()
+    X = np.vstack([d.x for d in joint])
+    s = joint[0].x[10].copy()
+    S = s[None, :]
+    k = int(cds.hand_ds_.n_components_)
+    reference = GaussianMixture(k, covariance_type="full", random_state=seed)
+    fit_s = median_seconds(lambda: reference.fit(X), repeats=3)
+    out = {"step_us_p50": per_call_us(lambda: cds.step(s, 0.001)),
+           "step_reference_us": per_call_us(lambda: cds._rates_reference(S, 0.001)),
+           "implicit_step_us_p50": per_call_us(lambda: implicit.step(s, 0.001)),
+           "implicit_step_reference_us": per_call_us(lambda: implicit._velocity_batch(S)),
+           "sklearn_predict_proba_us": per_call_us(lambda: reference.predict_proba(S),
+                                                   calls=500),
+           "sklearn_gmm_fit_s": fit_s}
+    for name in ("step_us_p50", "implicit_step_us_p50"):
+        ref = "step_reference_us" if name == "step_us_p50" else "implicit_step_reference_us"
+        out[f"{name}_vs_numpy_reference"] = out[name] / out[ref]
+        out[f"{name}_vs_sklearn_predict_proba"] = out[name] / out["sklearn_predict_proba_us"]
+    return out
+
+
 def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None,
                 quick: bool = False) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Fit the CDS, search alpha/beta per perturbed demo, test the hand-speed relation.
@@ -69,9 +111,7 @@ def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None
     fit_s = time.perf_counter() - t0
     implicit = ImplicitCouplingDS(random_state=seed).fit(demos.unperturbed())
 
-    s = demos.unperturbed().joint_demos()[0].x[10].copy()
-    step_us = per_call_us(lambda: cds.step(s, 0.001))
-    implicit_step_us = per_call_us(lambda: implicit.step(s, 0.001))
+    timing = timings(cds, implicit, demos.unperturbed(), seed)
 
     grid_values = GRID_QUICK if quick else GRID
     grid = fit_coupling_grid(cds, demos, grid_values, grid_values)
@@ -110,8 +150,8 @@ def run_fitting(random_state: np.random.Generator, plots_dir: Path | None = None
         "fit_amplitude_speed_r": float(np.corrcoef(stats.mean_hand_speed, stats.amplitude)[0, 1]),
         "fit_alpha_human": float(np.median(grid.best_alpha)),
         "cds_fit_s": fit_s,
-        "step_us_p50": step_us,
-        "implicit_step_us_p50": implicit_step_us,
+        "cds_fit_s_vs_sklearn_gmm_fit": fit_s / timing["sklearn_gmm_fit_s"],
+        **timing,
         "step_state_dim": int(cds.dim),
     }
     if plots_dir is not None:

@@ -96,8 +96,7 @@ def tp_statistics(dts: np.ndarray, rng: np.random.Generator) -> dict:
     boot = []
     for _ in range(SPREAD_BOOTSTRAP):
         pick = dts[rng.integers(0, len(dts), len(dts))]
-        with np.errstate(invalid="ignore"):
-            boot.append(_spread([_nanmean(col) for col in pick.T]))
+        boot.append(_spread([_nanmean(col) for col in pick.T]))
     boot = np.array(boot)
     return {"mean": means, "se": se, "n": n, "spread": _spread(means),
             "spread_se": float(np.nanstd(boot)) if np.sum(np.isfinite(boot)) > 1

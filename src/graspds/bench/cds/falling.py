@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...errors import ParameterError
 from ...sim.catching import CatchPlanner, CatchRule
 from ...sim.coupled_policy import sphere_hold_points
 from ...sim.objects import Sphere
@@ -95,12 +96,15 @@ def drop_points(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
 @lru_cache(maxsize=8)
 def ready_configuration(radius: float) -> np.ndarray:
     """Arm configuration (7,) rad of the palm-up ready pose for a ball of ``radius`` m
-    (IK, :func:`graspds.sim.kinematics.solve_ik`)."""
+    (IK, :func:`graspds.sim.kinematics.solve_ik`); ParameterError if IK finds none."""
     from ...sim.kinematics import Kinematics, solve_ik
     from ...sim.scene import build_scene
 
     hold = sphere_hold_points(HAND, {"b": radius}, PRESS)["b"]
     result = solve_ik(Kinematics(build_scene("panda", "inspire")), *catch_ready_pose(hold))
+    if not result.success:
+        raise ParameterError(f"the palm-up ready pose at CATCH_READY={CATCH_READY} is out of "
+                             f"the Panda's reach for a {radius * 100:.1f} cm ball; move it")
     return np.asarray(result.q, float)
 
 

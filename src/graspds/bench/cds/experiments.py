@@ -529,7 +529,8 @@ def run_sim_experiments(plots_dir=None, quick: bool = False, trials: int | None 
                               summary["gmm_success_rate_switch"]),
             "pushes": (summary["cds_success_rate_push"], summary["gmm_success_rate_push"]),
             "pinch -> power": (summary["grasp_switch_success_rate"], None),
-            "falling ball": (summary["falling_success_rate"], None),
+            "falling ball\nall throws": (summary["falling_success_rate"], None),
+            "falling ball\nreachable throws": (summary["falling_success_reachable"], None),
             **{f"{kind}\n{name.replace('_', ' ')}": (
                 summary[f"cds_success_rate_{kind}_{name}"],
                 summary[f"gmm_success_rate_{kind}_{name}"])

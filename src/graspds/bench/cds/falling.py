@@ -3,7 +3,7 @@ at real gravity.
 
 Physics is real: the ball falls at the simulator's 9.81 m/s^2 (:data:`GRAVITY`), the arm
 controller clips joint speeds to the Panda's datasheet limits
-(:attr:`graspds.sim.robots.ArmSpec.joint_speed_limits`) and the policy's hand command
+(:attr:`graspds.sim.robots.ArmSpec.joint_speed_limit`) and the policy's hand command
 to the Franka's Cartesian limits (:data:`MAX_SPEED`, :data:`MAX_ANGULAR_SPEED`).
 
 A real 0.3-1.5 m fall lasts 0.25-0.55 s. The thesis' iCub version (a palm-down reach
@@ -37,6 +37,7 @@ import numpy as np
 from ...errors import ParameterError
 from ...sim.catching import CatchPlanner, CatchRule
 from ...sim.coupled_policy import sphere_hold_points
+from ...sim.flight import GRAVITY as FLIGHT_GRAVITY
 from ...sim.objects import Sphere
 from ...sim.perturbations import DropObject
 from ...sim.robots import ARMS
@@ -46,10 +47,10 @@ from .models import PRESS, RADIUS_RANGE, SimModels
 from .trials import MIN_SPEED, MIN_SPEED_RADIUS, failure_summary, run_coupled, success_rate
 
 FALL_TRIALS, QUICK_FALL_TRIALS = 40, 4
-GRAVITY = 9.81  # m/s^2: MuJoCo's default, the scene's
+GRAVITY = float(-FLIGHT_GRAVITY[2])  # m/s^2: the scene's (MuJoCo's default 9.81)
 #: The Franka's Cartesian limits (datasheet: 1.7 m/s, 2.5 rad/s) as the policy's clips.
 MAX_SPEED, MAX_ANGULAR_SPEED = 1.7, 2.5
-JOINT_SPEED_LIMITS = ARMS["panda"].joint_speed_limits  # rad/s
+JOINT_SPEED_LIMITS = ARMS["panda"].joint_speed_limit  # rad/s
 #: Release points: within DROP_RADIUS m (horizontal) of the catch zone's centre, at least
 #: MIN_BASE_DISTANCE m from the arm's base axis (nearer, the ball would start in the
 #: arm), DROP_HEIGHT m above the zone's height. Set from the task (the issue's 0.3-1.5 m,

@@ -125,7 +125,7 @@ def test_arm_controller_clips_joint_speeds_to_the_arms_per_joint_limits(ball_sce
 
     limits = ball_scene.joint_speed_limit
     ball_scene.reset()
-    arm = ArmController(ball_scene, max_joint_speed=limits)
+    arm = ArmController(ball_scene, max_joint_speed=tuple(limits))  # a sequence works too
     arm.set_command(Command(linear_velocity=np.array([0.0, 20.0, 0.0]),
                             angular_velocity=np.array([0.0, 0.0, 30.0])))
     assert np.all(np.abs(arm.qdot_ref) <= limits + 1e-12)

@@ -81,7 +81,7 @@ class ArmController:
         self.scene, self.mode = scene, mode
         self.kp, self.kd = stiffness, 2.0 * np.sqrt(stiffness)
         self.dls_damping, self.posture_gain = dls_damping, posture_gain
-        self.max_lag, self.max_joint_speed = max_lag, max_joint_speed
+        self.max_lag, self.max_joint_speed = max_lag, np.asarray(max_joint_speed, float)
         self.task_damping = np.repeat(np.asarray(task_damping, float), 3)
         self.task_stiffness = np.repeat(np.asarray(task_stiffness, float), 3)
         self.lo = scene.lower + limit_margin

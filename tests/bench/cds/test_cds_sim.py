@@ -104,6 +104,10 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
     for key in ("cds_success_rate_switch", "gmm_success_rate_switch", "cds_success_rate_push",
                 "gmm_success_rate_push", "grasp_switch_success_rate", "falling_success_rate"):
         assert 0.0 <= summary[key] <= 1.0, key
+    assert summary["falling_gravity"] == 9.81 and summary["falling_trials"] == 4
+    assert 0.0 <= summary["falling_reachable_fraction"] <= 1.0
+    assert set(summary["falling_success_by_time"]) == {"0.00-0.30", "0.30-0.35", "0.35-0.40",
+                                                       "0.40-0.45", "0.45-0.50", "0.50-0.60"}
     assert set(summary["dT_adapt_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_reach_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
     assert set(summary["dT_react_by_Tp"]) == {"1.2", "1.5", "1.8", "2.1"}
@@ -126,6 +130,24 @@ def test_quick_robot_experiments_report_every_summary_key_and_plot(tmp_path):
         assert sum(b["trials"] for b in buckets.values()) == (4 if "switch" in key else 2)
     assert all(isinstance(r["measure"], str) for r in rows)
     assert sorted(p.name for p in tmp_path.glob("*.png")) == [
-        "cds_sim_alpha.png", "cds_sim_falling.png", "cds_sim_grasp_switch.png",
+        "cds_sim_alpha.png", "cds_sim_falling.png", "cds_sim_falling_time.png",
+        "cds_sim_grasp_switch.png",
         "cds_sim_push.png", "cds_sim_success.png", "cds_sim_switch.png",
         "cds_sim_switch_Tp.png"]
+
+
+def test_tp_statistics_means_standard_errors_and_a_paired_spread():
+    from graspds.bench.cds.experiments import tp_statistics
+
+    rng = np.random.default_rng(0)
+    placement = rng.normal(2.0, 0.5, size=(200, 1))  # common to every T_p
+    dts = placement + np.array([0.0, 0.0, 0.1, 0.2]) + rng.normal(0.0, 0.01, size=(200, 4))
+    dts[3, 1] = np.nan  # one not recovered
+    stats = tp_statistics(dts, np.random.default_rng(1))
+    assert list(stats["n"]) == [200, 199, 200, 200]
+    np.testing.assert_allclose(stats["mean"], np.nanmean(dts, axis=0))
+    np.testing.assert_allclose(stats["se"][0], np.std(dts[:, 0], ddof=1) / np.sqrt(200))
+    assert stats["spread"] == pytest.approx(0.2 / np.mean(stats["mean"]), rel=0.05)
+    # pairing: the placements' 0.5 s spread cancels, so the spread is resolved to ~0.1 %
+    # although each mean's standard error is ~1.7 %
+    assert stats["spread_se"] < 0.005 < 0.01 < stats["se"][0] / stats["mean"][0]

@@ -30,7 +30,7 @@ defined): ``trials.MIN_SPEED``/``MIN_SPEED_RADIUS`` (push success; ablation
 ``models.CDS_COMPONENTS`` and ``GMM_COMPONENTS``, candidates instead of BIC (the reach
 from home; ablation ``fixed_k``), ``models.SEDS_OPTIONS`` (reach time, finger SEDS
 eigenvalues), ``demos.PINCH_TOP`` (pinch success), ``experiments.PUSH_POLICY_TIME`` (push success),
-``falling.FALL_GRAVITY``, ``CATCH_CURL`` and ``B_MIN_AZIMUTH`` (catch success), and
+``falling.CATCH_CURL`` (catch success, chosen at the former slowed gravity), and
 :mod:`graspds.sim.contact`'s contact parameters (ball penetration).
 
 Every random draw comes from one ``numpy.random.Generator`` seeded with ``seed``; each
@@ -116,9 +116,11 @@ def run(json_path: str | os.PathLike, plots_dir: str | os.PathLike | None = None
     if sim_available():
         from .experiments import run_sim_experiments
 
-        sim_rows, sim_summary = run_sim_experiments(plots, quick=quick, trials=trials, seed=seed)
+        sim_rows, sim_summary = run_sim_experiments(plots, quick=quick, trials=trials, seed=seed,
+                                                    human_alpha=summary["fit_alpha_human"])
         rows += sim_rows
         summary.update(sim_summary)
+        summary["step_us_p50_vs_mj_step"] = summary["step_us_p50"] / summary["mj_step_us"]
     else:
         summary["sim_skipped"] = "the sim extra (mujoco + robosuite model files) is not installed"
     summary.update(target_checks(summary))
